@@ -1,0 +1,41 @@
+//! Backends fill the words of a tile of one map. They know nothing of files or the CLI; the
+//! generation driver ([`crate::generate`]) streams their tiles into a map file.
+
+mod reference;
+mod walk;
+
+pub use reference::Reference;
+pub use walk::{walk_equilibrium, walk_regrasp};
+
+use crate::index::MapId;
+use crate::model::Problem;
+use crate::{Error, Result};
+
+/// Something that decides every tuple of a word range of a map.
+pub trait Backend: Sync {
+    /// Name as given to `--backend`.
+    fn name(&self) -> &'static str;
+
+    /// Preferred tile size in words (large enough to amortise setup, small enough for a
+    /// responsive progress bar and bounded memory).
+    fn tile_words(&self) -> u64;
+
+    /// Fill `out` with words `first_word..first_word + out.len()` of map `id`. `out` is
+    /// zeroed by the caller; bits past the map's end must stay zero.
+    fn fill(&self, problem: &Problem, id: MapId, first_word: u64, out: &mut [u32]) -> Result<()>;
+}
+
+/// The backends this build can offer, by `--backend` name.
+pub fn select(name: &str) -> Result<Box<dyn Backend>> {
+    match name {
+        "reference" | "auto" => Ok(Box::new(Reference)),
+        "cpu" | "gpu" => Err(Error::Backend {
+            backend: name.into(),
+            msg: "not built into this version yet; use --backend reference".into(),
+        }),
+        other => Err(Error::param(
+            "--backend",
+            format!("'{other}' (expected auto, gpu, cpu or reference)"),
+        )),
+    }
+}

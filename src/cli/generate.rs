@@ -1,0 +1,138 @@
+//! `gaitmap generate`.
+
+use super::INTERRUPTED;
+use gaitmap::backend;
+use gaitmap::generate::{generate, total_bits, Request};
+use gaitmap::model::{contacts_csv, shape::Shape, AdhesionModel, Params};
+use gaitmap::{Error, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::PathBuf;
+
+/// Where the contacts come from and the physics, shared with other commands.
+#[derive(clap::Args)]
+pub(crate) struct Input {
+    /// Contact-set CSV (s,x,y,nx,ny[,reachable]).
+    #[arg(long, conflicts_with = "shape", required_unless_present = "shape")]
+    contacts: Option<PathBuf>,
+    /// Sample this shape instead (see `gaitmap sample --help`).
+    #[arg(long, requires = "samples")]
+    shape: Option<String>,
+    /// Number of contacts when sampling --shape.
+    #[arg(long)]
+    samples: Option<usize>,
+    /// Number of fingers K: maps M_1..M_K and D_2..D_K.
+    #[arg(long)]
+    pub(crate) fingers: usize,
+    /// Friction coefficient µ.
+    #[arg(long)]
+    mu: f64,
+    /// Pull-off (adhesion) force f_po.
+    #[arg(long, default_value_t = 0.0)]
+    adhesion: f64,
+    /// Pull-off balance of D_k: exact (default) or eq7.
+    #[arg(long, default_value = "exact")]
+    adhesion_model: String,
+    /// External wrench FX,FY,TZ at the area centroid.
+    #[arg(long, default_value = "0,0,0", allow_hyphen_values = true)]
+    wext: String,
+    /// Finger radius r.
+    #[arg(long)]
+    radius: f64,
+}
+
+impl Input {
+    /// Load or sample the contacts and validate everything into a request.
+    pub(crate) fn contacts_and_params(
+        &self,
+    ) -> Result<(gaitmap::model::ContactSet, Params, Option<String>)> {
+        let wext: Vec<f64> = self
+            .wext
+            .split(',')
+            .map(|v| {
+                v.trim().parse::<f64>().map_err(|_| {
+                    Error::param(
+                        "--wext",
+                        format!("'{v}' is not a number (expected FX,FY,TZ)"),
+                    )
+                })
+            })
+            .collect::<Result<_>>()?;
+        let wext: [f64; 3] = wext
+            .try_into()
+            .map_err(|_| Error::param("--wext", "expected three values FX,FY,TZ"))?;
+        let params = Params {
+            mu: self.mu,
+            pull_off: self.adhesion,
+            adhesion_model: self.adhesion_model.parse::<AdhesionModel>()?,
+            wext,
+            radius: self.radius,
+        };
+        params.validate()?;
+        match (&self.contacts, &self.shape) {
+            (Some(path), _) => Ok((contacts_csv::read(path)?, params, None)),
+            (None, Some(spec)) => {
+                let n = self
+                    .samples
+                    .ok_or_else(|| Error::param("--samples", "required with --shape"))?;
+                Ok((
+                    Shape::parse(spec)?.sample(n, self.radius)?,
+                    params,
+                    Some(spec.clone()),
+                ))
+            }
+            (None, None) => Err(Error::param(
+                "--contacts",
+                "give --contacts FILE or --shape SPEC --samples N",
+            )),
+        }
+    }
+}
+
+#[derive(clap::Args)]
+pub(crate) struct Args {
+    #[command(flatten)]
+    input: Input,
+    /// auto, gpu, cpu or reference.
+    #[arg(long, default_value = "auto")]
+    backend: String,
+    /// Output map file.
+    #[arg(short, long)]
+    output: PathBuf,
+}
+
+pub(crate) fn run(a: Args) -> Result<()> {
+    let (contacts, params, shape) = a.input.contacts_and_params()?;
+    let req = Request {
+        contacts: &contacts,
+        params,
+        fingers: a.input.fingers,
+        shape,
+    };
+    req.validate()?;
+    let backend = backend::select(&a.backend)?;
+    let bar = ProgressBar::new(total_bits(contacts.len(), req.fingers));
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} {msg} [{bar:40}] {percent}% {human_pos}/{human_len} tuples, {per_sec}, eta {eta}")
+            .expect("valid template"),
+    );
+    bar.set_message(format!("generating with {}", backend.name()));
+    let start = std::time::Instant::now();
+    let counts = generate(
+        &req,
+        backend.as_ref(),
+        &a.output,
+        &|done| bar.set_position(done),
+        &INTERRUPTED,
+    );
+    bar.finish_and_clear();
+    let counts = counts?;
+    let summary: Vec<String> = counts.iter().map(|(k, v)| format!("|{k}| = {v}")).collect();
+    eprintln!(
+        "{}: {} ({:.2} s, backend {})",
+        a.output.display(),
+        summary.join(", "),
+        start.elapsed().as_secs_f64(),
+        backend.name()
+    );
+    Ok(())
+}

@@ -1,0 +1,103 @@
+//! `gaitmap stats`, `list` and `export`: reading map files.
+
+use gaitmap::index::{MapId, MapKind};
+use gaitmap::store::{npy, MapFile};
+use gaitmap::{Error, Result};
+use std::io::Write;
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub(crate) struct StatsArgs {
+    /// Map file.
+    file: PathBuf,
+    /// Print one JSON object.
+    #[arg(long)]
+    json: bool,
+    /// Skip the map checksums (the header is always checked).
+    #[arg(long)]
+    no_verify: bool,
+}
+
+pub(crate) fn stats(a: StatsArgs) -> Result<()> {
+    let file = MapFile::open(&a.file, !a.no_verify)?;
+    let meta = file.meta();
+    let mut counts = serde_json::Map::new();
+    for e in file.entries() {
+        counts.insert(e.id.to_string(), file.map(e.id)?.count().into());
+    }
+    if a.json {
+        let out = serde_json::json!({ "n": meta.n, "fingers": meta.fingers, "counts": counts, "params": meta.params });
+        println!("{out}");
+    } else {
+        let p = &meta.params;
+        println!(
+            "{}: N = {}, K = {} fingers, µ = {}, f_po = {} ({:?}), w_ext = {:?}, r = {}",
+            a.file.display(),
+            meta.n,
+            meta.fingers,
+            p.mu,
+            p.pull_off,
+            p.adhesion_model,
+            p.wext,
+            p.radius
+        );
+        for e in file.entries() {
+            let c = file.map(e.id)?.count();
+            println!(
+                "  {:<3} {:>14} of {:>16} ({:.4}%)",
+                e.id.to_string(),
+                c,
+                e.bit_count,
+                100.0 * c as f64 / e.bit_count.max(1) as f64
+            );
+        }
+    }
+    Ok(())
+}
+
+#[derive(clap::Args)]
+pub(crate) struct ListArgs {
+    /// Map file.
+    file: PathBuf,
+    /// Which map (M1..M4, D2..D4).
+    #[arg(long)]
+    map: String,
+    /// Skip the map checksums.
+    #[arg(long)]
+    no_verify: bool,
+}
+
+pub(crate) fn list(a: ListArgs) -> Result<()> {
+    let id: MapId = a.map.parse()?;
+    let file = MapFile::open(&a.file, !a.no_verify)?;
+    let view = file.map(id)?;
+    let stdout = std::io::stdout();
+    let mut out = std::io::BufWriter::with_capacity(1 << 16, stdout.lock());
+    let io = |e| Error::io("<stdout>", e);
+    for t in view.members() {
+        let line: Vec<String> = t.iter().map(u32::to_string).collect();
+        writeln!(out, "{}", line.join(" ")).map_err(io)?;
+    }
+    debug_assert!(matches!(id.kind, MapKind::Equilibrium | MapKind::Regrasp));
+    out.flush().map_err(io)
+}
+
+#[derive(clap::Args)]
+pub(crate) struct ExportArgs {
+    /// Map file.
+    file: PathBuf,
+    /// Folder for one .npy per map and meta.json.
+    #[arg(long)]
+    npy: PathBuf,
+    /// Skip the map checksums.
+    #[arg(long)]
+    no_verify: bool,
+}
+
+pub(crate) fn export(a: ExportArgs) -> Result<()> {
+    let file = MapFile::open(&a.file, !a.no_verify)?;
+    for p in npy::export(&file, &a.npy)? {
+        eprintln!("wrote {}", p.display());
+    }
+    Ok(())
+}

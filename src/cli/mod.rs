@@ -1,0 +1,78 @@
+//! Command-line front (SPEC §6): argument parsing and wiring only; the work is in the library.
+
+mod generate;
+mod inspect;
+mod render;
+mod sample;
+
+use clap::{Parser, Subcommand};
+use gaitmap::Error;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Set by Ctrl-C; long jobs poll it between tiles and stop cleanly.
+pub(crate) static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+#[derive(Parser)]
+#[command(
+    name = "gaitmap",
+    version,
+    about = "Equilibrium and re-grasping maps for planning finger gaits with friction and adhesion"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Sample a contour into a contact set (CSV).
+    Sample(sample::Args),
+    /// Compute the maps M_1..M_K and D_2..D_K into a .gmap file.
+    Generate(generate::Args),
+    /// Print the member counts of every map of a file.
+    Stats(inspect::StatsArgs),
+    /// Print every member of one map, one tuple per line.
+    List(inspect::ListArgs),
+    /// Draw a map slice as a PNG image.
+    Render(render::Args),
+    /// Export every map as .npy plus a JSON sidecar.
+    Export(inspect::ExportArgs),
+}
+
+/// Run the command line; returns the process exit status.
+pub(crate) fn run() -> i32 {
+    let cli = Cli::parse();
+    let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::Relaxed));
+    let result = match cli.command {
+        Command::Sample(a) => sample::run(a),
+        Command::Generate(a) => generate::run(a),
+        Command::Stats(a) => inspect::stats(a),
+        Command::List(a) => inspect::list(a),
+        Command::Render(a) => render::run(a),
+        Command::Export(a) => inspect::export(a),
+    };
+    match result {
+        Ok(()) => 0,
+        Err(Error::Interrupted) => {
+            eprintln!("gaitmap: interrupted; nothing was written");
+            130
+        }
+        Err(Error::Io { source, .. }) if source.kind() == std::io::ErrorKind::BrokenPipe => 0,
+        Err(e) => {
+            eprintln!("gaitmap: error: {e}");
+            1
+        }
+    }
+}
+
+/// Write `bytes` to `path` atomically (temporary file in the same folder, then rename).
+pub(crate) fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> gaitmap::Result<()> {
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => std::path::Path::new("."),
+    };
+    let tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| Error::io(dir, e))?;
+    std::fs::write(tmp.path(), bytes).map_err(|e| Error::io(path, e))?;
+    tmp.persist(path).map_err(|e| Error::io(path, e.error))?;
+    Ok(())
+}

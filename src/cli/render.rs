@@ -1,0 +1,108 @@
+//! `gaitmap render`: a map slice as a picture over the arc length of two fingers.
+
+use gaitmap::index::{MapId, MapKind};
+use gaitmap::render::{pair_map, PairPicture};
+use gaitmap::store::MapFile;
+use gaitmap::{Error, Result};
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub(crate) struct Args {
+    /// Map file.
+    file: PathBuf,
+    /// M2 (the whole map), M3 with --fixed, or D3 with --removed.
+    #[arg(long)]
+    map: String,
+    /// For D3: the contact index of the removed finger ρ.
+    #[arg(long)]
+    removed: Option<usize>,
+    /// For M3: the contact index of the third finger.
+    #[arg(long)]
+    fixed: Option<usize>,
+    /// Output PNG.
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Skip the map checksums.
+    #[arg(long)]
+    no_verify: bool,
+}
+
+pub(crate) fn run(a: Args) -> Result<()> {
+    let id: MapId = a.map.parse()?;
+    let file = MapFile::open(&a.file, !a.no_verify)?;
+    let view = file.map(id)?;
+    let meta = file.meta();
+    let n = meta.n;
+    let check = |name: &str, v: Option<usize>| -> Result<usize> {
+        let v =
+            v.ok_or_else(|| Error::param(name, format!("{id} needs {name} IDX to pick a slice")))?;
+        if v >= n {
+            return Err(Error::param(
+                name,
+                format!("{v} (the file has contacts 0..{})", n - 1),
+            ));
+        }
+        Ok(v)
+    };
+    let reachable: Vec<bool> = meta.contacts.reachable.iter().map(|&r| r != 0).collect();
+    let mut pic = PairPicture {
+        title: String::new(),
+        s: &meta.contacts.s,
+        perimeter: meta.contacts.perimeter,
+        reachable: &reachable,
+        marked: None,
+    };
+    let sorted = |mut v: Vec<u32>| {
+        v.sort_unstable();
+        v
+    };
+    let img = match (id.kind, id.k) {
+        (MapKind::Equilibrium, 2) => {
+            pic.title = format!(
+                "M2, N = {n}, mu = {}, f_po = {}",
+                meta.params.mu, meta.params.pull_off
+            );
+            pair_map(&pic, |i, j| {
+                view.contains(&sorted(vec![i as u32, j as u32])) == Some(true)
+            })
+        }
+        (MapKind::Equilibrium, 3) => {
+            let f = check("--fixed", a.fixed)?;
+            pic.title = format!("M3 with finger 3 at {f}, N = {n}, mu = {}", meta.params.mu);
+            pic.marked = Some(f);
+            pair_map(&pic, |i, j| {
+                i != f
+                    && j != f
+                    && view.contains(&sorted(vec![i as u32, j as u32, f as u32])) == Some(true)
+            })
+        }
+        (MapKind::Regrasp, 3) => {
+            let rho = check("--removed", a.removed)?;
+            pic.title = format!(
+                "D3 removing {rho}, N = {n}, mu = {}, f_po = {}",
+                meta.params.mu, meta.params.pull_off
+            );
+            pic.marked = Some(rho);
+            pair_map(&pic, |i, j| {
+                view.contains_regrasp(&sorted(vec![i as u32, j as u32]), rho as u32) == Some(true)
+            })
+        }
+        _ => {
+            return Err(Error::param(
+                "--map",
+                format!("{id} has no pair picture (use M2, M3 --fixed IDX or D3 --removed IDX)"),
+            ))
+        }
+    };
+    let mut png = Vec::new();
+    img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .map_err(|e| Error::param("--output", format!("PNG encoding failed: {e}")))?;
+    super::write_atomic(&a.output, &png)?;
+    eprintln!(
+        "wrote {} ({}×{})",
+        a.output.display(),
+        img.width(),
+        img.height()
+    );
+    Ok(())
+}

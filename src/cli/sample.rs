@@ -1,0 +1,37 @@
+//! `gaitmap sample`.
+
+use gaitmap::model::{contacts_csv, shape::Shape};
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub(crate) struct Args {
+    /// circle:R, ellipse:A,B, superellipse:A,B,P, fourier:R,a1,b1,..., or a .csv/.svg polygon.
+    #[arg(long)]
+    shape: String,
+    /// Number of contacts N.
+    #[arg(long)]
+    samples: usize,
+    /// Finger radius r (decides which contacts are reachable).
+    #[arg(long)]
+    radius: f64,
+    /// Output contact-set CSV.
+    #[arg(short, long)]
+    output: PathBuf,
+}
+
+pub(crate) fn run(a: Args) -> gaitmap::Result<()> {
+    let set = Shape::parse(&a.shape)?.sample(a.samples, a.radius)?;
+    let mut buf = Vec::new();
+    contacts_csv::write(&set, &mut buf).expect("writing to memory");
+    super::write_atomic(&a.output, &buf)?;
+    let unreachable = set.contacts.iter().filter(|c| !c.reachable).count();
+    eprintln!(
+        "{}: {} contacts, perimeter {:.6}, {} unreachable by a finger of radius {}",
+        a.output.display(),
+        set.len(),
+        set.perimeter,
+        unreachable,
+        a.radius
+    );
+    Ok(())
+}

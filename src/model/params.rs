@@ -1,0 +1,80 @@
+//! Physics parameters of one map run, validated once at the edge.
+
+use crate::{Error, Result};
+use serde::{Deserialize, Serialize};
+
+/// Which pull-off balance the re-grasping map D_k uses (SPEC §1).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum AdhesionModel {
+    /// The remaining fingers also stick: b_D = −w_ext + f_po·G_ρ n_ρ + f_po·Σ_R G_i n_i.
+    #[default]
+    Exact,
+    /// The paper's Eq. 7 literally: b_D = −w_ext + f_po·G_ρ n_ρ (remaining fingers only push).
+    Eq7,
+}
+
+impl std::str::FromStr for AdhesionModel {
+    type Err = Error;
+
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "exact" => Ok(AdhesionModel::Exact),
+            "eq7" => Ok(AdhesionModel::Eq7),
+            _ => Err(Error::param(
+                "--adhesion-model",
+                format!("'{s}' (expected exact or eq7)"),
+            )),
+        }
+    }
+}
+
+/// Friction, adhesion, external wrench and finger size.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Params {
+    /// Coulomb friction coefficient µ ≥ 0.
+    pub mu: f64,
+    /// Pull-off (adhesion) force f_po ≥ 0 (`--adhesion`).
+    #[serde(rename = "adhesion")]
+    pub pull_off: f64,
+    /// D_k balance model.
+    pub adhesion_model: AdhesionModel,
+    /// External wrench (F_x, F_y, T_z) acting at the centroid, T_z in force × length.
+    pub wext: [f64; 3],
+    /// Finger disc radius r > 0.
+    pub radius: f64,
+}
+
+impl Params {
+    /// Check every value; the message names the command-line flag.
+    pub fn validate(&self) -> Result<()> {
+        finite_nonneg("--mu", self.mu)?;
+        finite_nonneg("--adhesion", self.pull_off)?;
+        if !(self.radius.is_finite() && self.radius > 0.0) {
+            return Err(Error::param(
+                "--radius",
+                format!("{} (must be a finite number > 0)", self.radius),
+            ));
+        }
+        if self.wext.iter().any(|v| !v.is_finite()) {
+            return Err(Error::param("--wext", "components must be finite numbers"));
+        }
+        Ok(())
+    }
+
+    /// True when b = 0 for every tuple: no adhesion and no external wrench.
+    pub fn unloaded(&self) -> bool {
+        self.pull_off == 0.0 && self.wext == [0.0; 3]
+    }
+}
+
+fn finite_nonneg(name: &str, v: f64) -> Result<()> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(Error::param(
+            name,
+            format!("{v} (must be a finite number ≥ 0)"),
+        ))
+    }
+}

@@ -1,0 +1,281 @@
+//! Memory-mapped, zero-copy reading with full validation: a truncated, corrupted or
+//! future-version file gets an error naming the problem, never a panic or a wrong answer.
+
+use super::{MapEntry, Meta, ENTRY_LEN, FORMAT_VERSION, HEADER_LEN, MAGIC};
+use crate::index::{Binomials, MapId, MapKind, MAX_K};
+use crate::{Error, Result};
+use std::path::{Path, PathBuf};
+
+/// An open map file.
+pub struct MapFile {
+    path: PathBuf,
+    mmap: memmap2::Mmap,
+    meta: Meta,
+    entries: Vec<MapEntry>,
+    binomials: Binomials,
+}
+
+fn u32_at(b: &[u8], at: usize) -> u32 {
+    u32::from_le_bytes(b[at..at + 4].try_into().expect("4 bytes"))
+}
+
+fn u64_at(b: &[u8], at: usize) -> u64 {
+    u64::from_le_bytes(b[at..at + 8].try_into().expect("8 bytes"))
+}
+
+impl MapFile {
+    /// Open and validate `path`; with `verify`, also check every map's checksum.
+    pub fn open(path: &Path, verify: bool) -> Result<MapFile> {
+        let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+        let bad = |msg: String| Error::Format {
+            path: path.to_path_buf(),
+            msg,
+        };
+        let len = file.metadata().map_err(|e| Error::io(path, e))?.len();
+        if len < HEADER_LEN as u64 {
+            return Err(bad(format!(
+                "truncated or not a map file: {len} bytes, less than the {HEADER_LEN}-byte header"
+            )));
+        }
+        // SAFETY: the map is read-only and gaitmap never modifies a finished file in place
+        // (writers rename a new file over it), so the bytes cannot change under us unless
+        // another program rewrites the file in place while we read it.
+        let mmap = unsafe { memmap2::Mmap::map(&file) }.map_err(|e| Error::io(path, e))?;
+        let b: &[u8] = &mmap;
+        if &b[..8] != MAGIC {
+            return Err(bad("not a gaitmap map file (wrong magic bytes)".into()));
+        }
+        let version = u32_at(b, 8);
+        if version > FORMAT_VERSION {
+            return Err(bad(format!("format version {version} is newer than this gaitmap reads ({FORMAT_VERSION}); upgrade gaitmap")));
+        }
+        if version == 0 {
+            return Err(bad("format version 0 is invalid (corrupted header)".into()));
+        }
+        let count = u32_at(b, 12) as usize;
+        let (meta_off, meta_len, table_off, file_len) =
+            (u64_at(b, 16), u64_at(b, 24), u64_at(b, 32), u64_at(b, 40));
+        if len < file_len {
+            return Err(bad(format!(
+                "truncated: {len} bytes, the header says {file_len}"
+            )));
+        }
+        if len > file_len {
+            return Err(bad(format!(
+                "{} unexpected bytes after the end of the maps",
+                len - file_len
+            )));
+        }
+        let table_end = (count as u64)
+            .checked_mul(ENTRY_LEN as u64)
+            .and_then(|t| t.checked_add(table_off));
+        let structural = meta_off == HEADER_LEN as u64
+            && meta_off
+                .checked_add(meta_len)
+                .is_some_and(|e| e <= table_off)
+            && table_end.is_some_and(|e| e <= file_len)
+            && count <= 2 * MAX_K;
+        if !structural {
+            return Err(bad("corrupted header (section offsets out of range)".into()));
+        }
+        let table_end = table_end.expect("checked") as usize;
+        let mut prefix = b[..table_end].to_vec();
+        prefix[48..52].fill(0);
+        if crc32fast::hash(&prefix) != u32_at(b, 48) {
+            return Err(bad(
+                "header checksum mismatch: the header, metadata or map table is corrupted".into(),
+            ));
+        }
+        let meta_bytes = &b[meta_off as usize..(meta_off + meta_len) as usize];
+        let meta: Meta = serde_json::from_slice(meta_bytes)
+            .map_err(|e| bad(format!("unreadable metadata: {e}")))?;
+        if !meta.contacts.consistent()
+            || meta.contacts.len() != meta.n
+            || meta.n < 3
+            || meta.fingers == 0
+            || meta.fingers > MAX_K
+        {
+            return Err(bad("inconsistent metadata".into()));
+        }
+        let mut entries = Vec::with_capacity(count);
+        let mut expect_off = table_end as u64;
+        for i in 0..count {
+            let e = &b[table_off as usize + i * ENTRY_LEN..][..ENTRY_LEN];
+            let kind = match e[0] {
+                b'M' => MapKind::Equilibrium,
+                b'D' => MapKind::Regrasp,
+                _ => {
+                    return Err(bad(format!(
+                        "map table entry {i}: unknown kind byte {}",
+                        e[0]
+                    )))
+                }
+            };
+            let id = MapId {
+                kind,
+                k: e[1] as usize,
+            };
+            let entry = MapEntry {
+                id,
+                bit_count: u64_at(e, 8),
+                first_word: u64_at(e, 16),
+                word_count: u64_at(e, 24),
+                offset: u64_at(e, 32),
+                crc: u32_at(e, 40),
+            };
+            let total_words = id.word_count(meta.n);
+            let end = entry
+                .word_count
+                .checked_mul(4)
+                .and_then(|l| l.checked_add(entry.offset));
+            let ok = (1..=MAX_K).contains(&id.k)
+                && Some(entry.bit_count) == id.bit_count(meta.n)
+                && total_words.is_some_and(|t| {
+                    entry
+                        .first_word
+                        .checked_add(entry.word_count)
+                        .is_some_and(|e| e <= t)
+                })
+                && entry.offset % super::ALIGN == 0
+                && entry.offset >= expect_off
+                && end.is_some_and(|e| e <= file_len);
+            if !ok {
+                return Err(bad(format!(
+                    "map table entry {i} ({id}) is inconsistent with the file"
+                )));
+            }
+            if b[expect_off as usize..entry.offset as usize]
+                .iter()
+                .any(|&x| x != 0)
+            {
+                return Err(bad(format!("corrupted padding before map {id}")));
+            }
+            expect_off = end.expect("checked");
+            entries.push(entry);
+        }
+        if b[expect_off as usize..].iter().any(|&x| x != 0) {
+            return Err(bad("corrupted padding after the last map".into()));
+        }
+        if verify {
+            for e in &entries {
+                let bytes = &b[e.offset as usize..(e.offset + e.word_count * 4) as usize];
+                if crc32fast::hash(bytes) != e.crc {
+                    return Err(bad(format!(
+                        "map {} is corrupted (checksum mismatch)",
+                        e.id
+                    )));
+                }
+            }
+        }
+        let binomials = Binomials::new(meta.n);
+        Ok(MapFile {
+            path: path.to_path_buf(),
+            mmap,
+            meta,
+            entries,
+            binomials,
+        })
+    }
+
+    /// The file's path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The metadata.
+    pub fn meta(&self) -> &Meta {
+        &self.meta
+    }
+
+    /// The map table.
+    pub fn entries(&self) -> &[MapEntry] {
+        &self.entries
+    }
+
+    /// A zero-copy view of one map, or a clear error if the file lacks it.
+    pub fn map(&self, id: MapId) -> Result<MapView<'_>> {
+        let entry = *self.entries.iter().find(|e| e.id == id).ok_or_else(|| {
+            let have: Vec<String> = self.entries.iter().map(|e| e.id.to_string()).collect();
+            Error::param(
+                "--map",
+                format!(
+                    "{id} is not in {} (it has {})",
+                    self.path.display(),
+                    have.join(", ")
+                ),
+            )
+        })?;
+        let bytes =
+            &self.mmap[entry.offset as usize..(entry.offset + entry.word_count * 4) as usize];
+        // Offsets are 64-byte aligned within a page-aligned mapping, so the cast cannot fail.
+        let words: &[u32] = bytemuck::cast_slice(bytes);
+        Ok(MapView {
+            entry,
+            words,
+            n: self.meta.n,
+            binomials: &self.binomials,
+        })
+    }
+}
+
+/// One map's words, straight from the mapping.
+#[derive(Clone, Copy)]
+pub struct MapView<'a> {
+    /// The table entry.
+    pub entry: MapEntry,
+    /// The words held (the entry's word range).
+    pub words: &'a [u32],
+    n: usize,
+    binomials: &'a Binomials,
+}
+
+impl MapView<'_> {
+    /// Bit `b` of the whole map, `None` outside the range this file holds.
+    #[inline]
+    pub fn bit(&self, b: u64) -> Option<bool> {
+        let w = (b / 32).checked_sub(self.entry.first_word)?;
+        let word = *self.words.get(w as usize)?;
+        Some(word >> (b % 32) & 1 == 1)
+    }
+
+    /// Membership of an ascending M_k tuple — one O(k) rank lookup.
+    pub fn contains(&self, tuple: &[u32]) -> Option<bool> {
+        self.bit(self.binomials.rank(tuple))
+    }
+
+    /// Membership of (R, ρ) in D_k, R ascending.
+    pub fn contains_regrasp(&self, rest: &[u32], removed: u32) -> Option<bool> {
+        self.bit(self.binomials.rank(rest) * self.n as u64 + removed as u64)
+    }
+
+    /// Number of members held.
+    pub fn count(&self) -> u64 {
+        self.words.iter().map(|w| w.count_ones() as u64).sum()
+    }
+
+    /// Every member held, in bit order, as (tuple, removed) — `removed` only for D maps.
+    pub fn members(&self) -> impl Iterator<Item = Vec<u32>> + '_ {
+        let k = self.entry.id.k;
+        let n = self.n as u64;
+        let kind = self.entry.id.kind;
+        self.words.iter().enumerate().flat_map(move |(wi, &w)| {
+            let base = (self.entry.first_word + wi as u64) * 32;
+            (0..32).filter(move |b| w >> b & 1 == 1).map(move |b| {
+                let bit = base + b;
+                match kind {
+                    MapKind::Equilibrium => {
+                        let mut t = vec![0; k];
+                        self.binomials.unrank(bit, k, &mut t);
+                        t
+                    }
+                    MapKind::Regrasp => {
+                        let mut t = vec![0; k];
+                        self.binomials.unrank(bit / n, k - 1, &mut t[..k - 1]);
+                        t[k - 1] = (bit % n) as u32;
+                        t
+                    }
+                }
+            })
+        })
+    }
+}
