@@ -24,10 +24,10 @@ pub(crate) struct Input {
     #[arg(long)]
     pub(crate) fingers: usize,
     /// Friction coefficient µ.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     mu: f64,
     /// Pull-off (adhesion) force f_po.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     adhesion: f64,
     /// Pull-off balance of D_k: exact (default) or eq7.
     #[arg(long, default_value = "exact")]
@@ -36,7 +36,7 @@ pub(crate) struct Input {
     #[arg(long, default_value = "0,0,0", allow_hyphen_values = true)]
     wext: String,
     /// Finger radius r.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     radius: f64,
 }
 

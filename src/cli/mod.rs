@@ -64,15 +64,3 @@ pub(crate) fn run() -> i32 {
         }
     }
 }
-
-/// Write `bytes` to `path` atomically (temporary file in the same folder, then rename).
-pub(crate) fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> gaitmap::Result<()> {
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => std::path::Path::new("."),
-    };
-    let tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| Error::io(dir, e))?;
-    std::fs::write(tmp.path(), bytes).map_err(|e| Error::io(path, e))?;
-    tmp.persist(path).map_err(|e| Error::io(path, e.error))?;
-    Ok(())
-}

@@ -97,7 +97,7 @@ pub(crate) fn run(a: Args) -> Result<()> {
     let mut png = Vec::new();
     img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
         .map_err(|e| Error::param("--output", format!("PNG encoding failed: {e}")))?;
-    super::write_atomic(&a.output, &png)?;
+    gaitmap::store::write_atomic(&a.output, &png)?;
     eprintln!(
         "wrote {} ({}×{})",
         a.output.display(),

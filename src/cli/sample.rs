@@ -12,7 +12,7 @@ pub(crate) struct Args {
     #[arg(long)]
     samples: usize,
     /// Finger radius r (decides which contacts are reachable).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     radius: f64,
     /// Output contact-set CSV.
     #[arg(short, long)]
@@ -23,7 +23,7 @@ pub(crate) fn run(a: Args) -> gaitmap::Result<()> {
     let set = Shape::parse(&a.shape)?.sample(a.samples, a.radius)?;
     let mut buf = Vec::new();
     contacts_csv::write(&set, &mut buf).expect("writing to memory");
-    super::write_atomic(&a.output, &buf)?;
+    gaitmap::store::write_atomic(&a.output, &buf)?;
     let unreachable = set.contacts.iter().filter(|c| !c.reachable).count();
     eprintln!(
         "{}: {} contacts, perimeter {:.6}, {} unreachable by a finger of radius {}",

@@ -23,9 +23,8 @@ impl Binomials {
     pub fn new(n: usize) -> Self {
         let mut table = vec![[0u64; MAX_K + 1]; n + 1];
         for (i, row) in table.iter_mut().enumerate() {
-            row[0] = 1;
-            for j in 1..=MAX_K {
-                row[j] = binomial(i as u64, j as u64).unwrap_or(u64::MAX);
+            for (j, c) in row.iter_mut().enumerate() {
+                *c = binomial(i as u64, j as u64).unwrap_or(u64::MAX);
             }
         }
         Binomials { n, table }

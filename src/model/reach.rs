@@ -5,9 +5,11 @@ use super::{ContactSet, Vec2};
 use rstar::primitives::Line;
 use rstar::{PointDistance, RTree};
 
-/// Relative slack on the disc-to-contour distance: the outline is a polygonal approximation
-/// of smooth contours, and the contact's own point sits at distance exactly r.
-const REACH_SLACK: f64 = 1e-5;
+/// Relative slack on the disc-to-contour distance. Contours are polygons (or dense polygonal
+/// outlines of smooth curves); near a slightly reflex vertex a disc dips into the next edge by
+/// a few thousandths of r, which is discretisation, not a concavity. A disc must cut the
+/// object by more than 0.1% of r to make a contact unreachable.
+const REACH_SLACK: f64 = 1e-3;
 
 /// Set `reachable` on every contact: the disc of radius `r` centred at c_i = p_i + r ν_i
 /// stays at distance ≥ r from the closed `outline`.

@@ -71,6 +71,28 @@ impl MapEntry {
     }
 }
 
+/// A temporary file beside `dest`, readable like any file the user writes (0644 on Unix),
+/// to be renamed over `dest` once complete.
+pub fn temp_beside(dest: &std::path::Path) -> crate::Result<tempfile::NamedTempFile> {
+    let dir = match dest.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => std::path::Path::new("."),
+    };
+    let mut b = tempfile::Builder::new();
+    b.prefix(".gaitmap-").suffix(".tmp");
+    #[cfg(unix)]
+    b.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o644));
+    b.tempfile_in(dir).map_err(|e| crate::Error::io(dir, e))
+}
+
+/// Write `bytes` to `dest` atomically: a temporary file beside it, then a rename.
+pub fn write_atomic(dest: &std::path::Path, bytes: &[u8]) -> crate::Result<()> {
+    let tmp = temp_beside(dest)?;
+    std::fs::write(tmp.path(), bytes).map_err(|e| crate::Error::io(dest, e))?;
+    tmp.persist(dest).map_err(|e| crate::Error::io(dest, e.error))?;
+    Ok(())
+}
+
 fn align_up(x: u64) -> u64 {
     x.div_ceil(ALIGN) * ALIGN
 }

@@ -21,7 +21,7 @@ pub fn export(file: &MapFile, dir: &Path) -> Result<Vec<std::path::PathBuf>> {
     for entry in file.entries() {
         let view = file.map(entry.id)?;
         let path = dir.join(format!("{}.npy", entry.id));
-        let tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| Error::io(dir, e))?;
+        let tmp = super::temp_beside(&path)?;
         {
             let mut w = std::io::BufWriter::new(tmp.as_file());
             let mut npy = npyz::WriteOptions::new()
@@ -59,9 +59,7 @@ pub fn export(file: &MapFile, dir: &Path) -> Result<Vec<std::path::PathBuf>> {
     });
     let path = dir.join("meta.json");
     let text = serde_json::to_string_pretty(&sidecar).expect("serialises");
-    let tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| Error::io(dir, e))?;
-    std::fs::write(tmp.path(), text).map_err(|e| Error::io(&path, e))?;
-    tmp.persist(&path).map_err(|e| Error::io(&path, e.error))?;
+    super::write_atomic(&path, text.as_bytes())?;
     written.push(path);
     Ok(written)
 }

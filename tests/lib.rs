@@ -1,0 +1,9 @@
+//! The one integration-test binary (it links once, which matters on a 2-core machine).
+
+mod common;
+
+mod cli;
+mod oracle;
+mod properties;
+mod store;
+mod tiles;
