@@ -68,17 +68,11 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 impl Error {
     /// Shorthand for a parameter error.
     pub fn param(name: impl Into<String>, msg: impl Into<String>) -> Self {
-        Error::Param {
-            name: name.into(),
-            msg: msg.into(),
-        }
+        Error::Param { name: name.into(), msg: msg.into() }
     }
 
     /// Shorthand for an I/O error on a path.
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
-        Error::Io {
-            path: path.into(),
-            source,
-        }
+        Error::Io { path: path.into(), source }
     }
 }

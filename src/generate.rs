@@ -31,27 +31,18 @@ impl Request<'_> {
     pub fn validate(&self) -> Result<()> {
         self.params.validate()?;
         if self.fingers == 0 || self.fingers > MAX_FINGERS {
-            return Err(Error::param(
-                "--fingers",
-                format!("{} (must be 1..={MAX_FINGERS})", self.fingers),
-            ));
+            return Err(Error::param("--fingers", format!("{} (must be 1..={MAX_FINGERS})", self.fingers)));
         }
         let n = self.contacts.len();
         if n < self.fingers {
             return Err(Error::param(
                 "--fingers",
-                format!(
-                    "{} fingers need at least as many contacts, the set has {n}",
-                    self.fingers
-                ),
+                format!("{} fingers need at least as many contacts, the set has {n}", self.fingers),
             ));
         }
         for id in MapId::all_for(self.fingers) {
             if id.bit_count(n).is_none_or(|b| b > (1u64 << 46)) {
-                return Err(Error::param(
-                    "--samples",
-                    format!("{id} over {n} contacts is too large to store"),
-                ));
+                return Err(Error::param("--samples", format!("{id} over {n} contacts is too large to store")));
             }
         }
         Ok(())
@@ -89,10 +80,9 @@ pub fn generate(
     req.validate()?;
     let problem = Problem::new(req.contacts, req.params);
     let n = problem.n();
-    let maps: Vec<(MapId, std::ops::Range<u64>)> = MapId::all_for(req.fingers)
-        .into_iter()
-        .map(|id| (id, 0..id.word_count(n).expect("validated")))
-        .collect();
+    let maps: Vec<(MapId, std::ops::Range<u64>)> =
+        MapId::all_for(req.fingers).into_iter().map(|id| (id, 0..id.word_count(n).expect("validated"))).collect();
+    let filler = backend.prepare(&problem)?;
     let mut writer = MapWriter::create(dest, &req.meta(&problem), &maps)?;
     let mut counts = Counts::new();
     let mut done = 0u64;
@@ -104,7 +94,7 @@ pub fn generate(
                 return Err(Error::Interrupted);
             }
             let mut buf = vec![0u32; tile.words as usize];
-            backend.fill(&problem, *id, tile.first_word, &mut buf)?;
+            filler.fill(*id, tile.first_word, &mut buf)?;
             members += buf.iter().map(|w| w.count_ones() as u64).sum::<u64>();
             writer.write_words(&buf)?;
             done += tile.bits(bit_count).end - tile.bits(bit_count).start;
@@ -118,8 +108,5 @@ pub fn generate(
 
 /// Total number of bits a request decides (for progress bars).
 pub fn total_bits(n: usize, fingers: usize) -> u64 {
-    MapId::all_for(fingers)
-        .iter()
-        .filter_map(|id| id.bit_count(n))
-        .sum()
+    MapId::all_for(fingers).iter().filter_map(|id| id.bit_count(n)).sum()
 }

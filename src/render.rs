@@ -31,11 +31,7 @@ pub struct PairPicture<'a> {
 /// Draw `member` for every pair of contacts.
 pub fn pair_map(pic: &PairPicture<'_>, member: impl Fn(usize, usize) -> bool) -> RgbImage {
     let n = pic.s.len();
-    let (scale, shrink) = if n <= 600 {
-        (600 / n.max(1), 1)
-    } else {
-        (1, n.div_ceil(1200))
-    };
+    let (scale, shrink) = if n <= 600 { (600 / n.max(1), 1) } else { (1, n.div_ceil(1200)) };
     let scale = scale.max(1);
     let side = (n.div_ceil(shrink) * scale) as u32;
     let mut img = RgbImage::from_pixel(LEFT + side + RIGHT, TOP + side + BOTTOM, WHITE);
@@ -46,10 +42,7 @@ pub fn pair_map(pic: &PairPicture<'_>, member: impl Fn(usize, usize) -> bool) ->
             let block = |f: &dyn Fn(usize, usize) -> bool| {
                 (i..(i + shrink).min(n)).any(|a| (j..(j + shrink).min(n)).any(|b| f(a, b)))
             };
-            let colour = if pic
-                .marked
-                .is_some_and(|m| (i..i + shrink).contains(&m) || (j..j + shrink).contains(&m))
-            {
+            let colour = if pic.marked.is_some_and(|m| (i..i + shrink).contains(&m) || (j..j + shrink).contains(&m)) {
                 MARK
             } else if block(&|a, b| a != b && member(a, b)) {
                 MEMBER
@@ -69,12 +62,7 @@ pub fn pair_map(pic: &PairPicture<'_>, member: impl Fn(usize, usize) -> bool) ->
 
 fn frame(img: &mut RgbImage, side: u32) {
     for t in 0..=side {
-        for (x, y) in [
-            (LEFT + t, TOP),
-            (LEFT + t, TOP + side),
-            (LEFT, TOP + t),
-            (LEFT + side, TOP + t),
-        ] {
+        for (x, y) in [(LEFT + t, TOP), (LEFT + t, TOP + side), (LEFT, TOP + t), (LEFT + side, TOP + t)] {
             if x < img.width() && y < img.height() {
                 img.put_pixel(x, y, BLACK);
             }
@@ -87,46 +75,23 @@ fn axes(img: &mut RgbImage, side: u32, perimeter: f64) {
     let mut v = 0.0;
     while v <= perimeter + 1e-9 {
         let off = (v / perimeter * side as f64).round() as u32;
-        let label = if step >= 1.0 {
-            format!("{v:.0}")
-        } else {
-            format!("{v:.2}")
-        };
+        let label = if step >= 1.0 { format!("{v:.0}") } else { format!("{v:.2}") };
         for d in 0..5 {
             img.put_pixel(LEFT + off.min(side), TOP + side + d, BLACK);
             img.put_pixel(LEFT - d, TOP + side - off.min(side), BLACK);
         }
         let w = 8 * label.len() as u32;
-        text(
-            img,
-            (LEFT + off).saturating_sub(w / 2),
-            TOP + side + 8,
-            &label,
-        );
-        text(
-            img,
-            LEFT.saturating_sub(w + 8),
-            (TOP + side - off.min(side)).saturating_sub(4),
-            &label,
-        );
+        text(img, (LEFT + off).saturating_sub(w / 2), TOP + side + 8, &label);
+        text(img, LEFT.saturating_sub(w + 8), (TOP + side - off.min(side)).saturating_sub(4), &label);
         v += step;
     }
-    text(
-        img,
-        LEFT + side / 2 - 64,
-        TOP + side + 24,
-        "s finger 1 (arc)",
-    );
+    text(img, LEFT + side / 2 - 64, TOP + side + 24, "s finger 1 (arc)");
     text(img, 2, TOP.saturating_sub(12), "s finger 2");
 }
 
 fn nice_step(raw: f64) -> f64 {
     let p = 10f64.powf(raw.log10().floor());
-    [1.0, 2.0, 5.0, 10.0]
-        .iter()
-        .map(|m| m * p)
-        .find(|&s| s >= raw)
-        .unwrap_or(10.0 * p)
+    [1.0, 2.0, 5.0, 10.0].iter().map(|m| m * p).find(|&s| s >= raw).unwrap_or(10.0 * p)
 }
 
 /// Draw `s` with the 8×8 bitmap font, clipped to the image.

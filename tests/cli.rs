@@ -4,20 +4,12 @@ use std::path::Path;
 use std::process::{Command, Output};
 
 fn gaitmap(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gaitmap"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap()
+    Command::new(env!("CARGO_BIN_EXE_gaitmap")).args(args).current_dir(env!("CARGO_MANIFEST_DIR")).output().unwrap()
 }
 
 fn ok(args: &[&str]) -> String {
     let out = gaitmap(args);
-    assert!(
-        out.status.success(),
-        "gaitmap {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert!(out.status.success(), "gaitmap {args:?} failed: {}", String::from_utf8_lossy(&out.stderr));
     String::from_utf8(out.stdout).unwrap()
 }
 
@@ -26,15 +18,9 @@ fn fails(args: &[&str], needles: &[&str]) {
     let out = gaitmap(args);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success(), "gaitmap {args:?} should fail");
-    assert!(
-        !err.contains("panicked"),
-        "gaitmap {args:?} panicked: {err}"
-    );
+    assert!(!err.contains("panicked"), "gaitmap {args:?} panicked: {err}");
     for n in needles {
-        assert!(
-            err.contains(n),
-            "gaitmap {args:?}: stderr lacks '{n}': {err}"
-        );
+        assert!(err.contains(n), "gaitmap {args:?}: stderr lacks '{n}': {err}");
     }
 }
 
@@ -47,23 +33,11 @@ fn sample_generate_stats_list_render_export() {
     let dir = tempfile::tempdir().unwrap();
     let csv = dir.path().join("part.csv");
     let gmap = dir.path().join("part.gmap");
-    ok(&[
-        "sample",
-        "--shape",
-        "data/part.csv",
-        "--samples",
-        "60",
-        "--radius",
-        "7",
-        "-o",
-        s(&csv),
-    ]);
+    ok(&["sample", "--shape", "data/part.csv", "--samples", "60", "--radius", "7", "-o", s(&csv)]);
     let text = std::fs::read_to_string(&csv).unwrap();
     assert!(text.starts_with("s,x,y,nx,ny,reachable"));
     assert!(
-        text.lines()
-            .skip(1)
-            .any(|l| l.split(',').nth(5) == Some("0")),
+        text.lines().skip(1).any(|l| l.split(',').nth(5) == Some("0")),
         "the bundled part has unreachable contacts"
     );
     ok(&[
@@ -83,8 +57,7 @@ fn sample_generate_stats_list_render_export() {
         "-o",
         s(&gmap),
     ]);
-    let stats: serde_json::Value =
-        serde_json::from_str(&ok(&["stats", s(&gmap), "--json"])).unwrap();
+    let stats: serde_json::Value = serde_json::from_str(&ok(&["stats", s(&gmap), "--json"])).unwrap();
     assert_eq!(stats["n"], 60);
     assert_eq!(stats["fingers"], 3);
     assert_eq!(stats["params"]["mu"], 0.3);
@@ -100,23 +73,11 @@ fn sample_generate_stats_list_render_export() {
         assert!(v.len() == 3 && v[0] < v[1] && v[1] < v[2], "{line}");
     }
     let d3 = ok(&["list", s(&gmap), "--map", "D3"]);
-    assert_eq!(
-        d3.lines().count() as u64,
-        stats["counts"]["D3"].as_u64().unwrap()
-    );
+    assert_eq!(d3.lines().count() as u64, stats["counts"]["D3"].as_u64().unwrap());
     let png = dir.path().join("m2.png");
     ok(&["render", s(&gmap), "--map", "M2", "-o", s(&png)]);
     assert_eq!(&std::fs::read(&png).unwrap()[1..4], b"PNG");
-    ok(&[
-        "render",
-        s(&gmap),
-        "--map",
-        "D3",
-        "--removed",
-        "5",
-        "-o",
-        s(&png),
-    ]);
+    ok(&["render", s(&gmap), "--map", "D3", "--removed", "5", "-o", s(&png)]);
     ok(&["export", s(&gmap), "--npy", s(&dir.path().join("npy"))]);
     assert!(dir.path().join("npy/D3.npy").exists());
     // --shape directly, and the analytic shapes.
@@ -156,17 +117,7 @@ fn sample_generate_stats_list_render_export() {
         "-o",
         s(&gmap),
     ]);
-    ok(&[
-        "sample",
-        "--shape",
-        "data/part.svg",
-        "--samples",
-        "50",
-        "--radius",
-        "7",
-        "-o",
-        s(&csv),
-    ]);
+    ok(&["sample", "--shape", "data/part.svg", "--samples", "50", "--radius", "7", "-o", s(&csv)]);
 }
 
 #[test]
@@ -181,13 +132,8 @@ fn bad_input_is_rejected_cleanly() {
     let out = s(&out);
     // generate with defaults, `extra` flag/value pairs replacing or adding to them.
     let gen = |contacts: &str, extra: &[&str], needles: &[&str]| {
-        let mut flags: Vec<(&str, &str)> = vec![
-            ("--contacts", contacts),
-            ("--fingers", "2"),
-            ("--mu", "0.3"),
-            ("--radius", "1"),
-            ("-o", out),
-        ];
+        let mut flags: Vec<(&str, &str)> =
+            vec![("--contacts", contacts), ("--fingers", "2"), ("--mu", "0.3"), ("--radius", "1"), ("-o", out)];
         for pair in extra.chunks(2) {
             match flags.iter_mut().find(|(f, _)| *f == pair[0]) {
                 Some(slot) => slot.1 = pair[1],
@@ -208,96 +154,35 @@ fn bad_input_is_rejected_cleanly() {
         &[],
         &["malformed.csv:3", "'abc' is not a number"],
     );
+    gen(&write("nan.csv", "s,x,y,nx,ny\n0,1,0,1,0\n1,NaN,0,1,0\n"), &[], &["nan.csv:3", "not finite"]);
+    gen(&write("inf.csv", "s,x,y,nx,ny\n0,1,0,1,0\n1,inf,0,1,0\n"), &[], &["inf.csv:3", "not finite"]);
+    gen(&write("cols.csv", "s,x,y,nx\n0,1,0,1\n"), &[], &["cols.csv:1", "lacks column 'ny'"]);
+    gen(&write("short.csv", "s,x,y,nx,ny\n0,1,0,1,0\n1,0,1\n"), &[], &["short.csv:3", "columns"]);
     gen(
-        &write("nan.csv", "s,x,y,nx,ny\n0,1,0,1,0\n1,NaN,0,1,0\n"),
-        &[],
-        &["nan.csv:3", "not finite"],
-    );
-    gen(
-        &write("inf.csv", "s,x,y,nx,ny\n0,1,0,1,0\n1,inf,0,1,0\n"),
-        &[],
-        &["inf.csv:3", "not finite"],
-    );
-    gen(
-        &write("cols.csv", "s,x,y,nx\n0,1,0,1\n"),
-        &[],
-        &["cols.csv:1", "lacks column 'ny'"],
-    );
-    gen(
-        &write("short.csv", "s,x,y,nx,ny\n0,1,0,1,0\n1,0,1\n"),
-        &[],
-        &["short.csv:3", "columns"],
-    );
-    gen(
-        &write(
-            "dup.csv",
-            "s,x,y,nx,ny\n0,1,0,1,0\n1,0,1,0,1\n2,1,0,1,0\n3,0,-1,0,-1\n",
-        ),
+        &write("dup.csv", "s,x,y,nx,ny\n0,1,0,1,0\n1,0,1,0,1\n2,1,0,1,0\n3,0,-1,0,-1\n"),
         &[],
         &["dup.csv:4", "repeats contact 0"],
     );
-    gen(
-        &write(
-            "normal.csv",
-            "s,x,y,nx,ny\n0,1,0,2,0\n1,0,1,0,1\n2,-1,0,-1,0\n",
-        ),
-        &[],
-        &["normal.csv:2", "length 2"],
-    );
+    gen(&write("normal.csv", "s,x,y,nx,ny\n0,1,0,2,0\n1,0,1,0,1\n2,-1,0,-1,0\n"), &[], &["normal.csv:2", "length 2"]);
     gen(&write("empty.csv", ""), &[], &["empty.csv", "header"]);
     gen(&good, &["--fingers", "5"], &["--fingers", "1..=4"]);
     gen(&good, &["--fingers", "0"], &["--fingers", "1..=4"]);
     let three = write("three.csv", "s,x,y,nx,ny\n0,1,0,1,0\n2,-0.5,0.8660254037844386,-0.5,0.8660254037844386\n4,-0.5,-0.8660254037844386,-0.5,-0.8660254037844386\n");
-    gen(
-        &three,
-        &["--fingers", "4", "--radius", "0.1"],
-        &["at least as many contacts", "has 3"],
-    );
+    gen(&three, &["--fingers", "4", "--radius", "0.1"], &["at least as many contacts", "has 3"]);
     gen(&good, &["--mu", "-0.1"], &["--mu"]);
     gen(&good, &["--adhesion", "-1"], &["--adhesion"]);
     gen(&good, &["--radius", "0"], &["--radius"]);
     gen(&good, &["--wext", "1,2"], &["--wext"]);
     gen(&good, &["--adhesion-model", "magic"], &["--adhesion-model"]);
     gen(&good, &["--backend", "quantum"], &["--backend"]);
-    gen(
-        &dir.path().join("missing.csv").to_string_lossy(),
-        &[],
-        &["missing.csv", "No such file"],
-    );
-    gen(
-        dir.path().to_str().unwrap(),
-        &[],
-        &[dir.path().to_str().unwrap()],
-    );
+    gen(&dir.path().join("missing.csv").to_string_lossy(), &[], &["missing.csv", "No such file"]);
+    gen(dir.path().to_str().unwrap(), &[], &[dir.path().to_str().unwrap()]);
     let bowtie = write("bowtie.csv", "x,y\n0,0\n10,10\n10,0\n0,10\n");
     fails(
-        &[
-            "sample",
-            "--shape",
-            &bowtie,
-            "--samples",
-            "20",
-            "--radius",
-            "1",
-            "-o",
-            out,
-        ],
+        &["sample", "--shape", &bowtie, "--samples", "20", "--radius", "1", "-o", out],
         &["bowtie.csv", "intersects itself"],
     );
-    fails(
-        &[
-            "sample",
-            "--shape",
-            "circle:abc",
-            "--samples",
-            "20",
-            "--radius",
-            "1",
-            "-o",
-            out,
-        ],
-        &["--shape"],
-    );
+    fails(&["sample", "--shape", "circle:abc", "--samples", "20", "--radius", "1", "-o", out], &["--shape"]);
     // Map-file commands.
     let gmap = dir.path().join("g.gmap");
     ok(&[
@@ -315,21 +200,9 @@ fn bad_input_is_rejected_cleanly() {
         "-o",
         s(&gmap),
     ]);
-    fails(
-        &["list", s(&gmap), "--map", "X9"],
-        &["X9", "not a map name"],
-    );
+    fails(&["list", s(&gmap), "--map", "X9"], &["X9", "not a map name"]);
     fails(&["list", s(&gmap), "--map", "M3"], &["M3 is not in"]);
-    fails(
-        &["render", s(&gmap), "--map", "D2", "-o", out],
-        &["no pair picture"],
-    );
-    fails(
-        &["stats", &write("junk.gmap", "hello")],
-        &["junk.gmap", "truncated"],
-    );
-    fails(
-        &["stats", &dir.path().join("nope.gmap").to_string_lossy()],
-        &["nope.gmap"],
-    );
+    fails(&["render", s(&gmap), "--map", "D2", "-o", out], &["no pair picture"]);
+    fails(&["stats", &write("junk.gmap", "hello")], &["junk.gmap", "truncated"]);
+    fails(&["stats", &dir.path().join("nope.gmap").to_string_lossy()], &["nope.gmap"]);
 }

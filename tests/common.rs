@@ -14,11 +14,7 @@ pub(crate) fn random_part(rng: &mut fastrand::Rng, n: usize, radius: f64) -> Con
     let mut spec = format!("fourier:{r}");
     for _ in 0..harmonics {
         let amp = 0.25 / harmonics as f64;
-        spec += &format!(
-            ",{},{}",
-            amp * (2.0 * rng.f64() - 1.0),
-            amp * (2.0 * rng.f64() - 1.0)
-        );
+        spec += &format!(",{},{}", amp * (2.0 * rng.f64() - 1.0), amp * (2.0 * rng.f64() - 1.0));
     }
     Shape::parse(&spec).unwrap().sample(n, radius).unwrap()
 }
@@ -28,17 +24,9 @@ pub(crate) fn random_params(rng: &mut fastrand::Rng, adhesion: bool, wext: bool)
     Params {
         mu: [0.05, 0.2, 0.3, 0.6, 1.0, 1.5][rng.usize(..6)] * (0.8 + 0.4 * rng.f64()),
         pull_off: if adhesion { 0.1 + 5.0 * rng.f64() } else { 0.0 },
-        adhesion_model: if rng.bool() {
-            AdhesionModel::Exact
-        } else {
-            AdhesionModel::Eq7
-        },
+        adhesion_model: if rng.bool() { AdhesionModel::Exact } else { AdhesionModel::Eq7 },
         wext: if wext {
-            [
-                2.0 * rng.f64() - 1.0,
-                2.0 * rng.f64() - 1.0,
-                20.0 * (2.0 * rng.f64() - 1.0),
-            ]
+            [2.0 * rng.f64() - 1.0, 2.0 * rng.f64() - 1.0, 20.0 * (2.0 * rng.f64() - 1.0)]
         } else {
             [0.0; 3]
         },
@@ -52,16 +40,13 @@ pub(crate) fn all_maps(problem: &Problem, fingers: usize) -> BTreeMap<MapId, Vec
 }
 
 /// Every map of `fingers` fingers, by `backend`.
-pub(crate) fn all_maps_with(
-    backend: &dyn Backend,
-    problem: &Problem,
-    fingers: usize,
-) -> BTreeMap<MapId, Vec<u32>> {
+pub(crate) fn all_maps_with(backend: &dyn Backend, problem: &Problem, fingers: usize) -> BTreeMap<MapId, Vec<u32>> {
+    let filler = backend.prepare(problem).unwrap();
     MapId::all_for(fingers)
         .into_iter()
         .map(|id| {
             let mut words = vec![0u32; id.word_count(problem.n()).unwrap() as usize];
-            backend.fill(problem, id, 0, &mut words).unwrap();
+            filler.fill(id, 0, &mut words).unwrap();
             (id, words)
         })
         .collect()
@@ -94,16 +79,9 @@ impl<'a> Oracle<'a> {
             cy += (p[1] + q[1]) * cr;
         }
         let origin = [cx / (3.0 * a), cy / (3.0 * a)];
-        let l = pts
-            .iter()
-            .map(|p| ((p[0] - origin[0]).powi(2) + (p[1] - origin[1]).powi(2)).sqrt())
-            .fold(0.0, f64::max);
-        Oracle {
-            contacts,
-            params,
-            origin,
-            l,
-        }
+        let l =
+            pts.iter().map(|p| ((p[0] - origin[0]).powi(2) + (p[1] - origin[1]).powi(2)).sqrt()).fold(0.0, f64::max);
+        Oracle { contacts, params, origin, l }
     }
 
     fn wrench(&self, i: u32, f: [f64; 2]) -> [f64; 3] {
@@ -127,8 +105,7 @@ impl<'a> Oracle<'a> {
             && (0..t.len()).all(|a| {
                 (a + 1..t.len()).all(|b| {
                     let (p, q) = (c(t[a]), c(t[b]));
-                    t[a] != t[b]
-                        && (p.0 - q.0).powi(2) + (p.1 - q.1).powi(2) >= 4.0 * r * r * (1.0 - 1e-12)
+                    t[a] != t[b] && (p.0 - q.0).powi(2) + (p.1 - q.1).powi(2) >= 4.0 * r * r * (1.0 - 1e-12)
                 })
             })
     }

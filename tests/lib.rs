@@ -4,6 +4,7 @@ mod common;
 
 mod cli;
 mod oracle;
+mod parity;
 mod properties;
 mod store;
 mod tiles;

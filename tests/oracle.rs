@@ -9,26 +9,12 @@ use std::f64::consts::PI;
 /// SPEC §1: circle, no adhesion, k = 2: {i, j} ∈ M_2 iff |Δ − π| ≤ 2·atan(µ) and feasible.
 #[test]
 fn circle_two_finger_oracle() {
-    for (n, mu, r) in [
-        (72, 0.3, 7.0),
-        (90, 0.05, 2.0),
-        (64, 1.2, 5.0),
-        (101, 0.0, 1.0),
-        (64, 0.0, 3.0),
-        (48, 0.5, 20.0),
-    ] {
+    for (n, mu, r) in
+        [(72, 0.3, 7.0), (90, 0.05, 2.0), (64, 1.2, 5.0), (101, 0.0, 1.0), (64, 0.0, 3.0), (48, 0.5, 20.0)]
+    {
         let radius = 50.0;
-        let contacts = Shape::parse(&format!("circle:{radius}"))
-            .unwrap()
-            .sample(n, r)
-            .unwrap();
-        let params = Params {
-            mu,
-            pull_off: 0.0,
-            adhesion_model: Default::default(),
-            wext: [0.0; 3],
-            radius: r,
-        };
+        let contacts = Shape::parse(&format!("circle:{radius}")).unwrap().sample(n, r).unwrap();
+        let params = Params { mu, pull_off: 0.0, adhesion_model: Default::default(), wext: [0.0; 3], radius: r };
         let problem = Problem::new(&contacts, params);
         let maps = all_maps(&problem, 2);
         let b = Binomials::new(n);
@@ -39,18 +25,10 @@ fn circle_two_finger_oracle() {
             let feasible = chord >= 2.0 * r * (1.0 - 1e-9);
             let want = feasible && (delta - PI).abs() <= 2.0 * mu.atan() + 1e-12;
             expected += want as u64;
-            assert_eq!(
-                bit(&maps[&MapId::m(2)], bit_idx),
-                want,
-                "n={n} mu={mu} {t:?}"
-            );
+            assert_eq!(bit(&maps[&MapId::m(2)], bit_idx), want, "n={n} mu={mu} {t:?}");
         });
         assert_eq!(count(&maps[&MapId::m(2)]), expected);
-        assert_eq!(
-            count(&maps[&MapId::m(1)]),
-            0,
-            "without adhesion M_1 is empty"
-        );
+        assert_eq!(count(&maps[&MapId::m(1)]), 0, "without adhesion M_1 is empty");
     }
 }
 
@@ -75,19 +53,11 @@ fn reference_matches_lp_oracle() {
             let bits = 0..id.bit_count(n).unwrap();
             match id.kind {
                 MapKind::Equilibrium => walk_equilibrium(&b, id.k, bits, |i, t| {
-                    assert_eq!(
-                        bit(words, i),
-                        oracle.equilibrium(t),
-                        "case {case} {id} {t:?} {params:?}"
-                    );
+                    assert_eq!(bit(words, i), oracle.equilibrium(t), "case {case} {id} {t:?} {params:?}");
                     checked += 1;
                 }),
                 MapKind::Regrasp => walk_regrasp(&b, id.k, bits, |i, rest, rho| {
-                    assert_eq!(
-                        bit(words, i),
-                        oracle.regrasp(rest, rho),
-                        "case {case} {id} {rest:?} {rho} {params:?}"
-                    );
+                    assert_eq!(bit(words, i), oracle.regrasp(rest, rho), "case {case} {id} {rest:?} {rho} {params:?}");
                     checked += 1;
                 }),
             }
@@ -95,10 +65,7 @@ fn reference_matches_lp_oracle() {
         }
     }
     assert!(checked > 50_000, "checked {checked}");
-    assert!(
-        members > 1_000,
-        "too few members ({members}) for the comparison to mean much"
-    );
+    assert!(members > 1_000, "too few members ({members}) for the comparison to mean much");
 }
 
 /// M_4 and D_4 against the oracle on a few random tuples each (full maps are large).
@@ -116,17 +83,8 @@ fn four_finger_maps_match_lp_oracle() {
         walk_equilibrium(&b, 4, 0..MapId::m(4).bit_count(16).unwrap(), |i, t| {
             assert_eq!(bit(&maps[&MapId::m(4)], i), oracle.equilibrium(t), "{t:?}");
         });
-        walk_regrasp(
-            &b,
-            4,
-            0..MapId::d(4).bit_count(16).unwrap(),
-            |i, rest, rho| {
-                assert_eq!(
-                    bit(&maps[&MapId::d(4)], i),
-                    oracle.regrasp(rest, rho),
-                    "{rest:?} {rho}"
-                );
-            },
-        );
+        walk_regrasp(&b, 4, 0..MapId::d(4).bit_count(16).unwrap(), |i, rest, rho| {
+            assert_eq!(bit(&maps[&MapId::d(4)], i), oracle.regrasp(rest, rho), "{rest:?} {rho}");
+        });
     }
 }

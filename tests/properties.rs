@@ -27,10 +27,7 @@ fn monotone_in_mu_without_adhesion() {
             let maps = all_maps(&Problem::new(&contacts, params), 3);
             if let Some(p) = &prev {
                 for id in MapId::all_for(3) {
-                    assert!(
-                        subset(&p[&id], &maps[&id]),
-                        "seed {seed} {id} not monotone at µ = {mu}"
-                    );
+                    assert!(subset(&p[&id], &maps[&id]), "seed {seed} {id} not monotone at µ = {mu}");
                 }
             }
             prev = Some(maps);
@@ -65,19 +62,9 @@ fn superset_property_when_unloaded() {
 
 fn transformed(set: &ContactSet, angle: f64, shift: Vec2) -> ContactSet {
     let rot = nalgebra::Rotation2::new(angle);
-    let contacts = set
-        .contacts
-        .iter()
-        .map(|c| Contact {
-            p: rot * c.p + shift,
-            normal: rot * c.normal,
-            ..*c
-        })
-        .collect();
-    ContactSet {
-        contacts,
-        perimeter: set.perimeter,
-    }
+    let contacts =
+        set.contacts.iter().map(|c| Contact { p: rot * c.p + shift, normal: rot * c.normal, ..*c }).collect();
+    ContactSet { contacts, perimeter: set.perimeter }
 }
 
 #[test]
@@ -119,11 +106,7 @@ fn pull_off_value_does_not_matter_without_external_wrench() {
         params.pull_off = 0.5;
         let small = all_maps(&Problem::new(&contacts, params), 3);
         params.pull_off = 10.0;
-        assert_eq!(
-            small,
-            all_maps(&Problem::new(&contacts, params), 3),
-            "seed {seed}"
-        );
+        assert_eq!(small, all_maps(&Problem::new(&contacts, params), 3), "seed {seed}");
     }
 }
 
@@ -136,11 +119,7 @@ fn adhesion_makes_every_feasible_tuple_an_equilibrium() {
         let (n, b) = (contacts.len(), Binomials::new(contacts.len()));
         for k in 1..=3 {
             walk_equilibrium(&b, k, 0..MapId::m(k).bit_count(n).unwrap(), |i, t| {
-                assert_eq!(
-                    bit(&maps[&MapId::m(k)], i),
-                    feasible(&problem, t),
-                    "M{k} {t:?}"
-                );
+                assert_eq!(bit(&maps[&MapId::m(k)], i), feasible(&problem, t), "M{k} {t:?}");
             });
         }
     }
@@ -153,19 +132,12 @@ fn regrasp_without_adhesion_is_feasible_rest_in_equilibrium() {
         let problem = Problem::new(&contacts, params);
         let maps = all_maps(&problem, 3);
         let (n, b) = (contacts.len(), Binomials::new(contacts.len()));
-        walk_regrasp(
-            &b,
-            3,
-            0..MapId::d(3).bit_count(n).unwrap(),
-            |i, rest, rho| {
-                let mut all = vec![rest[0], rest[1], rho];
-                all.sort_unstable();
-                let want = !rest.contains(&rho)
-                    && feasible(&problem, &all)
-                    && bit(&maps[&MapId::m(2)], b.rank(rest));
-                assert_eq!(bit(&maps[&MapId::d(3)], i), want, "{rest:?} {rho}");
-            },
-        );
+        walk_regrasp(&b, 3, 0..MapId::d(3).bit_count(n).unwrap(), |i, rest, rho| {
+            let mut all = vec![rest[0], rest[1], rho];
+            all.sort_unstable();
+            let want = !rest.contains(&rho) && feasible(&problem, &all) && bit(&maps[&MapId::m(2)], b.rank(rest));
+            assert_eq!(bit(&maps[&MapId::d(3)], i), want, "{rest:?} {rho}");
+        });
     }
 }
 
@@ -189,8 +161,5 @@ fn eq7_is_a_subset_of_exact() {
             }
         }
     }
-    assert!(
-        strict > 0,
-        "the two models never differed: the test would not notice a mix-up"
-    );
+    assert!(strict > 0, "the two models never differed: the test would not notice a mix-up");
 }

@@ -16,12 +16,7 @@ fn small_file(dir: &Path) -> (PathBuf, gaitmap::model::ContactSet, gaitmap::mode
     let mut params = random_params(&mut rng, true, true);
     params.radius = 4.0;
     let path = dir.join("m.gmap");
-    let req = Request {
-        contacts: &contacts,
-        params,
-        fingers: 3,
-        shape: None,
-    };
+    let req = Request { contacts: &contacts, params, fingers: 3, shape: None };
     generate(&req, &Reference, &path, &|_| {}, &AtomicBool::new(false)).unwrap();
     (path, contacts, params)
 }
@@ -39,22 +34,11 @@ fn round_trip_is_exact_and_deterministic() {
     assert_eq!(file.meta().params, params);
     // Same input ⇒ byte-identical file.
     let again = dir.path().join("again.gmap");
-    let req = Request {
-        contacts: &contacts,
-        params,
-        fingers: 3,
-        shape: None,
-    };
+    let req = Request { contacts: &contacts, params, fingers: 3, shape: None };
     generate(&req, &Reference, &again, &|_| {}, &AtomicBool::new(false)).unwrap();
-    assert_eq!(
-        std::fs::read(&path).unwrap(),
-        std::fs::read(&again).unwrap()
-    );
+    assert_eq!(std::fs::read(&path).unwrap(), std::fs::read(&again).unwrap());
     // No temporary files are left behind.
-    let names: Vec<_> = std::fs::read_dir(dir.path())
-        .unwrap()
-        .map(|e| e.unwrap().file_name())
-        .collect();
+    let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert_eq!(names.len(), 2, "{names:?}");
 }
 
@@ -66,10 +50,7 @@ fn open_err(bytes: &[u8], dir: &Path) -> String {
         Err(e) => {
             assert!(matches!(e, Error::Format { .. }), "{e:?}");
             let msg = e.to_string();
-            assert!(
-                msg.contains("bad.gmap"),
-                "message does not name the file: {msg}"
-            );
+            assert!(msg.contains("bad.gmap"), "message does not name the file: {msg}");
             msg
         }
     }
@@ -84,11 +65,7 @@ fn every_flipped_byte_is_detected() {
         let mut bad = good.clone();
         bad[i] ^= 0x10;
         let msg = open_err(&bad, dir.path());
-        assert!(
-            !msg.is_empty(),
-            "flipping byte {i} of {} went unnoticed",
-            good.len()
-        );
+        assert!(!msg.is_empty(), "flipping byte {i} of {} went unnoticed", good.len());
     }
 }
 
@@ -126,8 +103,7 @@ fn npy_export_writes_words_and_sidecar() {
     assert!(header.contains("'<u4'"), "{header}");
     let words: &[u8] = bytemuck::cast_slice(file.map(MapId::m(3)).unwrap().words);
     assert_eq!(&m3[10 + header_len..], words);
-    let meta: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(out.join("meta.json")).unwrap()).unwrap();
+    let meta: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("meta.json")).unwrap()).unwrap();
     assert_eq!(meta["maps"]["M3"]["bit_count"], 1140);
     assert_eq!(meta["meta"]["n"], 20);
 }

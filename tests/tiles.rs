@@ -13,6 +13,7 @@ fn tiled_fill_equals_whole_fill() {
     params.radius = 4.0;
     let problem = Problem::new(&contacts, params);
     let whole = all_maps(&problem, 3);
+    let filler = Reference.prepare(&problem).unwrap();
     for id in MapId::all_for(3) {
         let total = id.word_count(37).unwrap();
         for tile in [1u64, 3, 7, 64] {
@@ -20,7 +21,7 @@ fn tiled_fill_equals_whole_fill() {
             let mut first = 0;
             while first < total {
                 let mut buf = vec![0u32; tile.min(total - first) as usize];
-                Reference.fill(&problem, id, first, &mut buf).unwrap();
+                filler.fill(id, first, &mut buf).unwrap();
                 joined.extend(buf);
                 first += tile;
             }

@@ -1,9 +1,11 @@
 //! Backends fill the words of a tile of one map. They know nothing of files or the CLI; the
 //! generation driver ([`crate::generate`]) streams their tiles into a map file.
 
+mod cpu;
 mod reference;
 mod walk;
 
+pub use cpu::Cpu;
 pub use reference::Reference;
 pub use walk::{walk_equilibrium, walk_regrasp};
 
@@ -11,7 +13,8 @@ use crate::index::MapId;
 use crate::model::Problem;
 use crate::{Error, Result};
 
-/// Something that decides every tuple of a word range of a map.
+/// A way of computing maps. [`Backend::prepare`] does the per-problem work once (tables,
+/// uploads); the returned [`Filler`] then fills tiles.
 pub trait Backend: Sync {
     /// Name as given to `--backend`.
     fn name(&self) -> &'static str;
@@ -20,9 +23,15 @@ pub trait Backend: Sync {
     /// responsive progress bar and bounded memory).
     fn tile_words(&self) -> u64;
 
+    /// Per-problem setup.
+    fn prepare<'a>(&self, problem: &'a Problem) -> Result<Box<dyn Filler + 'a>>;
+}
+
+/// Fills tiles of the maps of one prepared problem.
+pub trait Filler: Sync {
     /// Fill `out` with words `first_word..first_word + out.len()` of map `id`. `out` is
     /// zeroed by the caller; bits past the map's end must stay zero.
-    fn fill(&self, problem: &Problem, id: MapId, first_word: u64, out: &mut [u32]) -> Result<()>;
+    fn fill(&self, id: MapId, first_word: u64, out: &mut [u32]) -> Result<()>;
 }
 
 /// The backends this build can offer, by `--backend` name.
@@ -33,9 +42,6 @@ pub fn select(name: &str) -> Result<Box<dyn Backend>> {
             backend: name.into(),
             msg: "not built into this version yet; use --backend reference".into(),
         }),
-        other => Err(Error::param(
-            "--backend",
-            format!("'{other}' (expected auto, gpu, cpu or reference)"),
-        )),
+        other => Err(Error::param("--backend", format!("'{other}' (expected auto, gpu, cpu or reference)"))),
     }
 }

@@ -17,12 +17,7 @@ pub fn walk_equilibrium(b: &Binomials, k: usize, bits: Range<u64>, mut f: impl F
 }
 
 /// Call `f(bit, rest, removed)` for every D_k bit in `bits` (bit = rank(rest)·n + removed).
-pub fn walk_regrasp(
-    b: &Binomials,
-    k: usize,
-    bits: Range<u64>,
-    mut f: impl FnMut(u64, &[u32], u32),
-) {
+pub fn walk_regrasp(b: &Binomials, k: usize, bits: Range<u64>, mut f: impl FnMut(u64, &[u32], u32)) {
     if bits.is_empty() {
         return;
     }

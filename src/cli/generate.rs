@@ -42,24 +42,17 @@ pub(crate) struct Input {
 
 impl Input {
     /// Load or sample the contacts and validate everything into a request.
-    pub(crate) fn contacts_and_params(
-        &self,
-    ) -> Result<(gaitmap::model::ContactSet, Params, Option<String>)> {
+    pub(crate) fn contacts_and_params(&self) -> Result<(gaitmap::model::ContactSet, Params, Option<String>)> {
         let wext: Vec<f64> = self
             .wext
             .split(',')
             .map(|v| {
-                v.trim().parse::<f64>().map_err(|_| {
-                    Error::param(
-                        "--wext",
-                        format!("'{v}' is not a number (expected FX,FY,TZ)"),
-                    )
-                })
+                v.trim()
+                    .parse::<f64>()
+                    .map_err(|_| Error::param("--wext", format!("'{v}' is not a number (expected FX,FY,TZ)")))
             })
             .collect::<Result<_>>()?;
-        let wext: [f64; 3] = wext
-            .try_into()
-            .map_err(|_| Error::param("--wext", "expected three values FX,FY,TZ"))?;
+        let wext: [f64; 3] = wext.try_into().map_err(|_| Error::param("--wext", "expected three values FX,FY,TZ"))?;
         let params = Params {
             mu: self.mu,
             pull_off: self.adhesion,
@@ -71,19 +64,10 @@ impl Input {
         match (&self.contacts, &self.shape) {
             (Some(path), _) => Ok((contacts_csv::read(path)?, params, None)),
             (None, Some(spec)) => {
-                let n = self
-                    .samples
-                    .ok_or_else(|| Error::param("--samples", "required with --shape"))?;
-                Ok((
-                    Shape::parse(spec)?.sample(n, self.radius)?,
-                    params,
-                    Some(spec.clone()),
-                ))
+                let n = self.samples.ok_or_else(|| Error::param("--samples", "required with --shape"))?;
+                Ok((Shape::parse(spec)?.sample(n, self.radius)?, params, Some(spec.clone())))
             }
-            (None, None) => Err(Error::param(
-                "--contacts",
-                "give --contacts FILE or --shape SPEC --samples N",
-            )),
+            (None, None) => Err(Error::param("--contacts", "give --contacts FILE or --shape SPEC --samples N")),
         }
     }
 }
@@ -102,28 +86,19 @@ pub(crate) struct Args {
 
 pub(crate) fn run(a: Args) -> Result<()> {
     let (contacts, params, shape) = a.input.contacts_and_params()?;
-    let req = Request {
-        contacts: &contacts,
-        params,
-        fingers: a.input.fingers,
-        shape,
-    };
+    let req = Request { contacts: &contacts, params, fingers: a.input.fingers, shape };
     req.validate()?;
     let backend = backend::select(&a.backend)?;
     let bar = ProgressBar::new(total_bits(contacts.len(), req.fingers));
     bar.set_style(
-        ProgressStyle::with_template("{spinner} {msg} [{bar:40}] {percent}% {human_pos}/{human_len} tuples, {per_sec}, eta {eta}")
-            .expect("valid template"),
+        ProgressStyle::with_template(
+            "{spinner} {msg} [{bar:40}] {percent}% {human_pos}/{human_len} tuples, {per_sec}, eta {eta}",
+        )
+        .expect("valid template"),
     );
     bar.set_message(format!("generating with {}", backend.name()));
     let start = std::time::Instant::now();
-    let counts = generate(
-        &req,
-        backend.as_ref(),
-        &a.output,
-        &|done| bar.set_position(done),
-        &INTERRUPTED,
-    );
+    let counts = generate(&req, backend.as_ref(), &a.output, &|done| bar.set_position(done), &INTERRUPTED);
     bar.finish_and_clear();
     let counts = counts?;
     let summary: Vec<String> = counts.iter().map(|(k, v)| format!("|{k}| = {v}")).collect();

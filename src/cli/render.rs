@@ -34,13 +34,9 @@ pub(crate) fn run(a: Args) -> Result<()> {
     let meta = file.meta();
     let n = meta.n;
     let check = |name: &str, v: Option<usize>| -> Result<usize> {
-        let v =
-            v.ok_or_else(|| Error::param(name, format!("{id} needs {name} IDX to pick a slice")))?;
+        let v = v.ok_or_else(|| Error::param(name, format!("{id} needs {name} IDX to pick a slice")))?;
         if v >= n {
-            return Err(Error::param(
-                name,
-                format!("{v} (the file has contacts 0..{})", n - 1),
-            ));
+            return Err(Error::param(name, format!("{v} (the file has contacts 0..{})", n - 1)));
         }
         Ok(v)
     };
@@ -58,34 +54,22 @@ pub(crate) fn run(a: Args) -> Result<()> {
     };
     let img = match (id.kind, id.k) {
         (MapKind::Equilibrium, 2) => {
-            pic.title = format!(
-                "M2, N = {n}, mu = {}, f_po = {}",
-                meta.params.mu, meta.params.pull_off
-            );
-            pair_map(&pic, |i, j| {
-                view.contains(&sorted(vec![i as u32, j as u32])) == Some(true)
-            })
+            pic.title = format!("M2, N = {n}, mu = {}, f_po = {}", meta.params.mu, meta.params.pull_off);
+            pair_map(&pic, |i, j| view.contains(&sorted(vec![i as u32, j as u32])) == Some(true))
         }
         (MapKind::Equilibrium, 3) => {
             let f = check("--fixed", a.fixed)?;
             pic.title = format!("M3 with finger 3 at {f}, N = {n}, mu = {}", meta.params.mu);
             pic.marked = Some(f);
             pair_map(&pic, |i, j| {
-                i != f
-                    && j != f
-                    && view.contains(&sorted(vec![i as u32, j as u32, f as u32])) == Some(true)
+                i != f && j != f && view.contains(&sorted(vec![i as u32, j as u32, f as u32])) == Some(true)
             })
         }
         (MapKind::Regrasp, 3) => {
             let rho = check("--removed", a.removed)?;
-            pic.title = format!(
-                "D3 removing {rho}, N = {n}, mu = {}, f_po = {}",
-                meta.params.mu, meta.params.pull_off
-            );
+            pic.title = format!("D3 removing {rho}, N = {n}, mu = {}, f_po = {}", meta.params.mu, meta.params.pull_off);
             pic.marked = Some(rho);
-            pair_map(&pic, |i, j| {
-                view.contains_regrasp(&sorted(vec![i as u32, j as u32]), rho as u32) == Some(true)
-            })
+            pair_map(&pic, |i, j| view.contains_regrasp(&sorted(vec![i as u32, j as u32]), rho as u32) == Some(true))
         }
         _ => {
             return Err(Error::param(
@@ -98,11 +82,6 @@ pub(crate) fn run(a: Args) -> Result<()> {
     img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
         .map_err(|e| Error::param("--output", format!("PNG encoding failed: {e}")))?;
     gaitmap::store::write_atomic(&a.output, &png)?;
-    eprintln!(
-        "wrote {} ({}×{})",
-        a.output.display(),
-        img.width(),
-        img.height()
-    );
+    eprintln!("wrote {} ({}×{})", a.output.display(), img.width(), img.height());
     Ok(())
 }

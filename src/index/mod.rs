@@ -44,11 +44,7 @@ impl Binomials {
     /// Colex rank of an ascending tuple.
     #[inline]
     pub fn rank(&self, tuple: &[u32]) -> u64 {
-        tuple
-            .iter()
-            .enumerate()
-            .map(|(j, &i)| self.c(i as usize, j + 1))
-            .sum()
+        tuple.iter().enumerate().map(|(j, &i)| self.c(i as usize, j + 1)).sum()
     }
 
     /// The ascending k-tuple of colex rank `rank` (inverse of [`Binomials::rank`]).
@@ -126,18 +122,12 @@ pub struct MapId {
 impl MapId {
     /// M_k.
     pub fn m(k: usize) -> Self {
-        MapId {
-            kind: MapKind::Equilibrium,
-            k,
-        }
+        MapId { kind: MapKind::Equilibrium, k }
     }
 
     /// D_k.
     pub fn d(k: usize) -> Self {
-        MapId {
-            kind: MapKind::Regrasp,
-            k,
-        }
+        MapId { kind: MapKind::Regrasp, k }
     }
 
     /// Number of bits of this map over `n` contacts, `None` on overflow.
@@ -180,12 +170,8 @@ impl std::str::FromStr for MapId {
     type Err = crate::Error;
 
     fn from_str(s: &str) -> crate::Result<Self> {
-        let bad = || {
-            crate::Error::param(
-                "map",
-                format!("'{s}' is not a map name (expected M1..M{MAX_K} or D2..D{MAX_K})"),
-            )
-        };
+        let bad =
+            || crate::Error::param("map", format!("'{s}' is not a map name (expected M1..M{MAX_K} or D2..D{MAX_K})"));
         let mut chars = s.chars();
         let kind = match chars.next().map(|c| c.to_ascii_uppercase()) {
             Some('M') => MapKind::Equilibrium,

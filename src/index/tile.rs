@@ -31,11 +31,7 @@ pub struct TileIter {
 impl TileIter {
     /// Tiles covering `words`, each at most `tile_words` long.
     pub fn new(words: Range<u64>, tile_words: u64) -> Self {
-        TileIter {
-            next: words.start,
-            end: words.end,
-            tile_words: tile_words.max(1),
-        }
+        TileIter { next: words.start, end: words.end, tile_words: tile_words.max(1) }
     }
 }
 
@@ -47,10 +43,7 @@ impl Iterator for TileIter {
             return None;
         }
         let words = self.tile_words.min(self.end - self.next);
-        let t = Tile {
-            first_word: self.next,
-            words,
-        };
+        let t = Tile { first_word: self.next, words };
         self.next += words;
         Some(t)
     }
@@ -64,20 +57,8 @@ mod tests {
     fn tiles_cover_exactly_once() {
         let tiles: Vec<Tile> = TileIter::new(3..20, 5).collect();
         assert_eq!(tiles.len(), 4);
-        assert_eq!(
-            tiles[0],
-            Tile {
-                first_word: 3,
-                words: 5
-            }
-        );
-        assert_eq!(
-            tiles[3],
-            Tile {
-                first_word: 18,
-                words: 2
-            }
-        );
+        assert_eq!(tiles[0], Tile { first_word: 3, words: 5 });
+        assert_eq!(tiles[3], Tile { first_word: 18, words: 2 });
         assert_eq!(tiles[3].bits(18 * 32 + 7), 576..583);
     }
 }

@@ -20,11 +20,7 @@ pub fn read(path: &Path) -> Result<ContactSet> {
 
 /// Parse contact-set CSV text; `path` is only used in messages.
 pub fn parse(text: &str, path: &Path) -> Result<ContactSet> {
-    let at = |line: usize, msg: String| Error::Parse {
-        path: path.to_path_buf(),
-        line,
-        msg,
-    };
+    let at = |line: usize, msg: String| Error::Parse { path: path.to_path_buf(), line, msg };
     let mut lines = text.lines().enumerate().filter(|(_, l)| {
         let t = l.trim();
         !t.is_empty() && !t.starts_with('#')
@@ -33,20 +29,14 @@ pub fn parse(text: &str, path: &Path) -> Result<ContactSet> {
         path: path.to_path_buf(),
         msg: "empty file: expected a header s,x,y,nx,ny[,reachable]".into(),
     })?;
-    let names: Vec<String> = header
-        .split(',')
-        .map(|h| h.trim().to_ascii_lowercase())
-        .collect();
+    let names: Vec<String> = header.split(',').map(|h| h.trim().to_ascii_lowercase()).collect();
     let col = |name: &str| names.iter().position(|n| n == name);
     let mut idx = [0usize; 5];
     for (slot, name) in idx.iter_mut().zip(REQUIRED) {
         *slot = col(name).ok_or_else(|| {
             at(
                 hline + 1,
-                format!(
-                    "header lacks column '{name}' (expected s,x,y,nx,ny[,reachable], found '{}')",
-                    header.trim()
-                ),
+                format!("header lacks column '{name}' (expected s,x,y,nx,ny[,reachable], found '{}')", header.trim()),
             )
         })?;
     }
@@ -60,26 +50,14 @@ pub fn parse(text: &str, path: &Path) -> Result<ContactSet> {
         if fields.len() != names.len() {
             return Err(at(
                 lineno,
-                format!(
-                    "expected {} columns like the header, found {}",
-                    names.len(),
-                    fields.len()
-                ),
+                format!("expected {} columns like the header, found {}", names.len(), fields.len()),
             ));
         }
         let num = |c: usize| -> Result<f64> {
             let f = fields[c];
-            let v: f64 = f.parse().map_err(|_| {
-                at(
-                    lineno,
-                    format!("column '{}': '{f}' is not a number", names[c]),
-                )
-            })?;
+            let v: f64 = f.parse().map_err(|_| at(lineno, format!("column '{}': '{f}' is not a number", names[c])))?;
             if !v.is_finite() {
-                return Err(at(
-                    lineno,
-                    format!("column '{}': '{f}' is not finite", names[c]),
-                ));
+                return Err(at(lineno, format!("column '{}': '{f}' is not finite", names[c])));
             }
             Ok(v)
         };
@@ -89,9 +67,7 @@ pub fn parse(text: &str, path: &Path) -> Result<ContactSet> {
         if (len - 1.0).abs() > NORMAL_TOL {
             return Err(at(
                 lineno,
-                format!(
-                    "normal ({nx}, {ny}) has length {len:.6}, not 1 (give the outward unit normal)"
-                ),
+                format!("normal ({nx}, {ny}) has length {len:.6}, not 1 (give the outward unit normal)"),
             ));
         }
         let reachable = match reach_col {
@@ -99,34 +75,20 @@ pub fn parse(text: &str, path: &Path) -> Result<ContactSet> {
             Some(c) => match fields[c] {
                 "1" | "true" => true,
                 "0" | "false" => false,
-                f => {
-                    return Err(at(
-                        lineno,
-                        format!("column 'reachable': '{f}' (expected 0 or 1)"),
-                    ))
-                }
+                f => return Err(at(lineno, format!("column 'reachable': '{f}' (expected 0 or 1)"))),
             },
         };
         let curvature = kappa_col.map_or(Ok(f64::NAN), num)?;
         if let Some(prev) = contacts.last() {
             if s <= prev.s {
-                return Err(at(
-                    lineno,
-                    format!("s = {s} does not increase (rows must be in arc-length order)"),
-                ));
+                return Err(at(lineno, format!("s = {s} does not increase (rows must be in arc-length order)")));
             }
         }
         let p = Vec2::new(x, y);
         if let Some(j) = seen.insert((x.to_bits(), y.to_bits()), contacts.len()) {
             return Err(at(lineno, format!("point ({x}, {y}) repeats contact {j}")));
         }
-        contacts.push(Contact {
-            s,
-            p,
-            normal: Vec2::new(nx, ny) / len,
-            curvature,
-            reachable,
-        });
+        contacts.push(Contact { s, p, normal: Vec2::new(nx, ny) / len, curvature, reachable });
     }
     if contacts.len() < 3 {
         return Err(Error::Input {
@@ -136,21 +98,14 @@ pub fn parse(text: &str, path: &Path) -> Result<ContactSet> {
     }
     let last = contacts.last().expect("non-empty");
     let closing = (contacts[0].p - last.p).norm();
-    Ok(ContactSet {
-        perimeter: last.s - contacts[0].s + closing,
-        contacts,
-    })
+    Ok(ContactSet { perimeter: last.s - contacts[0].s + closing, contacts })
 }
 
 /// Write a contact set (with the `kappa` column) to `w`.
 pub fn write(set: &ContactSet, mut w: impl Write) -> std::io::Result<()> {
     writeln!(w, "s,x,y,nx,ny,reachable,kappa")?;
     for c in &set.contacts {
-        writeln!(
-            w,
-            "{},{},{},{},{},{},{}",
-            c.s, c.p.x, c.p.y, c.normal.x, c.normal.y, c.reachable as u8, c.curvature
-        )?;
+        writeln!(w, "{},{},{},{},{},{},{}", c.s, c.p.x, c.p.y, c.normal.x, c.normal.y, c.reachable as u8, c.curvature)?;
     }
     Ok(())
 }

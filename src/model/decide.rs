@@ -2,7 +2,7 @@
 //! answer: every backend reproduces these bits.
 
 use super::geometry::{cone_distance, hull_distance, MEMBER_TOL};
-use super::{AdhesionModel, Problem, Wrench};
+use super::{norm3, AdhesionModel, Problem, Wrench};
 
 /// |b| at or below this fraction of the magnitudes that make it up counts as b = 0.
 pub const ZERO_TARGET_REL: f64 = 1e-9;
@@ -35,40 +35,41 @@ pub fn regrasp(p: &Problem, rest: &[u32], removed: u32) -> bool {
 /// The force part of M_k for a tuple already known to be feasible: there are c_i ∈ K_i
 /// with Σ G_i c_i = b_M = −w_ext + f_po Σ G_i n_i (not all zero when b_M = 0).
 pub fn holds(p: &Problem, tuple: &[u32]) -> bool {
-    let pushes = tuple.iter().map(|&i| p.records[i as usize].push);
-    reachable_target(p, tuple, target(p, pushes))
+    reachable_target(p, tuple, equilibrium_target(p, tuple))
 }
 
 /// The pull-off part of D_k for R ∪ {ρ} already known to be feasible with R ∈ M_{k−1}.
 pub fn resists_pull_off(p: &Problem, rest: &[u32], removed: u32) -> bool {
-    let f = p.params.pull_off;
-    let own = match p.params.adhesion_model {
-        AdhesionModel::Exact => rest
-            .iter()
-            .fold(Wrench::zeros(), |a, &i| a + p.records[i as usize].push),
-        AdhesionModel::Eq7 => Wrench::zeros(),
-    };
-    let pushes_scale: f64 = match p.params.adhesion_model {
-        AdhesionModel::Exact => rest
-            .iter()
-            .map(|&i| p.records[i as usize].push.norm())
-            .sum(),
-        AdhesionModel::Eq7 => 0.0,
-    };
-    let rho = p.records[removed as usize].push;
-    let b = -p.wext + (rho + own) * f;
-    let scale = p.wext.norm() + f * (rho.norm() + pushes_scale);
+    let (b, scale) = regrasp_target(p, rest, removed);
     if is_zero(&b, scale) {
         return true; // nothing to resist: R ∈ M_{k−1} suffices
     }
     cone_distance(&generators(p, rest), &b.normalize()) <= MEMBER_TOL
 }
 
-/// b = −w_ext + f_po Σ pushes, with the scale its zero test is relative to.
-fn target(p: &Problem, pushes: impl Iterator<Item = Wrench>) -> (Wrench, f64) {
+/// b_D and the scale of its zero test. The exact operation order is part of the definition:
+/// fast backends repeat it in f64 so that b = 0 is decided identically.
+pub fn regrasp_target(p: &Problem, rest: &[u32], removed: u32) -> (Wrench, f64) {
     let f = p.params.pull_off;
-    let (sum, mag) = pushes.fold((Wrench::zeros(), 0.0), |(s, m), w| (s + w, m + w.norm()));
-    (-p.wext + sum * f, p.wext.norm() + f * mag)
+    let (own, own_scale) = match p.params.adhesion_model {
+        AdhesionModel::Exact => rest.iter().fold((Wrench::zeros(), 0.0), |(s, m), &i| {
+            let r = &p.records[i as usize];
+            (s + r.push, m + r.push_norm)
+        }),
+        AdhesionModel::Eq7 => (Wrench::zeros(), 0.0),
+    };
+    let rho = &p.records[removed as usize];
+    (-p.wext + (rho.push + own) * f, p.wext_norm + f * (rho.push_norm + own_scale))
+}
+
+/// b_M = −w_ext + f_po Σ G_i n_i over the tuple (in tuple order), with its zero-test scale.
+pub fn equilibrium_target(p: &Problem, tuple: &[u32]) -> (Wrench, f64) {
+    let f = p.params.pull_off;
+    let (sum, mag) = tuple.iter().fold((Wrench::zeros(), 0.0), |(s, m), &i| {
+        let r = &p.records[i as usize];
+        (s + r.push, m + r.push_norm)
+    });
+    (-p.wext + sum * f, p.wext_norm + f * mag)
 }
 
 fn reachable_target(p: &Problem, tuple: &[u32], (b, scale): (Wrench, f64)) -> bool {
@@ -81,13 +82,12 @@ fn reachable_target(p: &Problem, tuple: &[u32], (b, scale): (Wrench, f64)) -> bo
     }
 }
 
-fn is_zero(b: &Wrench, scale: f64) -> bool {
-    scale == 0.0 || b.norm() <= ZERO_TARGET_REL * scale
+/// Whether a target counts as b = 0.
+#[inline]
+pub fn is_zero(b: &Wrench, scale: f64) -> bool {
+    scale == 0.0 || norm3(b) <= ZERO_TARGET_REL * scale
 }
 
 fn generators(p: &Problem, tuple: &[u32]) -> Vec<Wrench> {
-    tuple
-        .iter()
-        .flat_map(|&i| p.records[i as usize].edges)
-        .collect()
+    tuple.iter().flat_map(|&i| p.records[i as usize].edges).collect()
 }

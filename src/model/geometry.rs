@@ -14,60 +14,86 @@ use super::Wrench;
 /// wrench space with unit generators. Documented in docs/MODEL.md.
 pub const MEMBER_TOL: f64 = 1e-9;
 
-/// Subsets whose normalised Gram determinant (squared sine-volume) is below this are treated
-/// as dependent and skipped: a smaller subset spans the same face.
-const INDEPENDENCE_EPS: f64 = 1e-22;
-
 /// Coefficients may be this far below zero and still count (rounding of exact zeros).
 const COEFF_EPS: f64 = 1e-12;
 
 /// Distance from `q` to conv(`points`), `points.len() ≤ 8`.
+///
+/// Every candidate is an explicit point Σ λ_i p_i with λ ≥ −`COEFF_EPS`, Σλ = 1, so even an
+/// ill-conditioned subset can only over-estimate the distance, never under-estimate it.
 pub fn hull_distance(points: &[Wrench], q: &Wrench) -> f64 {
     let mut best = f64::INFINITY;
     for mask in 1u32..(1 << points.len()) {
-        let (sel, size) = select(points, mask);
-        if size > 4 {
-            continue;
-        }
-        let base = sel[0];
-        let mut dirs = [Wrench::zeros(); 3];
-        for (d, s) in dirs.iter_mut().zip(&sel[1..size]) {
-            *d = s - base;
-        }
-        let Some(mu) = project(&dirs[..size - 1], &(q - base)) else {
-            continue;
+        let (s, size) = select(points, mask);
+        let lambda: Option<[f64; 4]> = match size {
+            1 => Some([1.0, 0.0, 0.0, 0.0]),
+            2 => {
+                // Segment: project q on the line a + t(b − a).
+                let d = s[1] - s[0];
+                let t = (q - s[0]).dot(&d) / d.norm_squared();
+                Some([1.0 - t, t, 0.0, 0.0])
+            }
+            3 => {
+                // Triangle: barycentric coordinates of q's projection on its plane.
+                let (e1, e2, w) = (s[1] - s[0], s[2] - s[0], q - s[0]);
+                let n = e1.cross(&e2);
+                let nn = n.norm_squared();
+                let (l1, l2) = (w.cross(&e2).dot(&n) / nn, e1.cross(&w).dot(&n) / nn);
+                Some([1.0 - l1 - l2, l1, l2, 0.0])
+            }
+            4 => {
+                // Tetrahedron: barycentric coordinates from signed volumes.
+                let r = [s[0] - q, s[1] - q, s[2] - q, s[3] - q];
+                let v = [
+                    det(&r[1], &r[2], &r[3]),
+                    -det(&r[0], &r[2], &r[3]),
+                    det(&r[0], &r[1], &r[3]),
+                    -det(&r[0], &r[1], &r[2]),
+                ];
+                let total: f64 = v.iter().sum();
+                Some(v.map(|x| x / total))
+            }
+            _ => None,
         };
-        let lambda0 = 1.0 - mu.iter().sum::<f64>();
-        if lambda0 < -COEFF_EPS || mu.iter().any(|&m| m < -COEFF_EPS) {
-            continue;
-        }
-        let x = dirs.iter().zip(&mu).fold(base, |acc, (d, m)| acc + d * *m);
+        let Some(lambda) = lambda.filter(|l| l.iter().all(|x| x.is_finite() && *x >= -COEFF_EPS)) else { continue };
+        let x = s.iter().zip(&lambda).fold(Wrench::zeros(), |acc, (p, l)| acc + p * *l);
         best = best.min((x - q).norm());
     }
     best
 }
 
-/// Distance from `q` to cone(`gens`) = {Σ α_j g_j : α ≥ 0}, `gens.len() ≤ 8`.
+/// Distance from `q` to cone(`gens`) = {Σ α_j g_j : α ≥ 0}, `gens.len() ≤ 8`. Candidates
+/// are explicit points Σ α_j g_j with α ≥ −`COEFF_EPS`, as for [`hull_distance`].
 pub fn cone_distance(gens: &[Wrench], q: &Wrench) -> f64 {
     let mut best = q.norm(); // the apex, α = 0
     for mask in 1u32..(1 << gens.len()) {
-        let (sel, size) = select(gens, mask);
-        if size > 3 {
-            continue;
-        }
-        let Some(alpha) = project(&sel[..size], q) else {
-            continue;
+        let (g, size) = select(gens, mask);
+        let alpha: Option<[f64; 3]> = match size {
+            1 => Some([q.dot(&g[0]) / g[0].norm_squared(), 0.0, 0.0]),
+            2 => {
+                // Project q on the plane of g0, g1 and solve in it.
+                let n = g[0].cross(&g[1]);
+                let nn = n.norm_squared();
+                let x = q - n * (q.dot(&n) / nn);
+                Some([x.cross(&g[1]).dot(&n) / nn, g[0].cross(&x).dot(&n) / nn, 0.0])
+            }
+            3 => {
+                // Cramer's rule: q = Σ α_j g_j.
+                let d = det(&g[0], &g[1], &g[2]);
+                Some([det(q, &g[1], &g[2]) / d, det(&g[0], q, &g[2]) / d, det(&g[0], &g[1], q) / d])
+            }
+            _ => None,
         };
-        if alpha.iter().any(|&a| a < -COEFF_EPS) {
-            continue;
-        }
-        let x = sel
-            .iter()
-            .zip(&alpha)
-            .fold(Wrench::zeros(), |acc, (g, a)| acc + g * *a);
+        let Some(alpha) = alpha.filter(|a| a.iter().all(|x| x.is_finite() && *x >= -COEFF_EPS)) else { continue };
+        let x = g.iter().zip(&alpha).fold(Wrench::zeros(), |acc, (v, a)| acc + v * *a);
         best = best.min((x - q).norm());
     }
     best
+}
+
+/// det[a b c] = a · (b × c).
+pub fn det(a: &Wrench, b: &Wrench, c: &Wrench) -> f64 {
+    a.dot(&b.cross(c))
 }
 
 /// The first (up to) four generators picked by `mask`, and how many `mask` picks.
@@ -85,29 +111,6 @@ fn select(v: &[Wrench], mask: u32) -> ([Wrench; 4], usize) {
     (out, size)
 }
 
-/// Least-squares coefficients of `q` on the columns `dirs` (at most three; normal
-/// equations), zero-padded to three, or `None` when the columns are (numerically) dependent.
-/// Unused rows of the 3×3 Gram matrix are set to the identity, which leaves the determinant
-/// and the used coefficients unchanged and keeps everything on the stack.
-fn project(dirs: &[Wrench], q: &Wrench) -> Option<[f64; 3]> {
-    let d = dirs.len();
-    let mut gram = nalgebra::Matrix3::<f64>::identity();
-    let mut rhs = nalgebra::Vector3::<f64>::zeros();
-    let mut scale = 1.0;
-    for i in 0..d {
-        for j in 0..d {
-            gram[(i, j)] = dirs[i].dot(&dirs[j]);
-        }
-        rhs[i] = dirs[i].dot(q);
-        scale *= dirs[i].norm_squared();
-    }
-    if d > 0 && (scale == 0.0 || gram.determinant() <= INDEPENDENCE_EPS * scale) {
-        return None;
-    }
-    let x = gram.lu().solve(&rhs)?;
-    Some([x[0], x[1], x[2]])
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -118,12 +121,7 @@ mod tests {
 
     #[test]
     fn hull_of_tetrahedron_around_origin_contains_it() {
-        let pts = [
-            w(1., 1., 1.),
-            w(-1., -1., 1.),
-            w(-1., 1., -1.),
-            w(1., -1., -1.),
-        ];
+        let pts = [w(1., 1., 1.), w(-1., -1., 1.), w(-1., 1., -1.), w(1., -1., -1.)];
         assert!(hull_distance(&pts, &Wrench::zeros()) < 1e-12);
         let shifted: Vec<Wrench> = pts.iter().map(|p| p + w(3., 0., 0.)).collect();
         assert!((hull_distance(&shifted, &Wrench::zeros()) - 2.0).abs() < 1e-12);

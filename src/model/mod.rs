@@ -15,7 +15,7 @@ pub mod shape;
 
 pub use decide::{equilibrium, feasible, regrasp};
 pub use params::{AdhesionModel, Params};
-pub use problem::{ContactRecord, Problem};
+pub use problem::{norm3, ContactRecord, Problem};
 
 /// A planar vector (positions, normals).
 pub type Vec2 = nalgebra::Vector2<f64>;
@@ -95,14 +95,7 @@ impl ContactSet {
     pub fn hash(&self) -> u64 {
         let mut bytes = Vec::with_capacity(self.len() * 48);
         for c in &self.contacts {
-            for v in [
-                c.s,
-                c.p.x,
-                c.p.y,
-                c.normal.x,
-                c.normal.y,
-                c.reachable as u8 as f64,
-            ] {
+            for v in [c.s, c.p.x, c.p.y, c.normal.x, c.normal.y, c.reachable as u8 as f64] {
                 bytes.extend_from_slice(&v.to_le_bytes());
             }
         }

@@ -21,10 +21,7 @@ impl std::str::FromStr for AdhesionModel {
         match s {
             "exact" => Ok(AdhesionModel::Exact),
             "eq7" => Ok(AdhesionModel::Eq7),
-            _ => Err(Error::param(
-                "--adhesion-model",
-                format!("'{s}' (expected exact or eq7)"),
-            )),
+            _ => Err(Error::param("--adhesion-model", format!("'{s}' (expected exact or eq7)"))),
         }
     }
 }
@@ -51,10 +48,7 @@ impl Params {
         finite_nonneg("--mu", self.mu)?;
         finite_nonneg("--adhesion", self.pull_off)?;
         if !(self.radius.is_finite() && self.radius > 0.0) {
-            return Err(Error::param(
-                "--radius",
-                format!("{} (must be a finite number > 0)", self.radius),
-            ));
+            return Err(Error::param("--radius", format!("{} (must be a finite number > 0)", self.radius)));
         }
         if self.wext.iter().any(|v| !v.is_finite()) {
             return Err(Error::param("--wext", "components must be finite numbers"));
@@ -72,9 +66,6 @@ fn finite_nonneg(name: &str, v: f64) -> Result<()> {
     if v.is_finite() && v >= 0.0 {
         Ok(())
     } else {
-        Err(Error::param(
-            name,
-            format!("{v} (must be a finite number ≥ 0)"),
-        ))
+        Err(Error::param(name, format!("{v} (must be a finite number ≥ 0)")))
     }
 }

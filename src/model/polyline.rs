@@ -17,10 +17,7 @@ pub struct Polygon {
 impl Polygon {
     /// Validate and orient `vertices` read from `path`.
     pub fn new(mut vertices: Vec<Vec2>, path: &Path) -> Result<Polygon> {
-        let input = |msg: String| Error::Input {
-            path: path.to_path_buf(),
-            msg,
-        };
+        let input = |msg: String| Error::Input { path: path.to_path_buf(), msg };
         if vertices.len() > 1 && vertices.first() == vertices.last() {
             vertices.pop();
         }
@@ -55,25 +52,16 @@ impl Polygon {
             if line.is_empty() || line.starts_with('#') {
                 continue;
             }
-            let err = |msg: String| Error::Parse {
-                path: path.to_path_buf(),
-                line: i + 1,
-                msg,
-            };
+            let err = |msg: String| Error::Parse { path: path.to_path_buf(), line: i + 1, msg };
             let fields: Vec<&str> = line.split(',').map(str::trim).collect();
             if pts.is_empty() && fields.first().is_some_and(|f| f.eq_ignore_ascii_case("x")) {
                 continue; // header
             }
             if fields.len() != 2 {
-                return Err(err(format!(
-                    "expected 2 columns x,y, found {}",
-                    fields.len()
-                )));
+                return Err(err(format!("expected 2 columns x,y, found {}", fields.len())));
             }
             let num = |f: &str| -> Result<f64> {
-                let v: f64 = f
-                    .parse()
-                    .map_err(|_| err(format!("'{f}' is not a number")))?;
+                let v: f64 = f.parse().map_err(|_| err(format!("'{f}' is not a number")))?;
                 if v.is_finite() {
                     Ok(v)
                 } else {
@@ -88,21 +76,15 @@ impl Polygon {
     /// Read the first `<path>` of an SVG file and flatten its curves. SVG's y axis points
     /// down; it is flipped so the part looks as drawn. Units are taken as the model's units.
     pub fn from_svg(path: &Path) -> Result<Polygon> {
-        let input = |msg: String| Error::Input {
-            path: path.to_path_buf(),
-            msg,
-        };
+        let input = |msg: String| Error::Input { path: path.to_path_buf(), msg };
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        let doc = roxmltree::Document::parse(&text)
-            .map_err(|e| input(format!("not valid SVG/XML: {e}")))?;
+        let doc = roxmltree::Document::parse(&text).map_err(|e| input(format!("not valid SVG/XML: {e}")))?;
         let node = doc
             .descendants()
             .find(|n| n.has_tag_name("path") && n.attribute("d").is_some())
             .ok_or_else(|| input("no <path d=\"...\"> element found".into()))?;
         if node.ancestors().any(|a| a.attribute("transform").is_some()) {
-            return Err(input(
-                "transform attributes are not supported; apply them to the path first".into(),
-            ));
+            return Err(input("transform attributes are not supported; apply them to the path first".into()));
         }
         let d = node.attribute("d").unwrap_or_default();
         let bez = kurbo::BezPath::from_svg(d).map_err(|e| input(format!("bad path data: {e}")))?;
@@ -119,9 +101,7 @@ impl Polygon {
             _ => {}
         });
         if subpaths != 1 {
-            return Err(input(format!(
-                "the path must be one closed contour, found {subpaths} subpaths"
-            )));
+            return Err(input(format!("the path must be one closed contour, found {subpaths} subpaths")));
         }
         Polygon::new(pts, path)
     }
@@ -163,13 +143,7 @@ impl Polygon {
             } else {
                 normal_of(e)
             };
-            contacts.push(Contact {
-                s,
-                p: a + (b - a) * u,
-                normal,
-                curvature: f64::NAN,
-                reachable: true,
-            });
+            contacts.push(Contact { s, p: a + (b - a) * u, normal, curvature: f64::NAN, reachable: true });
         }
         let ds = perimeter / n as f64;
         for i in 0..n {
@@ -223,21 +197,12 @@ fn orient(a: Vec2, b: Vec2, c: Vec2) -> f64 {
 }
 
 fn segments_touch(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> bool {
-    let (o1, o2, o3, o4) = (
-        orient(a, b, c),
-        orient(a, b, d),
-        orient(c, d, a),
-        orient(c, d, b),
-    );
+    let (o1, o2, o3, o4) = (orient(a, b, c), orient(a, b, d), orient(c, d, a), orient(c, d, b));
     if o1 * o2 < 0.0 && o3 * o4 < 0.0 {
         return true;
     }
     let on = |p: Vec2, q: Vec2, r: Vec2, o: f64| {
-        o == 0.0
-            && r.x >= p.x.min(q.x)
-            && r.x <= p.x.max(q.x)
-            && r.y >= p.y.min(q.y)
-            && r.y <= p.y.max(q.y)
+        o == 0.0 && r.x >= p.x.min(q.x) && r.x <= p.x.max(q.x) && r.y >= p.y.min(q.y) && r.y <= p.y.max(q.y)
     };
     on(a, b, c, o1) || on(a, b, d, o2) || on(c, d, a, o3) || on(c, d, b, o4)
 }

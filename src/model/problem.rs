@@ -10,10 +10,19 @@ pub struct ContactRecord {
     /// Push wrench G_i n_i of the inward unit normal (not normalised): the pull-off
     /// contribution of this finger is f_po times it.
     pub push: Wrench,
+    /// |G_i n_i|, by [`norm3`], for the scale of the zero-target test.
+    pub push_norm: f64,
     /// Finger centre c_i = p_i + r ν_i.
     pub centre: Vec2,
     /// Whether a finger can touch here at all.
     pub reachable: bool,
+}
+
+/// Euclidean norm with a fixed operation order, so that fast backends can reproduce the
+/// reference's zero-target test bit for bit.
+#[inline]
+pub fn norm3(v: &Wrench) -> f64 {
+    (v.x * v.x + v.y * v.y + v.z * v.z).sqrt()
 }
 
 /// A contact set turned into wrench records for one set of parameters.
@@ -25,6 +34,8 @@ pub struct Problem {
     pub records: Vec<ContactRecord>,
     /// w_ext in wrench coordinates, (F_x, F_y, T_z / L).
     pub wext: Wrench,
+    /// |w_ext| in wrench coordinates, by [`norm3`].
+    pub wext_norm: f64,
     /// Area centroid o, the torque reference point.
     pub origin: Vec2,
     /// L = max |p_i − o|, which only scales torque.
@@ -35,11 +46,7 @@ impl Problem {
     /// Build the records with o = area centroid and L = max |p_i − o| (SPEC §1).
     pub fn new(contacts: &ContactSet, params: Params) -> Self {
         let origin = contacts.centroid();
-        let l = contacts
-            .contacts
-            .iter()
-            .map(|c| (c.p - origin).norm())
-            .fold(0.0, f64::max);
+        let l = contacts.contacts.iter().map(|c| (c.p - origin).norm()).fold(0.0, f64::max);
         Self::with_frame(contacts, params, origin, if l > 0.0 { l } else { 1.0 })
     }
 
@@ -57,22 +64,19 @@ impl Problem {
                 let n = -c.normal;
                 let t = c.tangent();
                 let edge = |sign: f64| wrench(c.p, n + t * (sign * params.mu)).normalize();
+                let push = wrench(c.p, n);
                 ContactRecord {
                     edges: [edge(1.0), edge(-1.0)],
-                    push: wrench(c.p, n),
+                    push,
+                    push_norm: norm3(&push),
                     centre: c.finger_centre(params.radius),
                     reachable: c.reachable,
                 }
             })
             .collect();
         let [fx, fy, tz] = params.wext;
-        Problem {
-            params,
-            records,
-            wext: Wrench::new(fx, fy, tz / l),
-            origin,
-            torque_scale: l,
-        }
+        let wext = Wrench::new(fx, fy, tz / l);
+        Problem { params, records, wext, wext_norm: norm3(&wext), origin, torque_scale: l }
     }
 
     /// Number of contacts N.

@@ -16,20 +16,13 @@ const REACH_SLACK: f64 = 1e-3;
 pub fn mark_reachable(set: &mut ContactSet, outline: &[Vec2], r: f64) {
     let n = outline.len();
     let segments: Vec<Line<[f64; 2]>> = (0..n)
-        .map(|i| {
-            Line::new(
-                [outline[i].x, outline[i].y],
-                [outline[(i + 1) % n].x, outline[(i + 1) % n].y],
-            )
-        })
+        .map(|i| Line::new([outline[i].x, outline[i].y], [outline[(i + 1) % n].x, outline[(i + 1) % n].y]))
         .collect();
     let tree = RTree::bulk_load(segments);
     for c in &mut set.contacts {
         let centre = c.finger_centre(r);
         let q = [centre.x, centre.y];
-        let d2 = tree
-            .nearest_neighbor(&q)
-            .map_or(f64::INFINITY, |s| s.distance_2(&q));
+        let d2 = tree.nearest_neighbor(&q).map_or(f64::INFINITY, |s| s.distance_2(&q));
         c.reachable = d2.sqrt() >= r * (1.0 - REACH_SLACK);
     }
 }

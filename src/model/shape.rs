@@ -35,9 +35,7 @@ pub enum Polar {
 impl Polar {
     fn radius(&self, phi: f64) -> f64 {
         match self {
-            Polar::Ellipse(a, b) => {
-                a * b / ((b * phi.cos()).powi(2) + (a * phi.sin()).powi(2)).sqrt()
-            }
+            Polar::Ellipse(a, b) => a * b / ((b * phi.cos()).powi(2) + (a * phi.sin()).powi(2)).sqrt(),
             Polar::Superellipse(a, b, p) => {
                 ((phi.cos() / a).abs().powf(*p) + (phi.sin() / b).abs().powf(*p)).powf(-1.0 / p)
             }
@@ -96,11 +94,7 @@ const GAUSS5: [(f64, f64); 5] = [
 
 fn arc(shape: &Polar, a: f64, b: f64) -> f64 {
     let (m, h) = ((a + b) / 2.0, (b - a) / 2.0);
-    GAUSS5
-        .iter()
-        .map(|(x, w)| w * shape.speed(m + h * x))
-        .sum::<f64>()
-        * h
+    GAUSS5.iter().map(|(x, w)| w * shape.speed(m + h * x)).sum::<f64>() * h
 }
 
 impl Shape {
@@ -122,18 +116,11 @@ impl Shape {
             return Ok(Shape::Polygon(Polygon::from_svg(Path::new(spec))?));
         }
         let (name, args) = spec.split_once(':').ok_or_else(|| {
-            bad(
-                "expected NAME:ARGS (circle, ellipse, superellipse, fourier) or a .csv/.svg file"
-                    .into(),
-            )
+            bad("expected NAME:ARGS (circle, ellipse, superellipse, fourier) or a .csv/.svg file".into())
         })?;
         let nums: Vec<f64> = args
             .split(',')
-            .map(|a| {
-                a.trim()
-                    .parse::<f64>()
-                    .map_err(|_| bad(format!("'{a}' is not a number")))
-            })
+            .map(|a| a.trim().parse::<f64>().map_err(|_| bad(format!("'{a}' is not a number"))))
             .collect::<Result<_>>()?;
         if nums.iter().any(|v| !v.is_finite()) {
             return Err(bad("values must be finite".into()));
@@ -157,9 +144,7 @@ impl Shape {
             ("superellipse", 3) => {
                 positive(&nums)?;
                 if nums[2] < 1.0 {
-                    return Err(bad(
-                        "exponent P must be ≥ 1 (P < 1 has cusps with no normal)".into(),
-                    ));
+                    return Err(bad("exponent P must be ≥ 1 (P < 1 has cusps with no normal)".into()));
                 }
                 Shape::Polar(Polar::Superellipse(nums[0], nums[1], nums[2]))
             }
@@ -167,14 +152,9 @@ impl Shape {
                 positive(&nums[..1])?;
                 let coeffs = nums[1..].chunks(2).map(|c| (c[0], c[1])).collect();
                 let polar = Polar::Fourier(nums[0], coeffs);
-                let min_r = (0..4096)
-                    .map(|j| polar.radius(TAU * j as f64 / 4096.0))
-                    .fold(f64::INFINITY, f64::min);
+                let min_r = (0..4096).map(|j| polar.radius(TAU * j as f64 / 4096.0)).fold(f64::INFINITY, f64::min);
                 if min_r <= 0.0 {
-                    return Err(bad(
-                        "r(φ) must stay > 0 (the coefficients make the contour cross its centre)"
-                            .into(),
-                    ));
+                    return Err(bad("r(φ) must stay > 0 (the coefficients make the contour cross its centre)".into()));
                 }
                 Shape::Polar(polar)
             }
@@ -193,10 +173,7 @@ impl Shape {
             return Err(Error::param("--samples", format!("{n} (need at least 3)")));
         }
         if !(radius.is_finite() && radius > 0.0) {
-            return Err(Error::param(
-                "--radius",
-                format!("{radius} (must be a finite number > 0)"),
-            ));
+            return Err(Error::param("--radius", format!("{radius} (must be a finite number > 0)")));
         }
         let (contacts, perimeter, outline) = match self {
             Shape::Circle(r) => {
@@ -204,23 +181,12 @@ impl Shape {
                     .map(|i| {
                         let phi = TAU * i as f64 / n as f64;
                         let nu = Vec2::new(phi.cos(), phi.sin());
-                        Contact {
-                            s: r * phi,
-                            p: nu * *r,
-                            normal: nu,
-                            curvature: 1.0 / r,
-                            reachable: true,
-                        }
+                        Contact { s: r * phi, p: nu * *r, normal: nu, curvature: 1.0 / r, reachable: true }
                     })
                     .collect();
                 let m = (64 * n).max(16384);
                 let outline = (0..m)
-                    .map(|j| {
-                        Vec2::new(
-                            (TAU * j as f64 / m as f64).cos(),
-                            (TAU * j as f64 / m as f64).sin(),
-                        ) * *r
-                    })
+                    .map(|j| Vec2::new((TAU * j as f64 / m as f64).cos(), (TAU * j as f64 / m as f64).sin()) * *r)
                     .collect();
                 (contacts, TAU * r, outline)
             }
@@ -230,10 +196,7 @@ impl Shape {
                 (c, p, poly.vertices.clone())
             }
         };
-        let mut set = ContactSet {
-            contacts,
-            perimeter,
-        };
+        let mut set = ContactSet { contacts, perimeter };
         mark_reachable(&mut set, &outline, radius);
         Ok(set)
     }
@@ -242,16 +205,9 @@ impl Shape {
     pub fn outline(&self) -> Vec<Vec2> {
         match self {
             Shape::Circle(r) => (0..720)
-                .map(|j| {
-                    Vec2::new(
-                        (TAU * j as f64 / 720.0).cos(),
-                        (TAU * j as f64 / 720.0).sin(),
-                    ) * *r
-                })
+                .map(|j| Vec2::new((TAU * j as f64 / 720.0).cos(), (TAU * j as f64 / 720.0).sin()) * *r)
                 .collect(),
-            Shape::Polar(p) => (0..2048)
-                .map(|j| p.frame(TAU * j as f64 / 2048.0).0)
-                .collect(),
+            Shape::Polar(p) => (0..2048).map(|j| p.frame(TAU * j as f64 / 2048.0).0).collect(),
             Shape::Polygon(poly) => poly.vertices.clone(),
         }
     }
@@ -268,10 +224,7 @@ fn sample_polar(polar: &Polar, n: usize) -> (Vec<Contact>, f64, Vec<Vec2>) {
     let contacts = (0..n)
         .map(|i| {
             let s = perimeter * i as f64 / n as f64;
-            let j = cum
-                .partition_point(|&c| c <= s)
-                .saturating_sub(1)
-                .min(m - 1);
+            let j = cum.partition_point(|&c| c <= s).saturating_sub(1).min(m - 1);
             let frac = (s - cum[j]) / (cum[j + 1] - cum[j]);
             let mut phi = grid[j] + frac * (grid[j + 1] - grid[j]);
             for _ in 0..4 {
@@ -279,13 +232,7 @@ fn sample_polar(polar: &Polar, n: usize) -> (Vec<Contact>, f64, Vec<Vec2>) {
                 phi -= err / polar.speed(phi);
             }
             let (p, normal, curvature) = polar.frame(phi);
-            Contact {
-                s,
-                p,
-                normal,
-                curvature,
-                reachable: true,
-            }
+            Contact { s, p, normal, curvature, reachable: true }
         })
         .collect();
     let outline = grid[..m].iter().map(|&phi| polar.frame(phi).0).collect();
@@ -298,20 +245,12 @@ mod tests {
 
     #[test]
     fn ellipse_perimeter_and_normals() {
-        let set = Shape::parse("ellipse:30,20")
-            .unwrap()
-            .sample(200, 1.0)
-            .unwrap();
+        let set = Shape::parse("ellipse:30,20").unwrap().sample(200, 1.0).unwrap();
         // Ramanujan's approximation is accurate to ~1e-9 here.
         let (a, b) = (30.0f64, 20.0f64);
         let h = ((a - b) / (a + b)).powi(2);
-        let ram =
-            std::f64::consts::PI * (a + b) * (1.0 + 3.0 * h / (10.0 + (4.0 - 3.0 * h).sqrt()));
-        assert!(
-            (set.perimeter - ram).abs() < 1e-6,
-            "{} vs {ram}",
-            set.perimeter
-        );
+        let ram = std::f64::consts::PI * (a + b) * (1.0 + 3.0 * h / (10.0 + (4.0 - 3.0 * h).sqrt()));
+        assert!((set.perimeter - ram).abs() < 1e-6, "{} vs {ram}", set.perimeter);
         let c = &set.contacts[0];
         assert!((c.p - Vec2::new(30.0, 0.0)).norm() < 1e-9);
         assert!((c.normal - Vec2::new(1.0, 0.0)).norm() < 1e-9);

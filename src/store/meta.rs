@@ -34,11 +34,7 @@ impl From<&ContactSet> for ContactColumns {
             nx: col(|c| c.normal.x),
             ny: col(|c| c.normal.y),
             reachable: set.contacts.iter().map(|c| c.reachable as u8).collect(),
-            kappa: set
-                .contacts
-                .iter()
-                .map(|c| c.curvature.is_finite().then_some(c.curvature))
-                .collect(),
+            kappa: set.contacts.iter().map(|c| c.curvature.is_finite().then_some(c.curvature)).collect(),
             perimeter: set.perimeter,
         }
     }
@@ -56,10 +52,7 @@ impl ContactColumns {
                 reachable: self.reachable[i] != 0,
             })
             .collect();
-        ContactSet {
-            contacts,
-            perimeter: self.perimeter,
-        }
+        ContactSet { contacts, perimeter: self.perimeter }
     }
 
     /// Number of contacts.
@@ -75,16 +68,9 @@ impl ContactColumns {
     /// Whether all columns have the same length.
     pub fn consistent(&self) -> bool {
         let n = self.s.len();
-        [
-            self.x.len(),
-            self.y.len(),
-            self.nx.len(),
-            self.ny.len(),
-            self.reachable.len(),
-            self.kappa.len(),
-        ]
-        .iter()
-        .all(|&l| l == n)
+        [self.x.len(), self.y.len(), self.nx.len(), self.ny.len(), self.reachable.len(), self.kappa.len()]
+            .iter()
+            .all(|&l| l == n)
     }
 }
 

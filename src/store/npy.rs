@@ -30,8 +30,7 @@ pub fn export(file: &MapFile, dir: &Path) -> Result<Vec<std::path::PathBuf>> {
                 .writer(&mut w)
                 .begin_nd()
                 .map_err(|e| Error::io(&path, e))?;
-            npy.extend(view.words.iter().copied())
-                .map_err(|e| Error::io(&path, e))?;
+            npy.extend(view.words.iter().copied()).map_err(|e| Error::io(&path, e))?;
             npy.finish().map_err(|e| Error::io(&path, e))?;
             w.flush().map_err(|e| Error::io(&path, e))?;
         }

@@ -27,10 +27,7 @@ impl MapFile {
     /// Open and validate `path`; with `verify`, also check every map's checksum.
     pub fn open(path: &Path, verify: bool) -> Result<MapFile> {
         let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
-        let bad = |msg: String| Error::Format {
-            path: path.to_path_buf(),
-            msg,
-        };
+        let bad = |msg: String| Error::Format { path: path.to_path_buf(), msg };
         let len = file.metadata().map_err(|e| Error::io(path, e))?.len();
         if len < HEADER_LEN as u64 {
             return Err(bad(format!(
@@ -47,32 +44,24 @@ impl MapFile {
         }
         let version = u32_at(b, 8);
         if version > FORMAT_VERSION {
-            return Err(bad(format!("format version {version} is newer than this gaitmap reads ({FORMAT_VERSION}); upgrade gaitmap")));
+            return Err(bad(format!(
+                "format version {version} is newer than this gaitmap reads ({FORMAT_VERSION}); upgrade gaitmap"
+            )));
         }
         if version == 0 {
             return Err(bad("format version 0 is invalid (corrupted header)".into()));
         }
         let count = u32_at(b, 12) as usize;
-        let (meta_off, meta_len, table_off, file_len) =
-            (u64_at(b, 16), u64_at(b, 24), u64_at(b, 32), u64_at(b, 40));
+        let (meta_off, meta_len, table_off, file_len) = (u64_at(b, 16), u64_at(b, 24), u64_at(b, 32), u64_at(b, 40));
         if len < file_len {
-            return Err(bad(format!(
-                "truncated: {len} bytes, the header says {file_len}"
-            )));
+            return Err(bad(format!("truncated: {len} bytes, the header says {file_len}")));
         }
         if len > file_len {
-            return Err(bad(format!(
-                "{} unexpected bytes after the end of the maps",
-                len - file_len
-            )));
+            return Err(bad(format!("{} unexpected bytes after the end of the maps", len - file_len)));
         }
-        let table_end = (count as u64)
-            .checked_mul(ENTRY_LEN as u64)
-            .and_then(|t| t.checked_add(table_off));
+        let table_end = (count as u64).checked_mul(ENTRY_LEN as u64).and_then(|t| t.checked_add(table_off));
         let structural = meta_off == HEADER_LEN as u64
-            && meta_off
-                .checked_add(meta_len)
-                .is_some_and(|e| e <= table_off)
+            && meta_off.checked_add(meta_len).is_some_and(|e| e <= table_off)
             && table_end.is_some_and(|e| e <= file_len)
             && count <= 2 * MAX_K;
         if !structural {
@@ -82,13 +71,10 @@ impl MapFile {
         let mut prefix = b[..table_end].to_vec();
         prefix[48..52].fill(0);
         if crc32fast::hash(&prefix) != u32_at(b, 48) {
-            return Err(bad(
-                "header checksum mismatch: the header, metadata or map table is corrupted".into(),
-            ));
+            return Err(bad("header checksum mismatch: the header, metadata or map table is corrupted".into()));
         }
         let meta_bytes = &b[meta_off as usize..(meta_off + meta_len) as usize];
-        let meta: Meta = serde_json::from_slice(meta_bytes)
-            .map_err(|e| bad(format!("unreadable metadata: {e}")))?;
+        let meta: Meta = serde_json::from_slice(meta_bytes).map_err(|e| bad(format!("unreadable metadata: {e}")))?;
         if !meta.contacts.consistent()
             || meta.contacts.len() != meta.n
             || meta.n < 3
@@ -104,17 +90,9 @@ impl MapFile {
             let kind = match e[0] {
                 b'M' => MapKind::Equilibrium,
                 b'D' => MapKind::Regrasp,
-                _ => {
-                    return Err(bad(format!(
-                        "map table entry {i}: unknown kind byte {}",
-                        e[0]
-                    )))
-                }
+                _ => return Err(bad(format!("map table entry {i}: unknown kind byte {}", e[0]))),
             };
-            let id = MapId {
-                kind,
-                k: e[1] as usize,
-            };
+            let id = MapId { kind, k: e[1] as usize };
             let entry = MapEntry {
                 id,
                 bit_count: u64_at(e, 8),
@@ -124,30 +102,17 @@ impl MapFile {
                 crc: u32_at(e, 40),
             };
             let total_words = id.word_count(meta.n);
-            let end = entry
-                .word_count
-                .checked_mul(4)
-                .and_then(|l| l.checked_add(entry.offset));
+            let end = entry.word_count.checked_mul(4).and_then(|l| l.checked_add(entry.offset));
             let ok = (1..=MAX_K).contains(&id.k)
                 && Some(entry.bit_count) == id.bit_count(meta.n)
-                && total_words.is_some_and(|t| {
-                    entry
-                        .first_word
-                        .checked_add(entry.word_count)
-                        .is_some_and(|e| e <= t)
-                })
+                && total_words.is_some_and(|t| entry.first_word.checked_add(entry.word_count).is_some_and(|e| e <= t))
                 && entry.offset % super::ALIGN == 0
                 && entry.offset >= expect_off
                 && end.is_some_and(|e| e <= file_len);
             if !ok {
-                return Err(bad(format!(
-                    "map table entry {i} ({id}) is inconsistent with the file"
-                )));
+                return Err(bad(format!("map table entry {i} ({id}) is inconsistent with the file")));
             }
-            if b[expect_off as usize..entry.offset as usize]
-                .iter()
-                .any(|&x| x != 0)
-            {
+            if b[expect_off as usize..entry.offset as usize].iter().any(|&x| x != 0) {
                 return Err(bad(format!("corrupted padding before map {id}")));
             }
             expect_off = end.expect("checked");
@@ -160,21 +125,12 @@ impl MapFile {
             for e in &entries {
                 let bytes = &b[e.offset as usize..(e.offset + e.word_count * 4) as usize];
                 if crc32fast::hash(bytes) != e.crc {
-                    return Err(bad(format!(
-                        "map {} is corrupted (checksum mismatch)",
-                        e.id
-                    )));
+                    return Err(bad(format!("map {} is corrupted (checksum mismatch)", e.id)));
                 }
             }
         }
         let binomials = Binomials::new(meta.n);
-        Ok(MapFile {
-            path: path.to_path_buf(),
-            mmap,
-            meta,
-            entries,
-            binomials,
-        })
+        Ok(MapFile { path: path.to_path_buf(), mmap, meta, entries, binomials })
     }
 
     /// The file's path.
@@ -196,25 +152,12 @@ impl MapFile {
     pub fn map(&self, id: MapId) -> Result<MapView<'_>> {
         let entry = *self.entries.iter().find(|e| e.id == id).ok_or_else(|| {
             let have: Vec<String> = self.entries.iter().map(|e| e.id.to_string()).collect();
-            Error::param(
-                "--map",
-                format!(
-                    "{id} is not in {} (it has {})",
-                    self.path.display(),
-                    have.join(", ")
-                ),
-            )
+            Error::param("--map", format!("{id} is not in {} (it has {})", self.path.display(), have.join(", ")))
         })?;
-        let bytes =
-            &self.mmap[entry.offset as usize..(entry.offset + entry.word_count * 4) as usize];
+        let bytes = &self.mmap[entry.offset as usize..(entry.offset + entry.word_count * 4) as usize];
         // Offsets are 64-byte aligned within a page-aligned mapping, so the cast cannot fail.
         let words: &[u32] = bytemuck::cast_slice(bytes);
-        Ok(MapView {
-            entry,
-            words,
-            n: self.meta.n,
-            binomials: &self.binomials,
-        })
+        Ok(MapView { entry, words, n: self.meta.n, binomials: &self.binomials })
     }
 }
 

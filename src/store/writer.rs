@@ -38,25 +38,16 @@ impl MapWriter {
             .suffix(".tmp")
             .tempfile_in(dir)
             .map_err(|e| Error::io(dir, e))?;
-        let out =
-            BufWriter::with_capacity(1 << 20, tmp.reopen().map_err(|e| Error::io(tmp.path(), e))?);
+        let out = BufWriter::with_capacity(1 << 20, tmp.reopen().map_err(|e| Error::io(tmp.path(), e))?);
         let meta_json = serde_json::to_vec(meta).expect("metadata serialises");
         let table_offset = (HEADER_LEN + meta_json.len()).div_ceil(8) * 8;
         let mut offset = align_up((table_offset + ENTRY_LEN * maps.len()) as u64);
         let mut entries = Vec::with_capacity(maps.len());
         for (id, words) in maps {
-            let bit_count = id
-                .bit_count(meta.n)
-                .ok_or_else(|| Error::param("--samples", "map too large to address"))?;
+            let bit_count =
+                id.bit_count(meta.n).ok_or_else(|| Error::param("--samples", "map too large to address"))?;
             let word_count = words.end - words.start;
-            entries.push(MapEntry {
-                id: *id,
-                bit_count,
-                first_word: words.start,
-                word_count,
-                offset,
-                crc: 0,
-            });
+            entries.push(MapEntry { id: *id, bit_count, first_word: words.start, word_count, offset, crc: 0 });
             offset = align_up(offset + word_count * 4);
         }
         let mut prefix = vec![0u8; table_offset + ENTRY_LEN * maps.len()];
@@ -113,10 +104,7 @@ impl MapWriter {
             }
             let crc = std::mem::take(&mut self.hasher).finalize();
             self.entries[self.current].crc = crc;
-            let next = self
-                .entries
-                .get(self.current + 1)
-                .map_or(self.file_len, |n| n.offset);
+            let next = self.entries.get(self.current + 1).map_or(self.file_len, |n| n.offset);
             let end = e.offset + e.word_count * 4;
             self.current += 1;
             self.done = 0;
@@ -128,10 +116,7 @@ impl MapWriter {
     /// Write the table and header checksums, sync and rename into place.
     pub fn finish(mut self) -> Result<()> {
         if self.current != self.entries.len() {
-            return Err(Error::param(
-                "map writer",
-                "finished before every map was written",
-            ));
+            return Err(Error::param("map writer", "finished before every map was written"));
         }
         for (i, e) in self.entries.iter().enumerate() {
             let at = self.table_offset + i * ENTRY_LEN;
@@ -146,16 +131,12 @@ impl MapWriter {
         file.seek(SeekFrom::Start(0)).map_err(io)?;
         file.write_all(&self.prefix).map_err(io)?;
         file.sync_all().map_err(io)?;
-        self.tmp
-            .persist(&self.dest)
-            .map_err(|e| Error::io(&self.dest, e.error))?;
+        self.tmp.persist(&self.dest).map_err(|e| Error::io(&self.dest, e.error))?;
         Ok(())
     }
 
     fn put(&mut self, bytes: &[u8]) -> Result<()> {
-        self.out
-            .write_all(bytes)
-            .map_err(|e| Error::io(self.tmp.path(), e))
+        self.out.write_all(bytes).map_err(|e| Error::io(self.tmp.path(), e))
     }
 
     fn pad_to(&mut self, offset: u64) -> Result<()> {

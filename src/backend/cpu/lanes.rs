@@ -1,0 +1,205 @@
+//! The f32 lane kernel: determinants for a block of `L` tuples that share all but one
+//! contact, then the certificates of [`super::tables`]. Straight-line loops over fixed-size
+//! lane arrays, compiled once per instruction set by `multiversion` and picked at run time.
+//!
+//! Every operation is a single IEEE f32 operation (Rust never fuses multiply-adds on its own),
+//! so results do not depend on the instruction set, and the error bound behind [`BAND`] holds
+//! on every target.
+
+use super::tables::Tables;
+use multiversion::multiversion;
+
+/// Lanes per block: one u32 word of output.
+pub(super) const L: usize = 32;
+/// One f32 value per lane.
+pub(super) type Lanes = [f32; L];
+/// A 3-vector per lane.
+pub(super) type V3 = [Lanes; 3];
+
+/// Certificates need every value at least this far from zero (2⁻¹⁷ ≈ 7.6e-6).
+///
+/// Inputs are unit vectors rounded from f64 (error ≤ 2⁻²⁴ per component); a determinant of
+/// three of them, computed in f32 as a cross product (exact f64 cross rounded to f32, or f32
+/// products) and a dot product, is off from the exact determinant of the f64 vectors by at most
+/// about 1.3e-6 (3·√3·2⁻²⁴ from the inputs plus ≤ 12 roundings of terms ≤ 1). The band keeps a
+/// factor of five on top; `tests/cpu.rs` measures the worst error on adversarial inputs.
+pub(super) const BAND: f32 = 1.0 / 131072.0;
+
+/// Pairs at least this close to opposite are not trusted as hull separators: the segment
+/// between them would pass within 0.7% of the origin and the margin would not bound the
+/// distance well above the reference's tolerance.
+pub(super) const OPPOSITE: f32 = -0.9999;
+
+/// Generators fixed for a row, and the values among them that every lane shares.
+pub(super) struct RowGens {
+    /// Unit generators g_0..g_{mr−1}.
+    pub(super) g: Vec<[f32; 3]>,
+    /// g_a × g_b for a < b (indexed [a][b]).
+    pub(super) cross: [[[f32; 3]; 8]; 8],
+}
+
+impl RowGens {
+    pub(super) fn new(g: Vec<[f64; 3]>) -> RowGens {
+        let mut cross = [[[0.0f32; 3]; 8]; 8];
+        for a in 0..g.len() {
+            for b in a + 1..g.len() {
+                let (u, v) = (g[a], g[b]);
+                cross[a][b] = [
+                    (u[1] * v[2] - u[2] * v[1]) as f32,
+                    (u[2] * v[0] - u[0] * v[2]) as f32,
+                    (u[0] * v[1] - u[1] * v[0]) as f32,
+                ];
+            }
+        }
+        RowGens { g: g.iter().map(|v| v.map(|x| x as f32)).collect(), cross }
+    }
+}
+
+/// The two generators of the lane contacts, their cross product and their dot product.
+pub(super) struct LaneGens<'a> {
+    pub(super) e: [&'a V3; 2],
+    pub(super) cross: &'a V3,
+    pub(super) dot: &'a Lanes,
+}
+
+#[inline(always)]
+fn dot_const(c: &[f32; 3], v: &V3, out: &mut Lanes) {
+    for l in 0..L {
+        out[l] = c[0] * v[0][l] + c[1] * v[1][l] + c[2] * v[2][l];
+    }
+}
+
+#[inline(always)]
+fn dot_lanes(u: &V3, v: &V3, out: &mut Lanes) {
+    for l in 0..L {
+        out[l] = u[0][l] * v[0][l] + u[1][l] * v[1][l] + u[2][l] * v[2][l];
+    }
+}
+
+/// Fill `vals` (triple determinants, then D(g_a, g_b, b̂) when `bhat` is given) and `dots`
+/// (pair dot products, for the hull test) for generators = row ++ lane.
+#[multiversion(targets("x86_64+avx512f+avx512bw+avx512vl+avx2+fma", "x86_64+avx2+fma", "aarch64+neon"))]
+pub(super) fn values(
+    t: &Tables,
+    row: &RowGens,
+    lane: Option<&LaneGens<'_>>,
+    bhat: Option<&V3>,
+    vals: &mut [Lanes],
+    dots: &mut [Lanes],
+) {
+    let mr = row.g.len();
+    for (i, &[a, b, c]) in t.triples.iter().enumerate() {
+        let (a, b, c) = (a as usize, b as usize, c as usize);
+        let out = &mut vals[i];
+        if c < mr {
+            let cr = row.cross[a][b];
+            let d = cr[0] * row.g[c][0] + cr[1] * row.g[c][1] + cr[2] * row.g[c][2];
+            *out = [d; L];
+        } else if let Some(lane) = lane {
+            if b < mr {
+                dot_const(&row.cross[a][b], lane.e[c - mr], out);
+            } else {
+                dot_const(&row.g[a], lane.cross, out);
+            }
+        }
+    }
+    if let Some(bh) = bhat {
+        let nt = t.triples.len();
+        let mut tmp: V3 = [[0.0; L]; 3];
+        for (i, &[a, b]) in t.pairs.iter().enumerate() {
+            let (a, b) = (a as usize, b as usize);
+            let out = &mut vals[nt + i];
+            if b < mr {
+                dot_const(&row.cross[a][b], bh, out);
+            } else if let Some(lane) = lane {
+                if a < mr {
+                    // D(g_a, e_j, b̂) = (b̂ × g_a) · e_j.
+                    let g = row.g[a];
+                    for l in 0..L {
+                        tmp[0][l] = bh[1][l] * g[2] - bh[2][l] * g[1];
+                        tmp[1][l] = bh[2][l] * g[0] - bh[0][l] * g[2];
+                        tmp[2][l] = bh[0][l] * g[1] - bh[1][l] * g[0];
+                    }
+                    dot_lanes(&tmp, lane.e[b - mr], out);
+                } else {
+                    dot_lanes(lane.cross, bh, out);
+                }
+            }
+        }
+    } else {
+        for (i, &[a, b]) in t.pairs.iter().enumerate() {
+            let (a, b) = (a as usize, b as usize);
+            let out = &mut dots[i];
+            if b < mr {
+                let d = row.g[a][0] * row.g[b][0] + row.g[a][1] * row.g[b][1] + row.g[a][2] * row.g[b][2];
+                *out = [d; L];
+            } else if let Some(lane) = lane {
+                if a < mr {
+                    dot_const(&row.g[a], lane.e[b - mr], out);
+                } else {
+                    *out = *lane.dot;
+                }
+            }
+        }
+    }
+}
+
+/// Lanes where every entry of `cert` is > BAND, or every entry < −BAND, as a bitmask.
+#[inline(always)]
+fn same_sign(vals: &[Lanes], cert: &[(u16, f32)]) -> u32 {
+    let mut lo = [f32::INFINITY; L];
+    let mut hi = [f32::NEG_INFINITY; L];
+    for &(i, s) in cert {
+        let v = &vals[i as usize];
+        for l in 0..L {
+            let x = v[l] * s;
+            lo[l] = if x < lo[l] { x } else { lo[l] };
+            hi[l] = if x > hi[l] { x } else { hi[l] };
+        }
+    }
+    let mut mask = 0u32;
+    for l in 0..L {
+        mask |= (((lo[l] > BAND) | (hi[l] < -BAND)) as u32) << l;
+    }
+    mask
+}
+
+/// (lanes certainly members, lanes certainly non-members) for the hull test (`cone` false,
+/// target b = 0) or the cone test.
+#[multiversion(targets("x86_64+avx512f+avx512bw+avx512vl+avx2+fma", "x86_64+avx2+fma", "aarch64+neon"))]
+pub(super) fn certify(t: &Tables, vals: &[Lanes], dots: &[Lanes], cone: bool, todo: u32) -> (u32, u32) {
+    let (mut inside, mut outside) = (0u32, 0u32);
+    if cone {
+        for cert in &t.cone_member {
+            inside |= same_sign(vals, cert);
+            if inside & todo == todo {
+                return (inside, 0);
+            }
+        }
+        for cert in &t.cone_outside {
+            outside |= same_sign(vals, cert) & !inside;
+            if (inside | outside) & todo == todo {
+                break;
+            }
+        }
+    } else {
+        for cert in &t.hull_member {
+            inside |= same_sign(vals, cert);
+            if inside & todo == todo {
+                return (inside, 0);
+            }
+        }
+        for (pair, cert) in &t.hull_outside {
+            let d = &dots[*pair];
+            let mut apart = 0u32;
+            for l in 0..L {
+                apart |= ((d[l] > OPPOSITE) as u32) << l;
+            }
+            outside |= same_sign(vals, cert) & apart & !inside;
+            if (inside | outside) & todo == todo {
+                break;
+            }
+        }
+    }
+    (inside, outside)
+}

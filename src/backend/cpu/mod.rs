@@ -1,0 +1,367 @@
+//! The SIMD multi-core CPU backend: f32 certificates on all cores, bit-identical to the
+//! reference because every tuple the f32 path cannot certify is decided by the reference code.
+//!
+//! Tuple loop: a *row* fixes every contact but one; its lanes are consecutive bits. For M_k the
+//! free contact is the smallest index i_1 (colex order puts it fastest); for D_k it is the
+//! removed finger ρ. Per row: the row's generators, their cross products and determinants, and
+//! the AND of the compatibility rows of its contacts (feasibility of 32 lanes is one word
+//! operation). Per block of 32 lanes: the remaining determinants, the certificates, and the
+//! reference for the few lanes left uncertain. Each thread fills whole output words.
+
+mod lanes;
+mod tables;
+
+use super::{Backend, Filler};
+use crate::index::{next_colex, Binomials, MapId, MapKind, MAX_K};
+use crate::model::{decide, norm3, Problem};
+use crate::Result;
+use lanes::{certify, values, LaneGens, Lanes, RowGens, L, V3};
+use rayon::prelude::*;
+use tables::Tables;
+
+/// f32 SIMD (AVX-512 / AVX2 / NEON by run-time dispatch) on all cores.
+pub struct Cpu;
+
+/// Output words per parallel chunk.
+const CHUNK_WORDS: usize = 4096;
+
+impl Backend for Cpu {
+    fn name(&self) -> &'static str {
+        "cpu"
+    }
+
+    fn tile_words(&self) -> u64 {
+        1 << 20
+    }
+
+    fn prepare<'a>(&self, problem: &'a Problem) -> Result<Box<dyn Filler + 'a>> {
+        Ok(Box::new(CpuFiller::new(problem)))
+    }
+}
+
+/// Per-contact data in lane-friendly layout (structure of arrays, padded to whole blocks).
+struct Soa {
+    edge: [[Vec<f32>; 3]; 2],
+    cross: [Vec<f32>; 3],
+    dot: Vec<f32>,
+    push: [Vec<f64>; 3],
+    push_norm: Vec<f64>,
+}
+
+struct CpuFiller<'a> {
+    problem: &'a Problem,
+    binomials: Binomials,
+    soa: Soa,
+    /// Compatibility bit matrix: bit j of row i set when contacts i and j can be touched
+    /// together (SPEC §1 feasibility, decided by the reference's f64 test).
+    compat: Vec<u32>,
+    stride: usize,
+    tables: Vec<Tables>,
+}
+
+impl<'a> CpuFiller<'a> {
+    fn new(problem: &'a Problem) -> Self {
+        let n = problem.n();
+        let padded = n.div_ceil(L) * L;
+        let pick =
+            |f: &dyn Fn(usize) -> f32| -> Vec<f32> { (0..padded).map(|i| if i < n { f(i) } else { 0.0 }).collect() };
+        let rec = &problem.records;
+        let edge = [0, 1].map(|e| [0, 1, 2].map(|c| pick(&|i| rec[i].edges[e][c] as f32)));
+        let cross = [0, 1, 2].map(|c| pick(&|i| rec[i].edges[0].cross(&rec[i].edges[1])[c] as f32));
+        let dot = pick(&|i| rec[i].edges[0].dot(&rec[i].edges[1]) as f32);
+        let pick64 =
+            |f: &dyn Fn(usize) -> f64| -> Vec<f64> { (0..padded).map(|i| if i < n { f(i) } else { 0.0 }).collect() };
+        let push = [0, 1, 2].map(|c| pick64(&|i| rec[i].push[c]));
+        let push_norm = pick64(&|i| rec[i].push_norm);
+        let stride = padded / L;
+        let mut compat = vec![0u32; n * stride];
+        compat.par_chunks_mut(stride).enumerate().for_each(|(i, row)| {
+            for j in 0..n {
+                if problem.compatible(i as u32, j as u32) {
+                    row[j / L] |= 1 << (j % L);
+                }
+            }
+        });
+        let tables = (0..=2 * MAX_K).map(Tables::new).collect();
+        CpuFiller {
+            problem,
+            binomials: Binomials::new(n),
+            soa: Soa { edge, cross, dot, push, push_norm },
+            compat,
+            stride,
+            tables,
+        }
+    }
+
+    fn compat_row(&self, i: u32) -> &[u32] {
+        &self.compat[i as usize * self.stride..][..self.stride]
+    }
+
+    fn row_gens(&self, contacts: &[u32]) -> RowGens {
+        let g =
+            contacts.iter().flat_map(|&i| self.problem.records[i as usize].edges).map(|w| [w.x, w.y, w.z]).collect();
+        RowGens::new(g)
+    }
+
+    fn load(&self, v: &[Vec<f32>; 3], base: usize) -> V3 {
+        [0, 1, 2].map(|c| v[c][base..base + L].try_into().expect("padded"))
+    }
+
+    /// Feasibility of the 32 lanes of block `blk` with every contact of `row`.
+    fn feasible_block(&self, row: &[u32], blk: usize) -> u32 {
+        row.iter().fold(!0u32, |acc, &i| acc & self.compat_row(i)[blk])
+    }
+
+    /// Fill the chunk of M_k (k ≥ 2) starting at bit `start`.
+    fn fill_equilibrium(&self, k: usize, start: u64, out: &mut [u32]) {
+        let p = self.problem;
+        let end = start + out.len() as u64 * 32;
+        let bit_count = MapId::m(k).bit_count(p.n()).expect("checked");
+        let end = end.min(bit_count);
+        if start >= end {
+            return;
+        }
+        let tables = &self.tables[2 * k];
+        let unloaded = p.params.unloaded();
+        let mut t = [0u32; MAX_K];
+        self.binomials.unrank(start, k, &mut t[..k]);
+        let mut lo = t[0] as usize;
+        loop {
+            let row: Vec<u32> = t[1..k].to_vec();
+            let base = self.binomials.rank(&t[..k]) - t[0] as u64;
+            let hi = (row[0] as u64).min(end - base) as usize;
+            if decide::feasible(p, &row) {
+                let gens = self.row_gens(&row);
+                for blk in lo / L..hi.div_ceil(L) {
+                    let lanes = lane_mask(blk, lo, hi);
+                    let feasible = self.feasible_block(&row, blk) & lanes;
+                    if feasible == 0 {
+                        continue;
+                    }
+                    let bits = self.block_equilibrium(tables, &gens, &row, blk, feasible, unloaded);
+                    or_bits(out, (base + (blk * L) as u64) as i64 - start as i64, bits);
+                }
+            }
+            if base + row[0] as u64 >= end {
+                break;
+            }
+            t[0] = row[0] - 1;
+            if !next_colex(&mut t[..k], p.n() as u32) {
+                break;
+            }
+            lo = 0;
+        }
+    }
+
+    fn block_equilibrium(
+        &self,
+        tables: &Tables,
+        gens: &RowGens,
+        row: &[u32],
+        blk: usize,
+        feasible: u32,
+        unloaded: bool,
+    ) -> u32 {
+        let p = self.problem;
+        let s = &self.soa;
+        let b0 = blk * L;
+        let (e0, e1, cross) = (self.load(&s.edge[0], b0), self.load(&s.edge[1], b0), self.load(&s.cross, b0));
+        let dot: Lanes = s.dot[b0..b0 + L].try_into().expect("padded");
+        let lane = LaneGens { e: [&e0, &e1], cross: &cross, dot: &dot };
+        let mut vals = vec![[0.0f32; L]; tables.triples.len() + tables.pairs.len()];
+        let mut dots = vec![[0.0f32; L]; tables.pairs.len()];
+        let (bhat, zero) = if unloaded {
+            (None, 0)
+        } else {
+            let (bh, z) = self.equilibrium_targets(row, b0);
+            (Some(bh), z)
+        };
+        let todo = feasible & !zero;
+        values(tables, gens, Some(&lane), bhat.as_ref(), &mut vals, &mut dots);
+        let (inside, outside) = certify(tables, &vals, &dots, bhat.is_some(), todo);
+        let mut bits = inside & todo;
+        let mut unsure = feasible & !((inside | outside) & todo);
+        let mut tuple = [0u32; MAX_K];
+        tuple[1..=row.len()].copy_from_slice(row);
+        while unsure != 0 {
+            let l = unsure.trailing_zeros();
+            unsure &= unsure - 1;
+            tuple[0] = (b0 + l as usize) as u32;
+            if decide::holds(p, &tuple[..=row.len()]) {
+                bits |= 1 << l;
+            }
+        }
+        bits
+    }
+
+    /// b̂_M per lane and the lanes where b_M counts as zero, with the reference's exact f64
+    /// operation order (`decide::equilibrium_target`: lane contact first, then the row).
+    fn equilibrium_targets(&self, row: &[u32], b0: usize) -> (V3, u32) {
+        let p = self.problem;
+        let s = &self.soa;
+        let f = p.params.pull_off;
+        let mut b = [[0.0f64; L]; 3];
+        let mut mag = [0.0f64; L];
+        for l in 0..L {
+            let i = b0 + l;
+            let mut sum = [0.0 + s.push[0][i], 0.0 + s.push[1][i], 0.0 + s.push[2][i]];
+            let mut m = 0.0 + s.push_norm[i];
+            for &r in row {
+                let rec = &p.records[r as usize];
+                for c in 0..3 {
+                    sum[c] += rec.push[c];
+                }
+                m += rec.push_norm;
+            }
+            for c in 0..3 {
+                b[c][l] = -p.wext[c] + sum[c] * f;
+            }
+            mag[l] = m;
+        }
+        finish_targets(&b, &mag, p.wext_norm, f)
+    }
+
+    /// Fill the chunk of D_k starting at bit `start`.
+    fn fill_regrasp(&self, k: usize, start: u64, out: &mut [u32]) {
+        let p = self.problem;
+        let n = p.n() as u64;
+        let end = (start + out.len() as u64 * 32).min(MapId::d(k).bit_count(p.n()).expect("checked"));
+        if start >= end {
+            return;
+        }
+        let tables = &self.tables[2 * (k - 1)];
+        let mut rest = [0u32; MAX_K];
+        let rest = &mut rest[..k - 1];
+        self.binomials.unrank(start / n, k - 1, rest);
+        let mut lo = (start % n) as usize;
+        loop {
+            let base = self.binomials.rank(rest) * n;
+            let hi = n.min(end - base) as usize;
+            if decide::feasible(p, rest) && decide::holds(p, rest) {
+                let gens = self.row_gens(rest);
+                for blk in lo / L..hi.div_ceil(L) {
+                    let feasible = self.feasible_block(rest, blk) & lane_mask(blk, lo, hi);
+                    if feasible != 0 {
+                        let bits = self.block_regrasp(tables, &gens, rest, blk, feasible);
+                        or_bits(out, (base + (blk * L) as u64) as i64 - start as i64, bits);
+                    }
+                }
+            }
+            if base + n >= end || !next_colex(rest, n as u32) {
+                break;
+            }
+            lo = 0;
+        }
+    }
+
+    fn block_regrasp(&self, tables: &Tables, gens: &RowGens, rest: &[u32], blk: usize, feasible: u32) -> u32 {
+        let p = self.problem;
+        if p.params.unloaded() {
+            return feasible; // b_D = 0: R ∈ M_{k−1} suffices
+        }
+        let b0 = blk * L;
+        let (bhat, zero) = self.regrasp_targets(rest, b0);
+        let todo = feasible & !zero;
+        let mut vals = vec![[0.0f32; L]; tables.triples.len() + tables.pairs.len()];
+        values(tables, gens, None, Some(&bhat), &mut vals, &mut []);
+        let (inside, outside) = certify(tables, &vals, &[], true, todo);
+        let mut bits = (inside & todo) | (feasible & zero);
+        let mut unsure = todo & !(inside | outside);
+        while unsure != 0 {
+            let l = unsure.trailing_zeros();
+            unsure &= unsure - 1;
+            if decide::resists_pull_off(p, rest, (b0 + l as usize) as u32) {
+                bits |= 1 << l;
+            }
+        }
+        bits
+    }
+
+    /// b̂_D per lane and the zero lanes, in `decide::regrasp_target`'s operation order.
+    fn regrasp_targets(&self, rest: &[u32], b0: usize) -> (V3, u32) {
+        let p = self.problem;
+        let s = &self.soa;
+        let f = p.params.pull_off;
+        let (own, own_scale) = match p.params.adhesion_model {
+            crate::model::AdhesionModel::Exact => rest.iter().fold(([0.0f64; 3], 0.0), |(mut acc, m), &i| {
+                let r = &p.records[i as usize];
+                for c in 0..3 {
+                    acc[c] += r.push[c];
+                }
+                (acc, m + r.push_norm)
+            }),
+            crate::model::AdhesionModel::Eq7 => ([0.0; 3], 0.0),
+        };
+        let mut b = [[0.0f64; L]; 3];
+        let mut mag = [0.0f64; L];
+        for l in 0..L {
+            let i = b0 + l;
+            for c in 0..3 {
+                b[c][l] = -p.wext[c] + (s.push[c][i] + own[c]) * f;
+            }
+            mag[l] = s.push_norm[i] + own_scale;
+        }
+        finish_targets(&b, &mag, p.wext_norm, f)
+    }
+}
+
+/// Normalise per-lane targets to f32 and flag the zero ones (`decide::is_zero`, same order).
+fn finish_targets(b: &[[f64; L]; 3], mag: &[f64; L], wext_norm: f64, f: f64) -> (V3, u32) {
+    let mut bhat: V3 = [[0.0; L]; 3];
+    let mut zero = 0u32;
+    for l in 0..L {
+        let v = crate::model::Wrench::new(b[0][l], b[1][l], b[2][l]);
+        let scale = wext_norm + f * mag[l];
+        let norm = norm3(&v);
+        if scale == 0.0 || norm <= decide::ZERO_TARGET_REL * scale {
+            zero |= 1 << l;
+        } else {
+            for c in 0..3 {
+                bhat[c][l] = (v[c] / norm) as f32;
+            }
+        }
+    }
+    (bhat, zero)
+}
+
+/// Lanes of block `blk` inside [lo, hi).
+fn lane_mask(blk: usize, lo: usize, hi: usize) -> u32 {
+    let (a, b) = (lo.max(blk * L) - blk * L, hi.min(blk * L + L) - blk * L);
+    if b <= a {
+        0
+    } else {
+        (((1u64 << b) - 1) & !((1u64 << a) - 1)) as u32
+    }
+}
+
+/// OR the 32 bits of `mask` into `out` starting at bit `pos` (which may be negative or run past
+/// the end; bits outside `out` are dropped).
+fn or_bits(out: &mut [u32], pos: i64, mask: u32) {
+    if mask == 0 {
+        return;
+    }
+    let (word, shift) = (pos.div_euclid(32), pos.rem_euclid(32));
+    let v = (mask as u64) << shift;
+    for (w, part) in [(word, v as u32), (word + 1, (v >> 32) as u32)] {
+        if part != 0 && w >= 0 && (w as usize) < out.len() {
+            out[w as usize] |= part;
+        }
+    }
+}
+
+impl Filler for CpuFiller<'_> {
+    fn fill(&self, id: MapId, first_word: u64, out: &mut [u32]) -> Result<()> {
+        if id == MapId::m(1) {
+            // N bits: the reference is as fast as anything here.
+            return super::Reference.prepare(self.problem)?.fill(id, first_word, out);
+        }
+        out.par_chunks_mut(CHUNK_WORDS).enumerate().for_each(|(c, words)| {
+            let start = (first_word + (c * CHUNK_WORDS) as u64) * 32;
+            match id.kind {
+                MapKind::Equilibrium => self.fill_equilibrium(id.k, start, words),
+                MapKind::Regrasp => self.fill_regrasp(id.k, start, words),
+            }
+        });
+        Ok(())
+    }
+}

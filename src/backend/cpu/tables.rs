@@ -1,0 +1,104 @@
+//! Certificate tables: which signed determinants prove membership or non-membership, for m
+//! unit generators in wrench space (m = 2k ≤ 8). Built once per m; the lane kernel walks them.
+//!
+//! Notation: D(a, b, c) = det[g_a g_b g_c] (the triple table), B(a, b) = D(g_a, g_b, b̂).
+//!
+//! - Hull (b = 0), member: a tetrahedron {a,b,c,d} whose barycentric numerators
+//!   D(b,c,d), −D(a,c,d), D(a,b,d), −D(a,b,c) share a sign: the origin lies inside it.
+//! - Hull, non-member: a pair {p,q}, not nearly opposite, with every other generator strictly on
+//!   one side of the plane through 0, g_p, g_q: the cone of all generators is pointed.
+//! - Cone (b ≠ 0), member: a triple {p,q,r} whose Cramer numerators D(p,q,r), B(q,r), −B(p,r),
+//!   B(p,q) share a sign: b̂ lies inside cone(g_p, g_q, g_r).
+//! - Cone, non-member: a pair {p,q} with every other generator strictly on one side of their
+//!   plane and b̂ strictly on the other: that plane separates b̂ from the cone.
+
+/// One signed entry of a certificate: value index (into the triple table, or after it the
+/// B table) and a sign.
+pub(super) type Entry = (u16, f32);
+
+/// All certificates for m generators.
+pub(super) struct Tables {
+    /// Number of triples C(m, 3): the B table starts at this index.
+    pub(super) triples: Vec<[u8; 3]>,
+    /// Pairs (p < q), in the order of the B table and the pair-dot table.
+    pub(super) pairs: Vec<[u8; 2]>,
+    /// Hull membership: every entry of one certificate has the same sign.
+    pub(super) hull_member: Vec<[Entry; 4]>,
+    /// Hull non-membership: (pair index for the not-opposite check, entries).
+    pub(super) hull_outside: Vec<(usize, Vec<Entry>)>,
+    /// Cone membership.
+    pub(super) cone_member: Vec<[Entry; 4]>,
+    /// Cone non-membership.
+    pub(super) cone_outside: Vec<Vec<Entry>>,
+}
+
+impl Tables {
+    pub(super) fn new(m: usize) -> Tables {
+        let mut triples = Vec::new();
+        let mut tri = [[[0u16; 8]; 8]; 8];
+        for a in 0..m {
+            for b in a + 1..m {
+                for c in b + 1..m {
+                    tri[a][b][c] = triples.len() as u16;
+                    triples.push([a as u8, b as u8, c as u8]);
+                }
+            }
+        }
+        let nt = triples.len() as u16;
+        let mut pairs = Vec::new();
+        let mut pair = [[0u16; 8]; 8];
+        for a in 0..m {
+            for b in a + 1..m {
+                pair[a][b] = pairs.len() as u16;
+                pairs.push([a as u8, b as u8]);
+            }
+        }
+        let t = |a: usize, b: usize, c: usize| tri[a][b][c];
+        let bp = |a: usize, b: usize| nt + pair[a][b];
+        // D(p, q, x) for p < q as a signed entry of the sorted-triple table.
+        let side = |p: usize, q: usize, x: usize| -> Entry {
+            if x > q {
+                (t(p, q, x), 1.0)
+            } else if x > p {
+                (t(p, x, q), -1.0)
+            } else {
+                (t(x, p, q), 1.0)
+            }
+        };
+        let mut hull_member = Vec::new();
+        for a in 0..m {
+            for b in a + 1..m {
+                for c in b + 1..m {
+                    for d in c + 1..m {
+                        hull_member.push([
+                            (t(b, c, d), 1.0),
+                            (t(a, c, d), -1.0),
+                            (t(a, b, d), 1.0),
+                            (t(a, b, c), -1.0),
+                        ]);
+                    }
+                }
+            }
+        }
+        let mut hull_outside = Vec::new();
+        let mut cone_outside = Vec::new();
+        for (pi, &[p, q]) in pairs.iter().enumerate() {
+            let (p, q) = (p as usize, q as usize);
+            let others: Vec<Entry> = (0..m).filter(|&x| x != p && x != q).map(|x| side(p, q, x)).collect();
+            if !others.is_empty() {
+                hull_outside.push((pi, others.clone()));
+            }
+            let mut with_b = others;
+            with_b.push((bp(p, q), -1.0));
+            cone_outside.push(with_b);
+        }
+        let cone_member = triples
+            .iter()
+            .map(|&[p, q, r]| {
+                let (p, q, r) = (p as usize, q as usize, r as usize);
+                [(t(p, q, r), 1.0), (bp(q, r), 1.0), (bp(p, r), -1.0), (bp(p, q), 1.0)]
+            })
+            .collect();
+        Tables { triples, pairs, hull_member, hull_outside, cone_member, cone_outside }
+    }
+}

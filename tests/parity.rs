@@ -1,0 +1,112 @@
+//! One test body, every backend: each backend's words must equal the reference's, bit for bit,
+//! on random parts and on adversarial inputs.
+
+use crate::common::{all_maps, all_maps_with, random_params, random_part};
+use gaitmap::backend::Backend;
+use gaitmap::model::{shape::Shape, AdhesionModel, Contact, ContactSet, Params, Problem, Vec2};
+
+/// Compare `backend` with the reference on one problem; returns the number of bits compared.
+pub(crate) fn check(backend: &dyn Backend, contacts: &ContactSet, params: Params, fingers: usize, what: &str) -> u64 {
+    let problem = Problem::new(contacts, params);
+    let want = all_maps(&problem, fingers);
+    let got = all_maps_with(backend, &problem, fingers);
+    for (id, words) in &want {
+        let g = &got[id];
+        if g != words {
+            let i = g.iter().zip(words).position(|(a, b)| a != b).unwrap();
+            panic!(
+                "{}: {what}: {id} differs at word {i}: {:#034b} vs reference {:#034b} ({params:?})",
+                backend.name(),
+                g[i],
+                words[i]
+            );
+        }
+    }
+    want.iter().map(|(id, _)| id.bit_count(contacts.len()).unwrap()).sum()
+}
+
+fn params(mu: f64, pull_off: f64, wext: [f64; 3], radius: f64) -> Params {
+    Params { mu, pull_off, adhesion_model: AdhesionModel::Exact, wext, radius }
+}
+
+fn scaled(set: &ContactSet, k: f64) -> ContactSet {
+    let contacts = set.contacts.iter().map(|c| Contact { p: c.p * k, s: c.s * k, ..*c }).collect();
+    ContactSet { contacts, perimeter: set.perimeter * k }
+}
+
+/// Random parts, random parameters, both adhesion models, with and without w_ext, k = 2..4.
+pub(crate) fn random_inputs(backend: &dyn Backend) {
+    let mut rng = fastrand::Rng::with_seed(99);
+    let mut bits = 0;
+    for case in 0..40 {
+        let n = 20 + rng.usize(..50);
+        let r = 2.0 + 5.0 * rng.f64();
+        let contacts = random_part(&mut rng, n, r);
+        let mut p = random_params(&mut rng, case % 3 != 0, case % 4 == 1);
+        p.radius = r;
+        let fingers = if n < 30 { 4 } else { 3 };
+        bits += check(backend, &contacts, p, fingers, &format!("random case {case}"));
+    }
+    assert!(bits > 1_000_000, "{bits}");
+}
+
+/// Degenerate and extreme inputs: symmetric shapes, µ = 0, tiny and huge µ, straight edges
+/// (repeated normals, collinear contacts), tiny and huge scales, boundary external wrenches.
+pub(crate) fn adversarial_inputs(backend: &dyn Backend) {
+    let circle = Shape::parse("circle:50").unwrap().sample(48, 5.0).unwrap();
+    let square = Shape::parse("tests/data/square.csv").unwrap().sample(40, 2.0).unwrap();
+    let ellipse = Shape::parse("ellipse:40,10").unwrap().sample(44, 2.0).unwrap();
+    let mut part = Shape::parse("data/part.csv").unwrap().sample(36, 7.0).unwrap();
+    part.contacts[5].normal = part.contacts[4].normal; // an exactly repeated normal
+    for (name, set, r) in
+        [("circle", &circle, 5.0), ("square", &square, 2.0), ("ellipse", &ellipse, 2.0), ("part", &part, 7.0)]
+    {
+        for mu in [0.0, 1e-6, 0.05, 0.3, 1.0, 1e3] {
+            for (fpo, wext) in [
+                (0.0, [0.0; 3]),
+                (1.5, [0.0; 3]),
+                (0.0, [0.0, -1.0, 0.0]),
+                (1.0, [0.0, -1.0, 0.0]),
+                (1.0, [3.0, 0.0, 0.0]),
+            ] {
+                for model in [AdhesionModel::Exact, AdhesionModel::Eq7] {
+                    let mut p = params(mu, fpo, wext, r);
+                    p.adhesion_model = model;
+                    check(backend, set, p, 3, &format!("{name} µ={mu} f_po={fpo} w={wext:?} {model:?}"));
+                }
+            }
+        }
+    }
+    // The same circle at wildly different scales, and a circle whose centroid is far away.
+    for k in [1e-6, 1e6] {
+        let big = scaled(&circle, k);
+        check(backend, &big, params(0.3, 1.0, [0.0; 3], 5.0 * k), 3, &format!("circle ×{k}"));
+        check(backend, &big, params(0.3, 0.0, [0.0; 3], 5.0 * k), 3, &format!("circle ×{k} no adhesion"));
+    }
+    let far = ContactSet {
+        contacts: circle.contacts.iter().map(|c| Contact { p: c.p + Vec2::new(1e5, -3e4), ..*c }).collect(),
+        perimeter: circle.perimeter,
+    };
+    check(backend, &far, params(0.3, 1.0, [0.1, 0.0, 0.0], 5.0), 3, "far circle");
+    // w_ext exactly balanced by the pull-off of one contact: b_M = 0 on M_1 there.
+    let p0 = Problem::new(&circle, params(0.3, 1.0, [0.0; 3], 5.0));
+    let g = p0.records[0].push;
+    check(backend, &circle, params(0.3, 1.0, [g.x, g.y, g.z * p0.torque_scale], 5.0), 3, "w_ext = f_po G_0 n_0");
+}
+
+macro_rules! parity {
+    ($name:ident, $backend:expr) => {
+        mod $name {
+            #[test]
+            fn random_inputs() {
+                super::random_inputs(&$backend);
+            }
+            #[test]
+            fn adversarial_inputs() {
+                super::adversarial_inputs(&$backend);
+            }
+        }
+    };
+}
+
+parity!(cpu, gaitmap::backend::Cpu);
