@@ -22,7 +22,7 @@ pub(crate) fn check(backend: &dyn Backend, contacts: &ContactSet, params: Params
             );
         }
     }
-    want.iter().map(|(id, _)| id.bit_count(contacts.len()).unwrap()).sum()
+    want.keys().map(|id| id.bit_count(contacts.len()).unwrap()).sum()
 }
 
 fn params(mu: f64, pull_off: f64, wext: [f64; 3], radius: f64) -> Params {

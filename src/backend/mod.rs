@@ -37,10 +37,11 @@ pub trait Filler: Sync {
 /// The backends this build can offer, by `--backend` name.
 pub fn select(name: &str) -> Result<Box<dyn Backend>> {
     match name {
-        "reference" | "auto" => Ok(Box::new(Reference)),
-        "cpu" | "gpu" => Err(Error::Backend {
+        "reference" => Ok(Box::new(Reference)),
+        "cpu" | "auto" => Ok(Box::new(Cpu)),
+        "gpu" => Err(Error::Backend {
             backend: name.into(),
-            msg: "not built into this version yet; use --backend reference".into(),
+            msg: "not built into this version yet; use --backend cpu".into(),
         }),
         other => Err(Error::param("--backend", format!("'{other}' (expected auto, gpu, cpu or reference)"))),
     }

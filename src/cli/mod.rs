@@ -1,5 +1,6 @@
 //! Command-line front (SPEC §6): argument parsing and wiring only; the work is in the library.
 
+mod bench;
 mod generate;
 mod inspect;
 mod render;
@@ -37,6 +38,8 @@ enum Command {
     Render(render::Args),
     /// Export every map as .npy plus a JSON sidecar.
     Export(inspect::ExportArgs),
+    /// Time backends side by side on one input.
+    Bench(bench::Args),
 }
 
 /// Run the command line; returns the process exit status.
@@ -50,6 +53,7 @@ pub(crate) fn run() -> i32 {
         Command::List(a) => inspect::list(a),
         Command::Render(a) => render::run(a),
         Command::Export(a) => inspect::export(a),
+        Command::Bench(a) => bench::run(a),
     };
     match result {
         Ok(()) => 0,

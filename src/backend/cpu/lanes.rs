@@ -6,7 +6,11 @@
 //! so results do not depend on the instruction set, and the error bound behind [`BAND`] holds
 //! on every target.
 
-use super::tables::Tables;
+// Index loops over lanes and generator indices are the idiom the vectoriser and the paper's
+// notation both want here.
+#![allow(clippy::needless_range_loop)]
+
+use super::tables::{Cert, Tables};
 use multiversion::multiversion;
 
 /// Lanes per block: one u32 word of output.
@@ -15,6 +19,10 @@ pub(super) const L: usize = 32;
 pub(super) type Lanes = [f32; L];
 /// A 3-vector per lane.
 pub(super) type V3 = [Lanes; 3];
+/// A 3-vector per lane, borrowed from the per-contact arrays.
+pub(super) type V3Ref<'a> = [&'a Lanes; 3];
+/// Room for every value of m ≤ 8 generators: C(8,3) triples + C(8,2) pairs.
+pub(super) const MAX_VALUES: usize = 56 + 28;
 
 /// Certificates need every value at least this far from zero (2⁻¹⁷ ≈ 7.6e-6).
 ///
@@ -57,20 +65,20 @@ impl RowGens {
 
 /// The two generators of the lane contacts, their cross product and their dot product.
 pub(super) struct LaneGens<'a> {
-    pub(super) e: [&'a V3; 2],
-    pub(super) cross: &'a V3,
+    pub(super) e: [V3Ref<'a>; 2],
+    pub(super) cross: V3Ref<'a>,
     pub(super) dot: &'a Lanes,
 }
 
 #[inline(always)]
-fn dot_const(c: &[f32; 3], v: &V3, out: &mut Lanes) {
+fn dot_const(c: &[f32; 3], v: V3Ref<'_>, out: &mut Lanes) {
     for l in 0..L {
         out[l] = c[0] * v[0][l] + c[1] * v[1][l] + c[2] * v[2][l];
     }
 }
 
 #[inline(always)]
-fn dot_lanes(u: &V3, v: &V3, out: &mut Lanes) {
+fn dot_lanes(u: V3Ref<'_>, v: V3Ref<'_>, out: &mut Lanes) {
     for l in 0..L {
         out[l] = u[0][l] * v[0][l] + u[1][l] * v[1][l] + u[2][l] * v[2][l];
     }
@@ -87,6 +95,7 @@ pub(super) fn values(
     vals: &mut [Lanes],
     dots: &mut [Lanes],
 ) {
+    let bhat = bhat.map(|b| [&b[0], &b[1], &b[2]]);
     let mr = row.g.len();
     for (i, &[a, b, c]) in t.triples.iter().enumerate() {
         let (a, b, c) = (a as usize, b as usize, c as usize);
@@ -120,7 +129,7 @@ pub(super) fn values(
                         tmp[1][l] = bh[2][l] * g[0] - bh[0][l] * g[2];
                         tmp[2][l] = bh[0][l] * g[1] - bh[1][l] * g[0];
                     }
-                    dot_lanes(&tmp, lane.e[b - mr], out);
+                    dot_lanes([&tmp[0], &tmp[1], &tmp[2]], lane.e[b - mr], out);
                 } else {
                     dot_lanes(lane.cross, bh, out);
                 }
@@ -144,62 +153,79 @@ pub(super) fn values(
     }
 }
 
-/// Lanes where every entry of `cert` is > BAND, or every entry < −BAND, as a bitmask.
+/// Per lane, whether the certificate holds (0 or 1), OR-ed into `hit`: all `pos` values
+/// > BAND and all `neg` values < −BAND, or the reverse.
 #[inline(always)]
-fn same_sign(vals: &[Lanes], cert: &[(u16, f32)]) -> u32 {
-    let mut lo = [f32::INFINITY; L];
-    let mut hi = [f32::NEG_INFINITY; L];
-    for &(i, s) in cert {
+fn same_sign(vals: &[Lanes], cert: &Cert, hit: &mut [u32; L]) {
+    let (mut pos_lo, mut pos_hi) = ([f32::INFINITY; L], [f32::NEG_INFINITY; L]);
+    let (mut neg_lo, mut neg_hi) = ([f32::INFINITY; L], [f32::NEG_INFINITY; L]);
+    for &i in &cert.pos {
         let v = &vals[i as usize];
         for l in 0..L {
-            let x = v[l] * s;
-            lo[l] = if x < lo[l] { x } else { lo[l] };
-            hi[l] = if x > hi[l] { x } else { hi[l] };
+            pos_lo[l] = if v[l] < pos_lo[l] { v[l] } else { pos_lo[l] };
+            pos_hi[l] = if v[l] > pos_hi[l] { v[l] } else { pos_hi[l] };
         }
     }
-    let mut mask = 0u32;
+    for &i in &cert.neg {
+        let v = &vals[i as usize];
+        for l in 0..L {
+            neg_lo[l] = if v[l] < neg_lo[l] { v[l] } else { neg_lo[l] };
+            neg_hi[l] = if v[l] > neg_hi[l] { v[l] } else { neg_hi[l] };
+        }
+    }
     for l in 0..L {
-        mask |= (((lo[l] > BAND) | (hi[l] < -BAND)) as u32) << l;
+        let up = (pos_lo[l] > BAND) & (neg_hi[l] < -BAND);
+        let down = (pos_hi[l] < -BAND) & (neg_lo[l] > BAND);
+        hit[l] |= (up | down) as u32;
+    }
+}
+
+#[inline(always)]
+fn to_mask(hit: &[u32; L]) -> u32 {
+    let mut mask = 0u32;
+    for (l, h) in hit.iter().enumerate() {
+        mask |= h << l;
     }
     mask
 }
 
-/// (lanes certainly members, lanes certainly non-members) for the hull test (`cone` false,
-/// target b = 0) or the cone test.
+/// (lanes certainly members, lanes certainly non-members) among `todo`, for the hull test
+/// (`cone` false, target b = 0) or the cone test. Non-member certificates are tried first
+/// (most tuples are not grasps); a phase stops as soon as every lane of `todo` is decided.
 #[multiversion(targets("x86_64+avx512f+avx512bw+avx512vl+avx2+fma", "x86_64+avx2+fma", "aarch64+neon"))]
 pub(super) fn certify(t: &Tables, vals: &[Lanes], dots: &[Lanes], cone: bool, todo: u32) -> (u32, u32) {
-    let (mut inside, mut outside) = (0u32, 0u32);
+    let mut outside = [0u32; L];
+    let mut out_mask = 0;
     if cone {
-        for cert in &t.cone_member {
-            inside |= same_sign(vals, cert);
-            if inside & todo == todo {
-                return (inside, 0);
-            }
-        }
         for cert in &t.cone_outside {
-            outside |= same_sign(vals, cert) & !inside;
-            if (inside | outside) & todo == todo {
-                break;
-            }
+            same_sign(vals, cert, &mut outside);
         }
+        out_mask = to_mask(&outside);
     } else {
-        for cert in &t.hull_member {
-            inside |= same_sign(vals, cert);
-            if inside & todo == todo {
-                return (inside, 0);
+        for (pair, cert) in &t.hull_outside {
+            let mut hit = [0u32; L];
+            same_sign(vals, cert, &mut hit);
+            let d = &dots[*pair];
+            for l in 0..L {
+                outside[l] |= hit[l] & (d[l] > OPPOSITE) as u32;
             }
         }
-        for (pair, cert) in &t.hull_outside {
-            let d = &dots[*pair];
-            let mut apart = 0u32;
-            for l in 0..L {
-                apart |= ((d[l] > OPPOSITE) as u32) << l;
-            }
-            outside |= same_sign(vals, cert) & apart & !inside;
-            if (inside | outside) & todo == todo {
-                break;
-            }
+        out_mask |= to_mask(&outside);
+    }
+    let rest = todo & !out_mask;
+    if rest == 0 {
+        return (0, out_mask);
+    }
+    let mut inside = [0u32; L];
+    let member = if cone { &t.cone_member } else { &t.hull_member };
+    for (i, cert) in member.iter().enumerate() {
+        same_sign(vals, cert, &mut inside);
+        if i % 4 == 3 && to_mask(&inside) & rest == rest {
+            break;
         }
     }
-    (inside, outside)
+    let in_mask = to_mask(&inside);
+    // A lane with both certificates cannot exist (they are sound); should rounding ever
+    // produce one, leaving it undecided sends it to the reference.
+    (in_mask & !out_mask, out_mask & !in_mask)
 }

@@ -8,14 +8,18 @@
 //! operation). Per block of 32 lanes: the remaining determinants, the certificates, and the
 //! reference for the few lanes left uncertain. Each thread fills whole output words.
 
+// Index loops over lanes and generator indices are the idiom the vectoriser and the paper's
+// notation both want here.
+#![allow(clippy::needless_range_loop)]
+
 mod lanes;
 mod tables;
 
 use super::{Backend, Filler};
 use crate::index::{next_colex, Binomials, MapId, MapKind, MAX_K};
-use crate::model::{decide, norm3, Problem};
+use crate::model::{decide, Problem};
 use crate::Result;
-use lanes::{certify, values, LaneGens, Lanes, RowGens, L, V3};
+use lanes::{certify, values, LaneGens, Lanes, RowGens, V3Ref, L, MAX_VALUES, V3};
 use rayon::prelude::*;
 use tables::Tables;
 
@@ -36,6 +40,18 @@ impl Backend for Cpu {
 
     fn prepare<'a>(&self, problem: &'a Problem) -> Result<Box<dyn Filler + 'a>> {
         Ok(Box::new(CpuFiller::new(problem)))
+    }
+}
+
+/// Per-thread value tables of one block, allocated once per chunk.
+struct Scratch {
+    vals: Vec<Lanes>,
+    dots: Vec<Lanes>,
+}
+
+impl Scratch {
+    fn new() -> Scratch {
+        Scratch { vals: vec![[0.0; L]; MAX_VALUES], dots: vec![[0.0; L]; MAX_VALUES] }
     }
 }
 
@@ -103,8 +119,8 @@ impl<'a> CpuFiller<'a> {
         RowGens::new(g)
     }
 
-    fn load(&self, v: &[Vec<f32>; 3], base: usize) -> V3 {
-        [0, 1, 2].map(|c| v[c][base..base + L].try_into().expect("padded"))
+    fn load<'s>(&self, v: &'s [Vec<f32>; 3], base: usize) -> V3Ref<'s> {
+        [lanes_at(&v[0], base), lanes_at(&v[1], base), lanes_at(&v[2], base)]
     }
 
     /// Feasibility of the 32 lanes of block `blk` with every contact of `row`.
@@ -123,6 +139,7 @@ impl<'a> CpuFiller<'a> {
         }
         let tables = &self.tables[2 * k];
         let unloaded = p.params.unloaded();
+        let mut scratch = Scratch::new();
         let mut t = [0u32; MAX_K];
         self.binomials.unrank(start, k, &mut t[..k]);
         let mut lo = t[0] as usize;
@@ -138,7 +155,7 @@ impl<'a> CpuFiller<'a> {
                     if feasible == 0 {
                         continue;
                     }
-                    let bits = self.block_equilibrium(tables, &gens, &row, blk, feasible, unloaded);
+                    let bits = self.block_equilibrium(tables, &gens, &row, blk, feasible, unloaded, &mut scratch);
                     or_bits(out, (base + (blk * L) as u64) as i64 - start as i64, bits);
                 }
             }
@@ -153,6 +170,7 @@ impl<'a> CpuFiller<'a> {
         }
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn block_equilibrium(
         &self,
         tables: &Tables,
@@ -161,15 +179,17 @@ impl<'a> CpuFiller<'a> {
         blk: usize,
         feasible: u32,
         unloaded: bool,
+        scratch: &mut Scratch,
     ) -> u32 {
         let p = self.problem;
         let s = &self.soa;
         let b0 = blk * L;
-        let (e0, e1, cross) = (self.load(&s.edge[0], b0), self.load(&s.edge[1], b0), self.load(&s.cross, b0));
-        let dot: Lanes = s.dot[b0..b0 + L].try_into().expect("padded");
-        let lane = LaneGens { e: [&e0, &e1], cross: &cross, dot: &dot };
-        let mut vals = vec![[0.0f32; L]; tables.triples.len() + tables.pairs.len()];
-        let mut dots = vec![[0.0f32; L]; tables.pairs.len()];
+        let lane = LaneGens {
+            e: [self.load(&s.edge[0], b0), self.load(&s.edge[1], b0)],
+            cross: self.load(&s.cross, b0),
+            dot: lanes_at(&s.dot, b0),
+        };
+        let Scratch { vals, dots } = scratch;
         let (bhat, zero) = if unloaded {
             (None, 0)
         } else {
@@ -177,8 +197,8 @@ impl<'a> CpuFiller<'a> {
             (Some(bh), z)
         };
         let todo = feasible & !zero;
-        values(tables, gens, Some(&lane), bhat.as_ref(), &mut vals, &mut dots);
-        let (inside, outside) = certify(tables, &vals, &dots, bhat.is_some(), todo);
+        values(tables, gens, Some(&lane), bhat.as_ref(), vals, dots);
+        let (inside, outside) = certify(tables, vals, dots, bhat.is_some(), todo);
         let mut bits = inside & todo;
         let mut unsure = feasible & !((inside | outside) & todo);
         let mut tuple = [0u32; MAX_K];
@@ -230,6 +250,7 @@ impl<'a> CpuFiller<'a> {
             return;
         }
         let tables = &self.tables[2 * (k - 1)];
+        let mut scratch = Scratch::new();
         let mut rest = [0u32; MAX_K];
         let rest = &mut rest[..k - 1];
         self.binomials.unrank(start / n, k - 1, rest);
@@ -242,7 +263,7 @@ impl<'a> CpuFiller<'a> {
                 for blk in lo / L..hi.div_ceil(L) {
                     let feasible = self.feasible_block(rest, blk) & lane_mask(blk, lo, hi);
                     if feasible != 0 {
-                        let bits = self.block_regrasp(tables, &gens, rest, blk, feasible);
+                        let bits = self.block_regrasp(tables, &gens, rest, blk, feasible, &mut scratch);
                         or_bits(out, (base + (blk * L) as u64) as i64 - start as i64, bits);
                     }
                 }
@@ -254,7 +275,15 @@ impl<'a> CpuFiller<'a> {
         }
     }
 
-    fn block_regrasp(&self, tables: &Tables, gens: &RowGens, rest: &[u32], blk: usize, feasible: u32) -> u32 {
+    fn block_regrasp(
+        &self,
+        tables: &Tables,
+        gens: &RowGens,
+        rest: &[u32],
+        blk: usize,
+        feasible: u32,
+        scratch: &mut Scratch,
+    ) -> u32 {
         let p = self.problem;
         if p.params.unloaded() {
             return feasible; // b_D = 0: R ∈ M_{k−1} suffices
@@ -262,9 +291,8 @@ impl<'a> CpuFiller<'a> {
         let b0 = blk * L;
         let (bhat, zero) = self.regrasp_targets(rest, b0);
         let todo = feasible & !zero;
-        let mut vals = vec![[0.0f32; L]; tables.triples.len() + tables.pairs.len()];
-        values(tables, gens, None, Some(&bhat), &mut vals, &mut []);
-        let (inside, outside) = certify(tables, &vals, &[], true, todo);
+        values(tables, gens, None, Some(&bhat), &mut scratch.vals, &mut []);
+        let (inside, outside) = certify(tables, &scratch.vals, &[], true, todo);
         let mut bits = (inside & todo) | (feasible & zero);
         let mut unsure = todo & !(inside | outside);
         while unsure != 0 {
@@ -305,23 +333,31 @@ impl<'a> CpuFiller<'a> {
     }
 }
 
-/// Normalise per-lane targets to f32 and flag the zero ones (`decide::is_zero`, same order).
+/// Normalise per-lane targets to f32 and flag the zero ones: `decide::is_zero` with `norm3`'s
+/// operation order, in straight lane loops.
 fn finish_targets(b: &[[f64; L]; 3], mag: &[f64; L], wext_norm: f64, f: f64) -> (V3, u32) {
-    let mut bhat: V3 = [[0.0; L]; 3];
+    let mut norm = [0.0f64; L];
+    let mut scale = [0.0f64; L];
+    for l in 0..L {
+        norm[l] = (b[0][l] * b[0][l] + b[1][l] * b[1][l] + b[2][l] * b[2][l]).sqrt();
+        scale[l] = wext_norm + f * mag[l];
+    }
     let mut zero = 0u32;
     for l in 0..L {
-        let v = crate::model::Wrench::new(b[0][l], b[1][l], b[2][l]);
-        let scale = wext_norm + f * mag[l];
-        let norm = norm3(&v);
-        if scale == 0.0 || norm <= decide::ZERO_TARGET_REL * scale {
-            zero |= 1 << l;
-        } else {
-            for c in 0..3 {
-                bhat[c][l] = (v[c] / norm) as f32;
-            }
+        zero |= (((scale[l] == 0.0) | (norm[l] <= decide::ZERO_TARGET_REL * scale[l])) as u32) << l;
+    }
+    let mut bhat: V3 = [[0.0; L]; 3];
+    for c in 0..3 {
+        for l in 0..L {
+            bhat[c][l] = (b[c][l] / norm[l]) as f32;
         }
     }
     (bhat, zero)
+}
+
+/// The `L` values of `v` from `base` on, borrowed.
+fn lanes_at(v: &[f32], base: usize) -> &Lanes {
+    v[base..base + L].try_into().expect("per-contact arrays are padded to whole blocks")
 }
 
 /// Lanes of block `blk` inside [lo, hi).

@@ -12,9 +12,27 @@
 //! - Cone, non-member: a pair {p,q} with every other generator strictly on one side of their
 //!   plane and b̂ strictly on the other: that plane separates b̂ from the cone.
 
+// Index loops over lanes and generator indices are the idiom the vectoriser and the paper's
+// notation both want here.
+#![allow(clippy::needless_range_loop)]
+
 /// One signed entry of a certificate: value index (into the triple table, or after it the
 /// B table) and a sign.
-pub(super) type Entry = (u16, f32);
+type Entry = (u16, f32);
+
+/// A certificate: every `pos` value must share one sign and every `neg` value the other,
+/// all at least the band away from zero.
+pub(super) struct Cert {
+    pub(super) pos: Vec<u16>,
+    pub(super) neg: Vec<u16>,
+}
+
+impl Cert {
+    fn new(entries: &[Entry]) -> Cert {
+        let pick = |positive: bool| entries.iter().filter(|e| (e.1 > 0.0) == positive).map(|e| e.0).collect();
+        Cert { pos: pick(true), neg: pick(false) }
+    }
+}
 
 /// All certificates for m generators.
 pub(super) struct Tables {
@@ -22,14 +40,14 @@ pub(super) struct Tables {
     pub(super) triples: Vec<[u8; 3]>,
     /// Pairs (p < q), in the order of the B table and the pair-dot table.
     pub(super) pairs: Vec<[u8; 2]>,
-    /// Hull membership: every entry of one certificate has the same sign.
-    pub(super) hull_member: Vec<[Entry; 4]>,
-    /// Hull non-membership: (pair index for the not-opposite check, entries).
-    pub(super) hull_outside: Vec<(usize, Vec<Entry>)>,
-    /// Cone membership.
-    pub(super) cone_member: Vec<[Entry; 4]>,
-    /// Cone non-membership.
-    pub(super) cone_outside: Vec<Vec<Entry>>,
+    /// Hull membership certificates (tetrahedra).
+    pub(super) hull_member: Vec<Cert>,
+    /// Hull non-membership: (pair index for the not-opposite check, certificate).
+    pub(super) hull_outside: Vec<(usize, Cert)>,
+    /// Cone membership certificates (triples).
+    pub(super) cone_member: Vec<Cert>,
+    /// Cone non-membership certificates (separating pairs).
+    pub(super) cone_outside: Vec<Cert>,
 }
 
 impl Tables {
@@ -70,12 +88,8 @@ impl Tables {
             for b in a + 1..m {
                 for c in b + 1..m {
                     for d in c + 1..m {
-                        hull_member.push([
-                            (t(b, c, d), 1.0),
-                            (t(a, c, d), -1.0),
-                            (t(a, b, d), 1.0),
-                            (t(a, b, c), -1.0),
-                        ]);
+                        let e = [(t(b, c, d), 1.0), (t(a, c, d), -1.0), (t(a, b, d), 1.0), (t(a, b, c), -1.0)];
+                        hull_member.push(Cert::new(&e));
                     }
                 }
             }
@@ -86,17 +100,17 @@ impl Tables {
             let (p, q) = (p as usize, q as usize);
             let others: Vec<Entry> = (0..m).filter(|&x| x != p && x != q).map(|x| side(p, q, x)).collect();
             if !others.is_empty() {
-                hull_outside.push((pi, others.clone()));
+                hull_outside.push((pi, Cert::new(&others)));
             }
             let mut with_b = others;
             with_b.push((bp(p, q), -1.0));
-            cone_outside.push(with_b);
+            cone_outside.push(Cert::new(&with_b));
         }
         let cone_member = triples
             .iter()
             .map(|&[p, q, r]| {
                 let (p, q, r) = (p as usize, q as usize, r as usize);
-                [(t(p, q, r), 1.0), (bp(q, r), 1.0), (bp(p, r), -1.0), (bp(p, q), 1.0)]
+                Cert::new(&[(t(p, q, r), 1.0), (bp(q, r), 1.0), (bp(p, r), -1.0), (bp(p, q), 1.0)])
             })
             .collect();
         Tables { triples, pairs, hull_member, hull_outside, cone_member, cone_outside }

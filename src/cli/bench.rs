@@ -1,0 +1,166 @@
+//! `gaitmap bench`: backends side by side on one input, in one process.
+//!
+//! Each backend fills tiles of each map in a spread-out order until the map is done or its
+//! time budget is spent, so a slow reference is measured on a representative sample instead of
+//! taking hours. Tiles that two backends both filled are compared (by hash): the table says
+//! whether every shared tile was identical.
+
+use super::generate::Input;
+use gaitmap::backend;
+use gaitmap::index::{MapId, TileIter};
+use gaitmap::model::Problem;
+use gaitmap::{Error, Result};
+use serde_json::json;
+use std::collections::HashMap;
+use std::time::Instant;
+
+#[derive(clap::Args)]
+pub(crate) struct Args {
+    #[command(flatten)]
+    input: Input,
+    /// Comma-separated backends; the reference, when listed, is the speed-up baseline.
+    #[arg(long, default_value = "cpu,reference")]
+    backends: String,
+    /// Comma-separated maps to time (default: every map of --fingers except M1).
+    #[arg(long)]
+    maps: Option<String>,
+    /// Time budget per backend and map, in seconds.
+    #[arg(long, default_value_t = 10.0)]
+    seconds: f64,
+    /// Print one JSON object instead of tables.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Peak resident set size of this process in bytes (Linux), and a way to reset it.
+fn peak_rss() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+    Some(line.split_whitespace().nth(1)?.parse::<u64>().ok()? * 1024)
+}
+
+fn reset_peak_rss() {
+    let _ = std::fs::write("/proc/self/clear_refs", "5");
+}
+
+struct Run {
+    backend: String,
+    bits: u64,
+    seconds: f64,
+    coverage: f64,
+    peak_rss: Option<u64>,
+    hashes: HashMap<u64, u64>,
+}
+
+pub(crate) fn run(a: Args) -> Result<()> {
+    let (contacts, params, _) = a.input.contacts_and_params()?;
+    let req = gaitmap::generate::Request { contacts: &contacts, params, fingers: a.input.fingers, shape: None };
+    req.validate()?;
+    let n = contacts.len();
+    let maps: Vec<MapId> = match &a.maps {
+        Some(list) => list.split(',').map(|m| m.trim().parse()).collect::<Result<_>>()?,
+        None => MapId::all_for(req.fingers).into_iter().filter(|m| *m != MapId::m(1)).collect(),
+    };
+    if let Some(m) = maps.iter().find(|m| m.k > req.fingers) {
+        return Err(Error::param("--maps", format!("{m} needs --fingers {}", m.k)));
+    }
+    let backends: Vec<Box<dyn backend::Backend>> =
+        a.backends.split(',').map(|b| backend::select(b.trim())).collect::<Result<_>>()?;
+    let problem = Problem::new(&contacts, params);
+    let mut report = serde_json::Map::new();
+    for id in &maps {
+        let words = id.word_count(n).expect("validated");
+        let bit_count = id.bit_count(n).expect("validated");
+        let mut runs = Vec::new();
+        for b in &backends {
+            reset_peak_rss();
+            let start = Instant::now();
+            let filler = b.prepare(&problem)?;
+            let tiles: Vec<_> = TileIter::new(0..words, b.tile_words()).collect();
+            let mut hashes = HashMap::new();
+            let mut bits = 0;
+            for i in spread(tiles.len()) {
+                if start.elapsed().as_secs_f64() > a.seconds && bits > 0 {
+                    break;
+                }
+                if super::INTERRUPTED.load(std::sync::atomic::Ordering::Relaxed) {
+                    return Err(Error::Interrupted);
+                }
+                let t = tiles[i];
+                let mut buf = vec![0u32; t.words as usize];
+                filler.fill(*id, t.first_word, &mut buf)?;
+                bits += t.bits(bit_count).end - t.bits(bit_count).start;
+                hashes.insert(t.first_word, xxhash_rust::xxh3::xxh3_64(bytemuck::cast_slice(&buf)));
+            }
+            let seconds = start.elapsed().as_secs_f64();
+            runs.push(Run {
+                backend: b.name().into(),
+                bits,
+                seconds,
+                coverage: bits as f64 / bit_count as f64,
+                peak_rss: peak_rss(),
+                hashes,
+            });
+        }
+        let base = runs.iter().find(|r| r.backend == "reference").map(|r| r.bits as f64 / r.seconds);
+        let identical =
+            |r: &Run| runs.iter().all(|o| o.hashes.iter().all(|(t, h)| r.hashes.get(t).is_none_or(|x| x == h)));
+        let rows: Vec<serde_json::Value> = runs
+            .iter()
+            .map(|r| {
+                let rate = r.bits as f64 / r.seconds;
+                json!({
+                    "backend": r.backend, "tuples": r.bits, "seconds": r.seconds, "tuples_per_s": rate,
+                    "coverage": r.coverage, "speedup_vs_reference": base.map(|b| rate / b),
+                    "peak_rss_mb": r.peak_rss.map(|p| p as f64 / 1048576.0), "identical_to_others": identical(r),
+                })
+            })
+            .collect();
+        if !a.json {
+            println!("{id}: {bit_count} tuples (N = {n}, µ = {}, f_po = {})", params.mu, params.pull_off);
+            println!(
+                "  {:<10} {:>14} {:>10} {:>9} {:>10} {:>9}",
+                "backend", "tuples/s", "vs ref", "covered", "peak MB", "same"
+            );
+            for (r, row) in runs.iter().zip(&rows) {
+                let vs = row["speedup_vs_reference"].as_f64().map_or("-".into(), |v| format!("{v:.1}×"));
+                let mb = r.peak_rss.map_or("-".into(), |p| format!("{:.0}", p as f64 / 1048576.0));
+                println!(
+                    "  {:<10} {:>14.3e} {:>10} {:>8.1}% {:>10} {:>9}",
+                    r.backend,
+                    r.bits as f64 / r.seconds,
+                    vs,
+                    100.0 * r.coverage,
+                    mb,
+                    if identical(r) { "yes" } else { "NO" }
+                );
+            }
+        }
+        report.insert(id.to_string(), rows.into());
+    }
+    if a.json {
+        let p = &params;
+        let out = json!({"n": n, "fingers": req.fingers, "threads": rayon::current_num_threads(),
+            "params": p, "maps": report});
+        println!("{out}");
+    }
+    Ok(())
+}
+
+/// 0..n in an order that spreads early samples over the whole range (a stride coprime to n
+/// near n/φ), so a time-limited run still sees every part of the map.
+fn spread(n: usize) -> impl Iterator<Item = usize> {
+    let mut stride = ((n as f64 / 1.618_033_988_75).round() as usize).max(1);
+    while n > 1 && gcd(stride, n) != 1 {
+        stride += 1;
+    }
+    (0..n).map(move |i| (i * stride) % n.max(1))
+}
+
+fn gcd(a: usize, b: usize) -> usize {
+    if b == 0 {
+        a
+    } else {
+        gcd(b, a % b)
+    }
+}
