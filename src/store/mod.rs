@@ -78,11 +78,13 @@ pub fn temp_beside(dest: &std::path::Path) -> crate::Result<tempfile::NamedTempF
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => std::path::Path::new("."),
     };
-    let mut b = tempfile::Builder::new();
-    b.prefix(".gaitmap-").suffix(".tmp");
+    let tmp = tempfile::Builder::new().prefix(".gaitmap-").suffix(".tmp").tempfile_in(dir).map_err(|e| crate::Error::io(dir, e))?;
     #[cfg(unix)]
-    b.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o644));
-    b.tempfile_in(dir).map_err(|e| crate::Error::io(dir, e))
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(tmp.path(), std::fs::Permissions::from_mode(0o644)).map_err(|e| crate::Error::io(tmp.path(), e))?;
+    }
+    Ok(tmp)
 }
 
 /// Write `bytes` to `dest` atomically: a temporary file beside it, then a rename.

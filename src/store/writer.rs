@@ -29,15 +29,7 @@ pub struct MapWriter {
 impl MapWriter {
     /// Start a file at `dest` holding, for each `(map, words)`, that word range of the map.
     pub fn create(dest: &Path, meta: &Meta, maps: &[(MapId, Range<u64>)]) -> Result<MapWriter> {
-        let dir = match dest.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p,
-            _ => Path::new("."),
-        };
-        let tmp = tempfile::Builder::new()
-            .prefix(".gaitmap-")
-            .suffix(".tmp")
-            .tempfile_in(dir)
-            .map_err(|e| Error::io(dir, e))?;
+        let tmp = super::temp_beside(dest)?;
         let out = BufWriter::with_capacity(1 << 20, tmp.reopen().map_err(|e| Error::io(tmp.path(), e))?);
         let meta_json = serde_json::to_vec(meta).expect("metadata serialises");
         let table_offset = (HEADER_LEN + meta_json.len()).div_ceil(8) * 8;
