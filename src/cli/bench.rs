@@ -14,6 +14,9 @@ use serde_json::json;
 use std::collections::HashMap;
 use std::time::Instant;
 
+/// Words per compared block; every backend's tile size is a multiple of it.
+const COMPARE_WORDS: usize = 4096;
+
 #[derive(clap::Args)]
 pub(crate) struct Args {
     #[command(flatten)]
@@ -90,7 +93,11 @@ pub(crate) fn run(a: Args) -> Result<()> {
                 let mut buf = vec![0u32; t.words as usize];
                 filler.fill(*id, t.first_word, &mut buf)?;
                 bits += t.bits(bit_count).end - t.bits(bit_count).start;
-                hashes.insert(t.first_word, xxhash_rust::xxh3::xxh3_64(bytemuck::cast_slice(&buf)));
+                // Hash in fixed blocks so backends with different tile sizes can be compared.
+                for (j, block) in buf.chunks(COMPARE_WORDS).enumerate() {
+                    let key = t.first_word + (j * COMPARE_WORDS) as u64;
+                    hashes.insert(key, xxhash_rust::xxh3::xxh3_64(bytemuck::cast_slice(block)));
+                }
             }
             let seconds = start.elapsed().as_secs_f64();
             runs.push(Run {

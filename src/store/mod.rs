@@ -78,11 +78,16 @@ pub fn temp_beside(dest: &std::path::Path) -> crate::Result<tempfile::NamedTempF
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => std::path::Path::new("."),
     };
-    let tmp = tempfile::Builder::new().prefix(".gaitmap-").suffix(".tmp").tempfile_in(dir).map_err(|e| crate::Error::io(dir, e))?;
+    let tmp = tempfile::Builder::new()
+        .prefix(".gaitmap-")
+        .suffix(".tmp")
+        .tempfile_in(dir)
+        .map_err(|e| crate::Error::io(dir, e))?;
     #[cfg(unix)]
     {
         use std::os::unix::fs::PermissionsExt;
-        std::fs::set_permissions(tmp.path(), std::fs::Permissions::from_mode(0o644)).map_err(|e| crate::Error::io(tmp.path(), e))?;
+        std::fs::set_permissions(tmp.path(), std::fs::Permissions::from_mode(0o644))
+            .map_err(|e| crate::Error::io(tmp.path(), e))?;
     }
     Ok(tmp)
 }
