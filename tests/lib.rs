@@ -6,5 +6,6 @@ mod cli;
 mod oracle;
 mod parity;
 mod properties;
+mod shaders;
 mod store;
 mod tiles;

@@ -109,4 +109,32 @@ macro_rules! parity {
     };
 }
 
+/// The GPU backend on whatever adapter exists (lavapipe in CI). Without one the tests skip
+/// loudly, and fail instead when GAITMAP_REQUIRE_GPU is set (as `.ci/run` sets it).
+pub(crate) fn gpu() -> Option<gaitmap::backend::Gpu> {
+    match gaitmap::backend::Gpu::open(None, false) {
+        Ok(g) => Some(g),
+        Err(e) if std::env::var_os("GAITMAP_REQUIRE_GPU").is_some() => panic!("GAITMAP_REQUIRE_GPU is set but {e}"),
+        Err(e) => {
+            eprintln!("\n*** SKIPPING GPU TEST: {e} ***\n");
+            None
+        }
+    }
+}
+
 parity!(cpu, gaitmap::backend::Cpu);
+
+mod gpu {
+    #[test]
+    fn random_inputs() {
+        if let Some(g) = super::gpu() {
+            super::random_inputs(&g);
+        }
+    }
+    #[test]
+    fn adversarial_inputs() {
+        if let Some(g) = super::gpu() {
+            super::adversarial_inputs(&g);
+        }
+    }
+}

@@ -2,10 +2,13 @@
 //! generation driver ([`crate::generate`]) streams their tiles into a map file.
 
 mod cpu;
+mod gpu;
 mod reference;
+mod tables;
 mod walk;
 
 pub use cpu::Cpu;
+pub use gpu::{adapters, Gpu, SHADER};
 pub use reference::Reference;
 pub use walk::{walk_equilibrium, walk_regrasp};
 
@@ -32,17 +35,47 @@ pub trait Filler: Sync {
     /// Fill `out` with words `first_word..first_word + out.len()` of map `id`. `out` is
     /// zeroed by the caller; bits past the map's end must stay zero.
     fn fill(&self, id: MapId, first_word: u64, out: &mut [u32]) -> Result<()>;
+
+    /// Backend-specific timings and counters so far (the GPU splits upload, kernel, readback
+    /// and CPU resolution time), for `gaitmap bench`.
+    fn report(&self) -> Option<serde_json::Value> {
+        None
+    }
+}
+
+/// The compatibility bit matrix shared by the fast backends: bit j of row i (rows of
+/// `stride` = ⌈N/32⌉ words) is set when contacts i and j can be touched together, by the
+/// reference's own f64 test.
+pub(crate) fn compat_matrix(problem: &Problem) -> (Vec<u32>, usize) {
+    use rayon::prelude::*;
+    let n = problem.n();
+    let stride = n.div_ceil(32);
+    let mut compat = vec![0u32; n * stride];
+    compat.par_chunks_mut(stride).enumerate().for_each(|(i, row)| {
+        for j in 0..n {
+            if problem.compatible(i as u32, j as u32) {
+                row[j / 32] |= 1 << (j % 32);
+            }
+        }
+    });
+    (compat, stride)
 }
 
 /// The backends this build can offer, by `--backend` name.
-pub fn select(name: &str) -> Result<Box<dyn Backend>> {
+///
+/// `adapter` picks a GPU adapter by name (`--adapter`); `auto` uses a hardware GPU when there
+/// is one and the SIMD CPU backend otherwise.
+pub fn select(name: &str, adapter: Option<&str>) -> Result<Box<dyn Backend>> {
     match name {
         "reference" => Ok(Box::new(Reference)),
-        "cpu" | "auto" => Ok(Box::new(Cpu)),
-        "gpu" => Err(Error::Backend {
-            backend: name.into(),
-            msg: "not built into this version yet; use --backend cpu".into(),
-        }),
+        "cpu" => Ok(Box::new(Cpu)),
+        "gpu" => Ok(Box::new(Gpu::open(adapter, false)?)),
+        // A software Vulkan device is slower than the SIMD path: auto takes hardware only.
+        "auto" => match Gpu::open(adapter, adapter.is_none()) {
+            Ok(gpu) => Ok(Box::new(gpu)),
+            Err(_) if adapter.is_none() => Ok(Box::new(Cpu)),
+            Err(e) => Err(e),
+        },
         other => Err(Error::param("--backend", format!("'{other}' (expected auto, gpu, cpu or reference)"))),
     }
 }

@@ -24,6 +24,9 @@ pub(crate) struct Args {
     /// Comma-separated backends; the reference, when listed, is the speed-up baseline.
     #[arg(long, default_value = "cpu,reference")]
     backends: String,
+    /// GPU adapter to use (part of its name).
+    #[arg(long)]
+    adapter: Option<String>,
     /// Comma-separated maps to time (default: every map of --fingers except M1).
     #[arg(long)]
     maps: Option<String>,
@@ -53,6 +56,7 @@ struct Run {
     coverage: f64,
     peak_rss: Option<u64>,
     hashes: HashMap<u64, u64>,
+    detail: Option<serde_json::Value>,
 }
 
 pub(crate) fn run(a: Args) -> Result<()> {
@@ -68,7 +72,7 @@ pub(crate) fn run(a: Args) -> Result<()> {
         return Err(Error::param("--maps", format!("{m} needs --fingers {}", m.k)));
     }
     let backends: Vec<Box<dyn backend::Backend>> =
-        a.backends.split(',').map(|b| backend::select(b.trim())).collect::<Result<_>>()?;
+        a.backends.split(',').map(|b| backend::select(b.trim(), a.adapter.as_deref())).collect::<Result<_>>()?;
     let problem = Problem::new(&contacts, params);
     let mut report = serde_json::Map::new();
     for id in &maps {
@@ -107,6 +111,7 @@ pub(crate) fn run(a: Args) -> Result<()> {
                 coverage: bits as f64 / bit_count as f64,
                 peak_rss: peak_rss(),
                 hashes,
+                detail: filler.report(),
             });
         }
         let base = runs.iter().find(|r| r.backend == "reference").map(|r| r.bits as f64 / r.seconds);
@@ -120,6 +125,7 @@ pub(crate) fn run(a: Args) -> Result<()> {
                     "backend": r.backend, "tuples": r.bits, "seconds": r.seconds, "tuples_per_s": rate,
                     "coverage": r.coverage, "speedup_vs_reference": base.map(|b| rate / b),
                     "peak_rss_mb": r.peak_rss.map(|p| p as f64 / 1048576.0), "identical_to_others": identical(r),
+                    "detail": r.detail,
                 })
             })
             .collect();
@@ -141,6 +147,26 @@ pub(crate) fn run(a: Args) -> Result<()> {
                     mb,
                     if identical(r) { "yes" } else { "NO" }
                 );
+            }
+            for r in &runs {
+                if let Some(d) = &r.detail {
+                    let f = |k: &str| d[k].as_f64().unwrap_or(0.0);
+                    let kernel = if d["timestamps"] == true {
+                        format!("{:.3} s = {:.3e} tuples/s", f("kernel_s"), r.bits as f64 / f("kernel_s").max(1e-12))
+                    } else {
+                        "n/a (no timestamp queries)".into()
+                    };
+                    println!(
+                        "  {} on {}: kernel {kernel}; upload {:.3} s, readback {:.3} s, CPU resolve {:.3} s ({} unsure); total {:.3} s",
+                        r.backend,
+                        d["adapter"].as_str().unwrap_or("?"),
+                        f("upload_s"),
+                        f("readback_s"),
+                        f("resolve_s"),
+                        d["unsure"],
+                        r.seconds
+                    );
+                }
             }
         }
         report.insert(id.to_string(), rows.into());

@@ -79,6 +79,9 @@ pub(crate) struct Args {
     /// auto, gpu, cpu or reference.
     #[arg(long, default_value = "auto")]
     backend: String,
+    /// GPU adapter to use (part of its name, see `gaitmap adapters`).
+    #[arg(long)]
+    adapter: Option<String>,
     /// Output map file.
     #[arg(short, long)]
     output: PathBuf,
@@ -88,7 +91,7 @@ pub(crate) fn run(a: Args) -> Result<()> {
     let (contacts, params, shape) = a.input.contacts_and_params()?;
     let req = Request { contacts: &contacts, params, fingers: a.input.fingers, shape };
     req.validate()?;
-    let backend = backend::select(&a.backend)?;
+    let backend = backend::select(&a.backend, a.adapter.as_deref())?;
     let bar = ProgressBar::new(total_bits(contacts.len(), req.fingers));
     bar.set_style(
         ProgressStyle::with_template(

@@ -40,6 +40,8 @@ enum Command {
     Export(inspect::ExportArgs),
     /// Time backends side by side on one input.
     Bench(bench::Args),
+    /// List the GPU adapters wgpu can see.
+    Adapters,
 }
 
 /// Run the command line; returns the process exit status.
@@ -54,6 +56,16 @@ pub(crate) fn run() -> i32 {
         Command::Render(a) => render::run(a),
         Command::Export(a) => inspect::export(a),
         Command::Bench(a) => bench::run(a),
+        Command::Adapters => {
+            let list = gaitmap::backend::adapters();
+            if list.is_empty() {
+                println!("no adapters (install a Vulkan driver; apt-get install mesa-vulkan-drivers gives lavapipe)");
+            }
+            for a in list {
+                println!("{} ({:?}, {:?}, driver {} {})", a.name, a.backend, a.device_type, a.driver, a.driver_info);
+            }
+            Ok(())
+        }
     };
     match result {
         Ok(()) => 0,

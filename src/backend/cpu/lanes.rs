@@ -10,7 +10,7 @@
 // notation both want here.
 #![allow(clippy::needless_range_loop)]
 
-use super::tables::{Cert, Tables};
+use crate::backend::tables::{Cert, Tables};
 use multiversion::multiversion;
 
 /// Lanes per block: one u32 word of output.

@@ -13,15 +13,14 @@
 #![allow(clippy::needless_range_loop)]
 
 mod lanes;
-mod tables;
 
+use super::tables::Tables;
 use super::{Backend, Filler};
 use crate::index::{next_colex, Binomials, MapId, MapKind, MAX_K};
 use crate::model::{decide, Problem};
 use crate::Result;
 use lanes::{certify, values, LaneGens, Lanes, RowGens, V3Ref, L, MAX_VALUES, V3};
 use rayon::prelude::*;
-use tables::Tables;
 
 /// f32 SIMD (AVX-512 / AVX2 / NEON by run-time dispatch) on all cores.
 pub struct Cpu;
@@ -89,15 +88,7 @@ impl<'a> CpuFiller<'a> {
             |f: &dyn Fn(usize) -> f64| -> Vec<f64> { (0..padded).map(|i| if i < n { f(i) } else { 0.0 }).collect() };
         let push = [0, 1, 2].map(|c| pick64(&|i| rec[i].push[c]));
         let push_norm = pick64(&|i| rec[i].push_norm);
-        let stride = padded / L;
-        let mut compat = vec![0u32; n * stride];
-        compat.par_chunks_mut(stride).enumerate().for_each(|(i, row)| {
-            for j in 0..n {
-                if problem.compatible(i as u32, j as u32) {
-                    row[j / L] |= 1 << (j % L);
-                }
-            }
-        });
+        let (compat, stride) = super::compat_matrix(problem);
         let tables = (0..=2 * MAX_K).map(Tables::new).collect();
         CpuFiller {
             problem,

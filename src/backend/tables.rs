@@ -22,9 +22,9 @@ type Entry = (u16, f32);
 
 /// A certificate: every `pos` value must share one sign and every `neg` value the other,
 /// all at least the band away from zero.
-pub(super) struct Cert {
-    pub(super) pos: Vec<u16>,
-    pub(super) neg: Vec<u16>,
+pub(crate) struct Cert {
+    pub(crate) pos: Vec<u16>,
+    pub(crate) neg: Vec<u16>,
 }
 
 impl Cert {
@@ -35,23 +35,23 @@ impl Cert {
 }
 
 /// All certificates for m generators.
-pub(super) struct Tables {
+pub(crate) struct Tables {
     /// Number of triples C(m, 3): the B table starts at this index.
-    pub(super) triples: Vec<[u8; 3]>,
+    pub(crate) triples: Vec<[u8; 3]>,
     /// Pairs (p < q), in the order of the B table and the pair-dot table.
-    pub(super) pairs: Vec<[u8; 2]>,
+    pub(crate) pairs: Vec<[u8; 2]>,
     /// Hull membership certificates (tetrahedra).
-    pub(super) hull_member: Vec<Cert>,
+    pub(crate) hull_member: Vec<Cert>,
     /// Hull non-membership: (pair index for the not-opposite check, certificate).
-    pub(super) hull_outside: Vec<(usize, Cert)>,
+    pub(crate) hull_outside: Vec<(usize, Cert)>,
     /// Cone membership certificates (triples).
-    pub(super) cone_member: Vec<Cert>,
+    pub(crate) cone_member: Vec<Cert>,
     /// Cone non-membership certificates (separating pairs).
-    pub(super) cone_outside: Vec<Cert>,
+    pub(crate) cone_outside: Vec<Cert>,
 }
 
 impl Tables {
-    pub(super) fn new(m: usize) -> Tables {
+    pub(crate) fn new(m: usize) -> Tables {
         let mut triples = Vec::new();
         let mut tri = [[[0u16; 8]; 8]; 8];
         for a in 0..m {
