@@ -23,6 +23,7 @@ mod error;
 pub mod generate;
 pub mod index;
 pub mod model;
+pub mod plan;
 pub mod render;
 pub mod store;
 

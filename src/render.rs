@@ -112,3 +112,148 @@ pub fn text(img: &mut RgbImage, x: u32, y: u32, s: &str) {
         }
     }
 }
+
+/// Plan pictures like the paper's Figs. 9–16: the object outline in its rotated pose, fingers as
+/// discs with their labels, the acting finger highlighted; one frame per key step (the start,
+/// every place and remove, and the end of every run of rolls).
+pub fn plan_frames(
+    contacts: &crate::model::ContactSet,
+    plan: &crate::plan::Plan,
+    radius: f64,
+) -> Vec<(String, RgbImage)> {
+    use crate::plan::Kinematics;
+    let kin = Kinematics::new(contacts, radius);
+    let o = contacts.centroid();
+    let outline: Vec<crate::model::Vec2> = contacts.contacts.iter().map(|c| c.p - o).collect();
+    let mut frames = Vec::new();
+    let mut at: Vec<Option<u32>> = vec![None; plan.fingers + 1];
+    for c in &plan.start {
+        at[c.finger] = Some(c.index);
+    }
+    let draw = |title: &str, at: &[Option<u32>], theta: f64, acting: Option<usize>| {
+        let size = 420u32;
+        let mut img = RgbImage::from_pixel(size, size, WHITE);
+        let scale = 0.5 * (size as f64 - 40.0) / (kin.l + 3.0 * radius);
+        let to_px = |v: crate::model::Vec2| (size as f64 / 2.0 + v.x * scale, size as f64 / 2.0 + 10.0 - v.y * scale);
+        let pts: Vec<(f64, f64)> = outline.iter().map(|p| to_px(crate::plan::rotate(*p, theta))).collect();
+        fill_polygon(&mut img, &pts, Rgb([210, 215, 225]));
+        for i in 0..pts.len() {
+            line(&mut img, pts[i], pts[(i + 1) % pts.len()], BLACK);
+        }
+        for (f, c) in at.iter().enumerate().skip(1) {
+            if let Some(i) = c {
+                let (x, y) = to_px(kin.centre(*i, theta));
+                let colour = if acting == Some(f) { MARK } else { MEMBER };
+                disc(&mut img, x, y, radius * scale, colour);
+                text(&mut img, (x - 3.0).max(0.0) as u32, (y - 4.0).max(0.0) as u32, &f.to_string());
+            }
+        }
+        text(&mut img, 6, 6, title);
+        img
+    };
+    frames.push(("start".to_string(), draw("start, theta = 0.0", &at, 0.0, None)));
+    for (k, st) in plan.steps.iter().enumerate() {
+        for (f, slot) in at.iter_mut().enumerate().skip(1) {
+            *slot = st.contacts.iter().find(|c| c.finger == f).map(|c| c.index);
+        }
+        let theta = st.theta_deg.to_radians();
+        let last_of_run = st.action == "roll" && plan.steps.get(k + 1).is_none_or(|n| n.action != "roll");
+        if st.action != "roll" || last_of_run {
+            let what = match st.action.as_str() {
+                "roll" => "rolled".to_string(),
+                a => format!("{a} finger {}", st.finger.unwrap_or(0)),
+            };
+            let title = format!("{}: {what}, theta = {:.1}", k + 1, st.theta_deg);
+            let acting = if st.action == "place" { st.finger } else { None };
+            let mut img = draw(&title, &at, theta, acting);
+            if st.action == "remove" {
+                // Show where the finger lifted off, hollow.
+                if let Some(f) = st.finger {
+                    let before = plan.steps[..k].iter().rev().find_map(|s| s.contacts.iter().find(|c| c.finger == f));
+                    let lifted = before.or_else(|| plan.start.iter().find(|c| c.finger == f)).map(|c| c.index);
+                    if let Some(i) = lifted {
+                        let size = img.width() as f64;
+                        let scale = 0.5 * (size - 40.0) / (kin.l + 3.0 * radius);
+                        let c = kin.centre(i, theta);
+                        circle(
+                            &mut img,
+                            size / 2.0 + c.x * scale,
+                            size / 2.0 + 10.0 - c.y * scale,
+                            radius * scale,
+                            MARK,
+                        );
+                    }
+                }
+            }
+            frames.push((format!("step-{:03}", k + 1), img));
+        }
+    }
+    frames
+}
+
+/// Tile frames into one contact sheet, four per row.
+pub fn contact_sheet(frames: &[(String, RgbImage)]) -> RgbImage {
+    let cols = 4.min(frames.len().max(1)) as u32;
+    let rows = (frames.len() as u32).div_ceil(cols).max(1);
+    let (w, h) = frames.first().map_or((1, 1), |f| (f.1.width(), f.1.height()));
+    let mut sheet = RgbImage::from_pixel(cols * w, rows * h, WHITE);
+    for (i, (_, img)) in frames.iter().enumerate() {
+        image::imageops::replace(&mut sheet, img, ((i as u32 % cols) * w) as i64, ((i as u32 / cols) * h) as i64);
+    }
+    sheet
+}
+
+fn put(img: &mut RgbImage, x: i64, y: i64, c: Rgb<u8>) {
+    if x >= 0 && y >= 0 && (x as u32) < img.width() && (y as u32) < img.height() {
+        img.put_pixel(x as u32, y as u32, c);
+    }
+}
+
+fn line(img: &mut RgbImage, a: (f64, f64), b: (f64, f64), c: Rgb<u8>) {
+    let steps = ((b.0 - a.0).abs().max((b.1 - a.1).abs()).ceil() as usize).max(1);
+    for s in 0..=steps {
+        let t = s as f64 / steps as f64;
+        put(img, (a.0 + (b.0 - a.0) * t).round() as i64, (a.1 + (b.1 - a.1) * t).round() as i64, c);
+    }
+}
+
+fn disc(img: &mut RgbImage, x: f64, y: f64, r: f64, c: Rgb<u8>) {
+    let r = r.max(2.0);
+    for dy in -(r.ceil() as i64)..=(r.ceil() as i64) {
+        for dx in -(r.ceil() as i64)..=(r.ceil() as i64) {
+            if ((dx * dx + dy * dy) as f64) <= r * r {
+                put(img, x.round() as i64 + dx, y.round() as i64 + dy, c);
+            }
+        }
+    }
+}
+
+fn circle(img: &mut RgbImage, x: f64, y: f64, r: f64, c: Rgb<u8>) {
+    let n = (r * 8.0).ceil().max(16.0) as usize;
+    for k in 0..n {
+        let (a, b) = (std::f64::consts::TAU * k as f64 / n as f64, std::f64::consts::TAU * (k + 1) as f64 / n as f64);
+        line(img, (x + r * a.cos(), y + r * a.sin()), (x + r * b.cos(), y + r * b.sin()), c);
+    }
+}
+
+/// Even-odd scanline fill.
+fn fill_polygon(img: &mut RgbImage, pts: &[(f64, f64)], c: Rgb<u8>) {
+    for y in 0..img.height() {
+        let yc = y as f64 + 0.5;
+        let mut xs: Vec<f64> = Vec::new();
+        for i in 0..pts.len() {
+            let (a, b) = (pts[i], pts[(i + 1) % pts.len()]);
+            if (a.1 <= yc) != (b.1 <= yc) {
+                xs.push(a.0 + (yc - a.1) / (b.1 - a.1) * (b.0 - a.0));
+            }
+        }
+        xs.sort_by(f64::total_cmp);
+        for pair in xs.chunks(2) {
+            if let [x0, x1] = pair {
+                for x in x0.round() as i64..x1.round() as i64 {
+                    put(img, x, y as i64, c);
+                }
+            }
+        }
+    }
+}

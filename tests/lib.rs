@@ -5,6 +5,7 @@ mod common;
 mod cli;
 mod oracle;
 mod parity;
+mod planner;
 mod properties;
 mod shaders;
 mod store;

@@ -3,6 +3,7 @@
 mod bench;
 mod generate;
 mod inspect;
+mod plan;
 mod render;
 mod sample;
 
@@ -42,6 +43,10 @@ enum Command {
     Bench(bench::Args),
     /// List the GPU adapters wgpu can see.
     Adapters,
+    /// Plan an object rotation by rolling and finger gaiting (A* over the maps).
+    Plan(plan::Args),
+    /// Replay a plan against a map file and the kinematics.
+    ValidatePlan(plan::ValidateArgs),
 }
 
 /// Run the command line; returns the process exit status.
@@ -56,6 +61,8 @@ pub(crate) fn run() -> i32 {
         Command::Render(a) => render::run(a),
         Command::Export(a) => inspect::export(a),
         Command::Bench(a) => bench::run(a),
+        Command::Plan(a) => plan::run(a),
+        Command::ValidatePlan(a) => plan::validate(a),
         Command::Adapters => {
             let list = gaitmap::backend::adapters();
             if list.is_empty() {

@@ -1,0 +1,237 @@
+//! `gaitmap plan` and `gaitmap validate-plan`.
+
+use gaitmap::model::{contacts_csv, shape::Shape, AdhesionModel, ContactSet, Params, Problem};
+use gaitmap::plan::{self, FileMaps, Kinematics, MapSource, OnDemandMaps, Plan, PlanRequest};
+use gaitmap::store::{write_atomic, MapFile};
+use gaitmap::{Error, Result};
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub(crate) struct Args {
+    /// Map file to plan over (omit with --on-demand).
+    file: Option<PathBuf>,
+    /// Rotation to achieve, degrees (negative: clockwise).
+    #[arg(long, allow_negative_numbers = true)]
+    rotate: f64,
+    /// Initial grasp: contact indices of fingers 1, 2[, 3]; omitted, the planner picks the best.
+    #[arg(long, value_delimiter = ',')]
+    start: Option<Vec<u32>>,
+    /// Number of fingers F (default: the map file's K).
+    #[arg(long)]
+    fingers: Option<usize>,
+    /// Candidate starts for the multi-source search (the grasps that roll furthest; 0 = all).
+    #[arg(long, default_value_t = 64)]
+    seeds: usize,
+    /// Heuristic weight (1: optimal plans; e.g. 1.5: faster, at most 1.5× costlier).
+    #[arg(long, default_value_t = 1.0)]
+    weight: f64,
+    /// Give up after this many search expansions.
+    #[arg(long, default_value_t = 3_000_000)]
+    max_expansions: usize,
+    /// Print the plan as JSON.
+    #[arg(long)]
+    json: bool,
+    /// Also write the JSON plan here.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    /// Draw the key steps as PNGs (and a contact sheet) into this folder.
+    #[arg(long)]
+    render: Option<PathBuf>,
+    /// Evaluate each tuple the search touches with the CPU kernel instead of reading a file.
+    #[arg(long)]
+    on_demand: bool,
+    /// On demand: contact-set CSV.
+    #[arg(long)]
+    contacts: Option<PathBuf>,
+    /// On demand: shape to sample instead.
+    #[arg(long)]
+    shape: Option<String>,
+    /// On demand: number of contacts when sampling --shape.
+    #[arg(long)]
+    samples: Option<usize>,
+    /// On demand: friction coefficient.
+    #[arg(long)]
+    mu: Option<f64>,
+    /// On demand: pull-off force.
+    #[arg(long, default_value_t = 0.0)]
+    adhesion: f64,
+    /// On demand: exact or eq7.
+    #[arg(long, default_value = "exact")]
+    adhesion_model: String,
+    /// On demand: finger radius.
+    #[arg(long)]
+    radius: Option<f64>,
+    /// Skip the map checksums.
+    #[arg(long)]
+    no_verify: bool,
+}
+
+pub(crate) fn run(a: Args) -> Result<()> {
+    let (plan, contacts, radius, extra) = if a.on_demand {
+        let mu = a.mu.ok_or_else(|| Error::param("--mu", "required with --on-demand"))?;
+        let radius = a.radius.ok_or_else(|| Error::param("--radius", "required with --on-demand"))?;
+        let params = Params {
+            mu,
+            pull_off: a.adhesion,
+            adhesion_model: a.adhesion_model.parse::<AdhesionModel>()?,
+            wext: [0.0; 3],
+            radius,
+        };
+        params.validate()?;
+        let contacts: ContactSet = match (&a.contacts, &a.shape) {
+            (Some(p), _) => contacts_csv::read(p)?,
+            (None, Some(s)) => Shape::parse(s)?
+                .sample(a.samples.ok_or_else(|| Error::param("--samples", "required with --shape"))?, radius)?,
+            _ => {
+                return Err(Error::param("--contacts", "--on-demand needs --contacts FILE or --shape SPEC --samples N"))
+            }
+        };
+        let fingers = a.fingers.unwrap_or(3);
+        let problem = Problem::new(&contacts, params);
+        let maps = OnDemandMaps::new(&problem, fingers)?;
+        let kin = Kinematics::new(&contacts, radius);
+        let plan = plan::plan(&kin, &maps, &request(&a, fingers))?;
+        let words = maps.words_computed();
+        (plan, contacts, radius, format!("{words} map words computed on demand"))
+    } else {
+        let path = a
+            .file
+            .as_ref()
+            .ok_or_else(|| Error::param("FILE", "give a map file, or --on-demand with a contact set"))?;
+        let file = MapFile::open(path, !a.no_verify)?;
+        let meta = file.meta();
+        let contacts = meta.contacts.to_set();
+        let kin = Kinematics::new(&contacts, meta.params.radius);
+        let maps = FileMaps::new(&file);
+        let fingers = a.fingers.unwrap_or(meta.fingers);
+        let plan = plan::plan(&kin, &maps, &request(&a, fingers))?;
+        (plan, contacts, meta.params.radius, String::new())
+    };
+    let json = serde_json::to_string_pretty(&plan).expect("serialises");
+    if let Some(out) = &a.output {
+        write_atomic(out, json.as_bytes())?;
+    }
+    if a.json {
+        println!("{json}");
+    } else {
+        print_plan(&plan);
+        if !extra.is_empty() {
+            println!("{extra}");
+        }
+    }
+    if let Some(dir) = &a.render {
+        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+        let frames = gaitmap::render::plan_frames(&contacts, &plan, radius);
+        for (name, img) in
+            frames.iter().chain(std::iter::once(&("sheet".to_string(), gaitmap::render::contact_sheet(&frames))))
+        {
+            let mut png = Vec::new();
+            img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+                .map_err(|e| Error::param("--render", format!("PNG encoding failed: {e}")))?;
+            write_atomic(&dir.join(format!("{name}.png")), &png)?;
+        }
+        eprintln!("wrote {} key-step pictures and sheet.png to {}", frames.len(), dir.display());
+    }
+    Ok(())
+}
+
+fn request(a: &Args, fingers: usize) -> PlanRequest {
+    PlanRequest {
+        rotate_deg: a.rotate,
+        fingers,
+        start: a.start.clone(),
+        seeds: a.seeds,
+        heuristic: true,
+        max_expansions: a.max_expansions,
+        weight: a.weight,
+    }
+}
+
+fn print_plan(p: &Plan) {
+    let start: Vec<String> = p.start.iter().map(|c| format!("finger {} at {}", c.finger, c.index)).collect();
+    println!(
+        "rotate {}° (reached {:.2}°) over N = {} with {} fingers; start: {}",
+        p.rotate_deg,
+        p.achieved_deg,
+        p.n,
+        p.fingers,
+        start.join(", ")
+    );
+    let mut k = 0;
+    while k < p.steps.len() {
+        let st = &p.steps[k];
+        if st.action == "roll" {
+            let mut end = k;
+            while end + 1 < p.steps.len() && p.steps[end + 1].action == "roll" {
+                end += 1;
+            }
+            let cost: f64 = p.steps[k..=end].iter().map(|s| s.cost).sum();
+            let slip = p.steps[k..=end].iter().filter_map(|s| s.slip_deg).fold(0.0, f64::max);
+            let at: Vec<String> = p.steps[end].contacts.iter().map(|c| format!("{}@{}", c.finger, c.index)).collect();
+            println!(
+                "  roll ×{:<3} to θ = {:>8.2}°  cost {:>8.2}  max slip {:.3}°  [{}]",
+                end - k + 1,
+                p.steps[end].theta_deg,
+                cost,
+                slip,
+                at.join(" ")
+            );
+            k = end + 1;
+        } else {
+            let at: Vec<String> = st.contacts.iter().map(|c| format!("{}@{}", c.finger, c.index)).collect();
+            println!(
+                "  {:<6} finger {}   θ = {:>8.2}°  cost {:>8.2}  [{}]",
+                st.action,
+                st.finger.unwrap_or(0),
+                st.theta_deg,
+                st.cost,
+                at.join(" ")
+            );
+            k += 1;
+        }
+    }
+    println!("totals: {} re-grasps, {} rolls, cost {:.2}", p.totals.regrasps, p.totals.rolls, p.totals.cost);
+}
+
+#[derive(clap::Args)]
+pub(crate) struct ValidateArgs {
+    /// The plan (JSON from `gaitmap plan -o`).
+    plan: PathBuf,
+    /// The map file to check it against.
+    file: PathBuf,
+    /// Skip the map checksums.
+    #[arg(long)]
+    no_verify: bool,
+}
+
+pub(crate) fn validate(a: ValidateArgs) -> Result<()> {
+    let text = std::fs::read_to_string(&a.plan).map_err(|e| Error::io(&a.plan, e))?;
+    let plan: Plan = serde_json::from_str(&text).map_err(|e| Error::Parse {
+        path: a.plan.clone(),
+        line: e.line(),
+        msg: format!("not a gaitmap plan: {e}"),
+    })?;
+    let file = MapFile::open(&a.file, !a.no_verify)?;
+    let meta = file.meta();
+    let kin = Kinematics::new(&meta.contacts.to_set(), meta.params.radius);
+    let maps = FileMaps::new(&file);
+    let errs = plan::validate(&plan, &kin, &maps as &dyn MapSource);
+    if errs.is_empty() {
+        println!(
+            "valid: {} steps, {} re-grasps, {:.2}° against {}",
+            plan.steps.len(),
+            plan.totals.regrasps,
+            plan.achieved_deg,
+            a.file.display()
+        );
+        Ok(())
+    } else {
+        for e in &errs {
+            eprintln!("  {e}");
+        }
+        Err(Error::Input {
+            path: a.plan.clone(),
+            msg: format!("invalid against {}: {} problem(s), first: {}", a.file.display(), errs.len(), errs[0]),
+        })
+    }
+}

@@ -1,0 +1,134 @@
+//! Finger-centre kinematics and roll geometry (see the module docs of `plan`).
+
+use crate::model::{ContactSet, Vec2};
+
+/// Geometry the planner and the validator share: finger centres, roll rotations and costs.
+#[derive(Clone, Debug)]
+pub struct Kinematics {
+    /// q_i = p_i + r ν_i − o, the finger centre in the object frame relative to o.
+    pub q: Vec<Vec2>,
+    /// Outward normals.
+    pub normal: Vec<Vec2>,
+    /// Arc lengths.
+    pub s: Vec<f64>,
+    /// Perimeter.
+    pub perimeter: f64,
+    /// Finger radius.
+    pub radius: f64,
+    /// Torque scale L (max |p_i − o|).
+    pub l: f64,
+    /// Whether a finger can touch each contact.
+    pub reachable: Vec<bool>,
+}
+
+/// Rotate `v` by `theta`.
+pub fn rot(v: Vec2, theta: f64) -> Vec2 {
+    let (s, c) = theta.sin_cos();
+    Vec2::new(c * v.x - s * v.y, s * v.x + c * v.y)
+}
+
+impl Kinematics {
+    /// Kinematics of `contacts` for fingers of radius `radius`, about the area centroid.
+    pub fn new(contacts: &ContactSet, radius: f64) -> Self {
+        let o = contacts.centroid();
+        let q = contacts.contacts.iter().map(|c| c.p + c.normal * radius - o).collect();
+        let l = contacts.contacts.iter().map(|c| (c.p - o).norm()).fold(0.0, f64::max);
+        Kinematics {
+            q,
+            normal: contacts.contacts.iter().map(|c| c.normal).collect(),
+            s: contacts.contacts.iter().map(|c| c.s).collect(),
+            perimeter: contacts.perimeter,
+            radius,
+            l,
+            reachable: contacts.contacts.iter().map(|c| c.reachable).collect(),
+        }
+    }
+
+    /// Number of contacts.
+    pub fn n(&self) -> usize {
+        self.q.len()
+    }
+
+    /// Contact index one sample from `i` in direction `d` (±1), cyclically.
+    pub fn step(&self, i: u32, d: i32) -> u32 {
+        let n = self.n() as i64;
+        ((i as i64 + d as i64).rem_euclid(n)) as u32
+    }
+
+    /// The rotation one finger at `i` rolling one sample in direction `d` would give.
+    pub fn roll_turn(&self, i: u32, d: i32) -> f64 {
+        let j = self.step(i, d);
+        let (a, b) = (i as usize, j as usize);
+        let ds = if d > 0 { self.s[b] - self.s[a] } else { self.s[a] - self.s[b] };
+        let ds = ds.rem_euclid(self.perimeter);
+        let (u, v) = (self.normal[a], self.normal[b]);
+        let turn = (u.x * v.y - u.y * v.x).atan2(u.dot(&v)) * d as f64;
+        -(d as f64) * (ds / self.radius + turn)
+    }
+
+    /// World position of a finger at contact `i` with the object turned by `theta` (o at 0).
+    pub fn centre(&self, i: u32, theta: f64) -> Vec2 {
+        rot(self.q[i as usize], theta)
+    }
+
+    /// Where a finger lifted from contact `i` at rotation `theta` is parked: r further out.
+    pub fn lifted(&self, i: u32, theta: f64) -> Vec2 {
+        self.centre(i, theta) + rot(self.normal[i as usize], theta) * self.radius
+    }
+
+    /// The initial parking place of finger `f` (0-based) of `fingers`.
+    pub fn home(&self, f: usize, fingers: usize) -> Vec2 {
+        let a = std::f64::consts::TAU * f as f64 / fingers as f64 + std::f64::consts::FRAC_PI_2;
+        Vec2::new(a.cos(), a.sin()) * (self.l + 3.0 * self.radius)
+    }
+
+    /// A roll of all `contacts` by `d` at rotation `theta`: (mean Δθ, slip, cost, new contacts).
+    pub fn roll(&self, contacts: &[u32], d: i32, theta: f64) -> (f64, f64, f64, Vec<u32>) {
+        let turns: Vec<f64> = contacts.iter().map(|&i| self.roll_turn(i, d)).collect();
+        let mean = turns.iter().sum::<f64>() / turns.len() as f64;
+        let slip = turns.iter().map(|t| (t - mean).abs()).fold(0.0, f64::max);
+        let next: Vec<u32> = contacts.iter().map(|&i| self.step(i, d)).collect();
+        let cost = contacts
+            .iter()
+            .zip(&next)
+            .map(|(&i, &j)| (self.centre(j, theta + mean) - self.centre(i, theta)).norm())
+            .sum();
+        (mean, slip, cost, next)
+    }
+
+    /// Roll moves a finger can make: both ends reachable.
+    fn roll_moves(&self) -> impl Iterator<Item = (u32, i32)> + '_ {
+        (0..self.n() as u32)
+            .flat_map(|i| [(i, 1), (i, -1)])
+            .filter(|&(i, d)| self.reachable[i as usize] && self.reachable[self.step(i, d) as usize])
+    }
+
+    /// The smallest turn any roll move gives (for state merging).
+    pub fn min_turn(&self) -> f64 {
+        self.roll_moves().map(|(i, d)| self.roll_turn(i, d).abs()).fold(f64::INFINITY, f64::min)
+    }
+
+    /// A lower bound on roll cost per radian of rotation, for rolls with at least two fingers:
+    /// 2 × the least |Δc| / |Δθ| of one finger over every possible roll move and every object
+    /// turn a roll can have (the mean lies between the smallest and largest single-finger turn).
+    pub fn cost_per_radian(&self) -> f64 {
+        let turns: Vec<f64> = self.roll_moves().map(|(i, d)| self.roll_turn(i, d).abs()).collect();
+        let (lo, hi) = (turns.iter().cloned().fold(f64::INFINITY, f64::min), turns.iter().cloned().fold(0.0, f64::max));
+        if lo.is_nan() || lo <= 0.0 {
+            return 0.0;
+        }
+        let mut best = f64::INFINITY;
+        for (i, d) in self.roll_moves() {
+            let j = self.step(i, d);
+            for k in 0..=32 {
+                let dt = lo + (hi - lo) * k as f64 / 32.0;
+                for sign in [1.0, -1.0] {
+                    let moved = (self.centre(j, sign * dt) - self.centre(i, 0.0)).norm();
+                    best = best.min(moved / dt);
+                }
+            }
+        }
+        // The grid can miss the exact minimum between samples: keep a margin.
+        2.0 * best * 0.9
+    }
+}

@@ -1,0 +1,114 @@
+//! Where map bits come from: a memory-mapped `.gmap` (each test one rank lookup), or computed
+//! on demand by the CPU backend's SIMD kernel, one 32-tuple word at a time, memoised — for
+//! samplings far too fine to precompute.
+
+use crate::backend::{Backend, Cpu, Filler};
+use crate::index::{Binomials, MapId, MAX_K};
+use crate::model::Problem;
+use crate::store::MapFile;
+use crate::Result;
+use std::cell::RefCell;
+use std::collections::HashMap;
+
+/// Membership tests the planner needs.
+pub trait MapSource {
+    /// Number of contacts.
+    fn n(&self) -> usize;
+    /// Largest k with maps.
+    fn fingers(&self) -> usize;
+    /// Is the ascending tuple in M_k (k = tuple length)?
+    fn equilibrium(&self, tuple: &[u32]) -> bool;
+    /// Is (R, ρ) in D_k (k = |R| + 1)?
+    fn regrasp(&self, rest: &[u32], removed: u32) -> bool;
+}
+
+/// Maps read from a file, zero-copy.
+pub struct FileMaps<'a> {
+    file: &'a MapFile,
+    binomials: Binomials,
+}
+
+impl<'a> FileMaps<'a> {
+    /// Maps of an open file.
+    pub fn new(file: &'a MapFile) -> Self {
+        FileMaps { binomials: Binomials::new(file.meta().n), file }
+    }
+
+    fn bit(&self, id: MapId, bit: u64) -> bool {
+        // Every map of 1..=fingers is in a file written by `generate`; a shard answers false
+        // outside its range.
+        self.file.map(id).ok().and_then(|v| v.bit(bit)).unwrap_or(false)
+    }
+}
+
+impl MapSource for FileMaps<'_> {
+    fn n(&self) -> usize {
+        self.file.meta().n
+    }
+    fn fingers(&self) -> usize {
+        self.file.meta().fingers
+    }
+    fn equilibrium(&self, tuple: &[u32]) -> bool {
+        tuple.len() <= self.fingers() && self.bit(MapId::m(tuple.len()), self.binomials.rank(tuple))
+    }
+    fn regrasp(&self, rest: &[u32], removed: u32) -> bool {
+        let k = rest.len() + 1;
+        (2..=self.fingers()).contains(&k)
+            && self.bit(MapId::d(k), self.binomials.rank(rest) * self.n() as u64 + removed as u64)
+    }
+}
+
+/// Maps evaluated on demand, a word (32 neighbouring tuples) at a time, and memoised.
+pub struct OnDemandMaps<'a> {
+    filler: Box<dyn Filler + 'a>,
+    binomials: Binomials,
+    n: usize,
+    fingers: usize,
+    cache: RefCell<HashMap<(MapId, u64), u32>>,
+}
+
+impl<'a> OnDemandMaps<'a> {
+    /// Maps of `problem` for up to `fingers` fingers, computed by the CPU backend as needed.
+    pub fn new(problem: &'a Problem, fingers: usize) -> Result<Self> {
+        Ok(OnDemandMaps {
+            filler: Cpu.prepare(problem)?,
+            binomials: Binomials::new(problem.n()),
+            n: problem.n(),
+            fingers: fingers.min(MAX_K),
+            cache: RefCell::new(HashMap::new()),
+        })
+    }
+
+    /// Number of words computed so far.
+    pub fn words_computed(&self) -> usize {
+        self.cache.borrow().len()
+    }
+
+    fn bit(&self, id: MapId, bit: u64) -> bool {
+        let word = bit / 32;
+        let mut cache = self.cache.borrow_mut();
+        let w = *cache.entry((id, word)).or_insert_with(|| {
+            let mut out = [0u32];
+            self.filler.fill(id, word, &mut out).expect("the CPU backend does not fail");
+            out[0]
+        });
+        w >> (bit % 32) & 1 == 1
+    }
+}
+
+impl MapSource for OnDemandMaps<'_> {
+    fn n(&self) -> usize {
+        self.n
+    }
+    fn fingers(&self) -> usize {
+        self.fingers
+    }
+    fn equilibrium(&self, tuple: &[u32]) -> bool {
+        tuple.len() <= self.fingers && self.bit(MapId::m(tuple.len()), self.binomials.rank(tuple))
+    }
+    fn regrasp(&self, rest: &[u32], removed: u32) -> bool {
+        let k = rest.len() + 1;
+        (2..=self.fingers).contains(&k)
+            && self.bit(MapId::d(k), self.binomials.rank(rest) * self.n as u64 + removed as u64)
+    }
+}
