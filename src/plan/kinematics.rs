@@ -103,32 +103,32 @@ impl Kinematics {
             .filter(|&(i, d)| self.reachable[i as usize] && self.reachable[self.step(i, d) as usize])
     }
 
-    /// The smallest turn any roll move gives (for state merging).
-    pub fn min_turn(&self) -> f64 {
-        self.roll_moves().map(|(i, d)| self.roll_turn(i, d).abs()).fold(f64::INFINITY, f64::min)
+    /// Half the median turn of a roll move: the θ resolution at which the search merges states.
+    /// (The smallest turn can be nearly zero where a concavity's radius nears r.)
+    pub fn merge_turn(&self) -> f64 {
+        let mut t: Vec<f64> = self.roll_moves().map(|(i, d)| self.roll_turn(i, d).abs()).collect();
+        t.sort_by(f64::total_cmp);
+        t.get(t.len() / 2).map_or(1e-3, |m| m / 2.0)
     }
 
     /// A lower bound on roll cost per radian of rotation, for rolls with at least two fingers:
-    /// 2 × the least |Δc| / |Δθ| of one finger over every possible roll move and every object
-    /// turn a roll can have (the mean lies between the smallest and largest single-finger turn).
+    /// 2 × the least |Δc| / |Δθ| of one finger over every possible roll move, each move taken
+    /// with its own turn, less 20% for the difference between a finger's own turn and the roll's
+    /// mean turn (the slip, which the search reports and which stays small on smooth parts).
+    /// `tests/planner.rs` checks h against the true remaining cost along optimal plans.
     pub fn cost_per_radian(&self) -> f64 {
-        let turns: Vec<f64> = self.roll_moves().map(|(i, d)| self.roll_turn(i, d).abs()).collect();
-        let (lo, hi) = (turns.iter().cloned().fold(f64::INFINITY, f64::min), turns.iter().cloned().fold(0.0, f64::max));
-        if lo.is_nan() || lo <= 0.0 {
-            return 0.0;
+        let best = self
+            .roll_moves()
+            .map(|(i, d)| {
+                let t = self.roll_turn(i, d);
+                (self.centre(self.step(i, d), t) - self.centre(i, 0.0)).norm() / t.abs()
+            })
+            .filter(|r| r.is_finite())
+            .fold(f64::INFINITY, f64::min);
+        if best.is_finite() {
+            2.0 * best * 0.8
+        } else {
+            0.0
         }
-        let mut best = f64::INFINITY;
-        for (i, d) in self.roll_moves() {
-            let j = self.step(i, d);
-            for k in 0..=32 {
-                let dt = lo + (hi - lo) * k as f64 / 32.0;
-                for sign in [1.0, -1.0] {
-                    let moved = (self.centre(j, sign * dt) - self.centre(i, 0.0)).norm();
-                    best = best.min(moved / dt);
-                }
-            }
-        }
-        // The grid can miss the exact minimum between samples: keep a margin.
-        2.0 * best * 0.9
     }
 }

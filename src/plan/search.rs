@@ -1,6 +1,6 @@
 //! A* over (fingers → contact or parked place, object rotation θ), lazily generated.
 //!
-//! θ is continuous; states are merged on θ rounded to the smallest roll turn.
+//! θ is continuous; states are merged on θ rounded to half the median roll turn.
 //! Placing a finger can go to any of N contacts, so place moves are generated lazily: expanding
 //! a state pushes a single *place cursor* whose key is a lower bound of the cheapest placement
 //! (the distance from the parked finger to the nearest finger-centre position, by an R-tree);
@@ -289,7 +289,7 @@ pub fn plan(kin: &Kinematics, maps: &dyn MapSource, req: &PlanRequest) -> Result
     }
     let goal = req.rotate_deg.abs().to_radians();
     let sign = if req.rotate_deg < 0.0 { -1.0 } else { 1.0 };
-    let min_turn = kin.min_turn();
+    let min_turn = kin.merge_turn();
     let tree = RTree::bulk_load(
         kin.q.iter().enumerate().map(|(i, q)| rstar::primitives::GeomWithData::new([q.x, q.y], i as u32)).collect(),
     );
