@@ -257,3 +257,44 @@ fn fill_polygon(img: &mut RgbImage, pts: &[(f64, f64)], c: Rgb<u8>) {
         }
     }
 }
+
+/// A line plot of several series against `xs`, each scaled to its own maximum (the legend gives
+/// the maxima), like the paper's count charts.
+pub fn line_plot(title: &str, xlabel: &str, xs: &[f64], series: &[(String, Vec<f64>)]) -> RgbImage {
+    let (w, h) = (720u32, 420u32);
+    let (left, right, top, bottom) = (70.0, 20.0, 40.0, 50.0);
+    let mut img = RgbImage::from_pixel(w, h, WHITE);
+    let colours = [Rgb([31, 78, 160]), Rgb([200, 30, 30]), Rgb([20, 140, 60]), Rgb([120, 60, 160])];
+    let (x0, x1) =
+        (xs.iter().cloned().fold(f64::INFINITY, f64::min), xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max));
+    let span = if x1 > x0 { x1 - x0 } else { 1.0 };
+    let px = |x: f64| left + (x - x0) / span * (w as f64 - left - right);
+    let py = |f: f64| h as f64 - bottom - f * (h as f64 - top - bottom);
+    line(&mut img, (left, py(0.0)), (w as f64 - right, py(0.0)), BLACK);
+    line(&mut img, (left, py(0.0)), (left, py(1.0)), BLACK);
+    for k in 0..=4 {
+        let x = x0 + span * k as f64 / 4.0;
+        let label = format!("{x:.2}");
+        text(&mut img, (px(x) - 4.0 * label.len() as f64).max(0.0) as u32, (py(0.0) + 8.0) as u32, &label);
+        let f = k as f64 / 4.0;
+        text(&mut img, 8, (py(f) - 4.0) as u32, &format!("{:.0}%", 100.0 * f));
+    }
+    text(&mut img, (w / 2) - 40, h - 20, xlabel);
+    text(&mut img, left as u32, 12, title);
+    for (s, (name, ys)) in series.iter().enumerate() {
+        let c = colours[s % colours.len()];
+        let max = ys.iter().cloned().fold(0.0, f64::max).max(1.0);
+        let pts: Vec<(f64, f64)> = xs.iter().zip(ys).map(|(&x, &y)| (px(x), py(y / max))).collect();
+        for p in pts.windows(2) {
+            line(&mut img, p[0], p[1], c);
+        }
+        for &(x, y) in &pts {
+            disc(&mut img, x, y, 2.5, c);
+        }
+        let legend = format!("{name} (max {max:.0})");
+        let ly = top as u32 + 14 * s as u32;
+        disc(&mut img, w as f64 - 230.0, ly as f64 + 4.0, 3.0, c);
+        text(&mut img, w - 220, ly, &legend);
+    }
+    img
+}

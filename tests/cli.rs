@@ -121,6 +121,86 @@ fn sample_generate_stats_list_render_export() {
 }
 
 #[test]
+fn plan_validate_render_and_sweep() {
+    let dir = tempfile::tempdir().unwrap();
+    let gmap = dir.path().join("p.gmap");
+    let plan = dir.path().join("plan.json");
+    ok(&[
+        "generate",
+        "--shape",
+        "data/part.csv",
+        "--samples",
+        "72",
+        "--fingers",
+        "3",
+        "--mu",
+        "0.3",
+        "--radius",
+        "7",
+        "-o",
+        s(&gmap),
+    ]);
+    let json: serde_json::Value = serde_json::from_str(&ok(&[
+        "plan",
+        s(&gmap),
+        "--rotate",
+        "400",
+        "--json",
+        "-o",
+        s(&plan),
+        "--render",
+        s(&dir.path().join("pics")),
+    ]))
+    .unwrap();
+    assert_eq!(json["n"], 72);
+    assert!(json["totals"]["regrasps"].as_u64().unwrap() >= 1, "{json}");
+    assert!(json["achieved_deg"].as_f64().unwrap() >= 400.0);
+    let cost: f64 = json["steps"].as_array().unwrap().iter().map(|st| st["cost"].as_f64().unwrap()).sum();
+    assert!((cost - json["totals"]["cost"].as_f64().unwrap()).abs() < 1e-6);
+    assert!(dir.path().join("pics/sheet.png").exists() && dir.path().join("pics/start.png").exists());
+    assert!(ok(&["validate-plan", s(&plan), s(&gmap)]).starts_with("valid"));
+    // The same plan against maps with much less friction fails validation, with a clear error.
+    let low = dir.path().join("low.gmap");
+    ok(&[
+        "generate",
+        "--shape",
+        "data/part.csv",
+        "--samples",
+        "72",
+        "--fingers",
+        "3",
+        "--mu",
+        "0.05",
+        "--radius",
+        "7",
+        "-o",
+        s(&low),
+    ]);
+    fails(&["validate-plan", s(&plan), s(&low)], &["plan.json", "invalid against"]);
+    fails(&["plan", s(&gmap), "--rotate", "90", "--start", "0,1"], &["--start", "not an equilibrium grasp"]);
+    fails(&["validate-plan", "Cargo.toml", s(&gmap)], &["Cargo.toml", "not a gaitmap plan"]);
+    let csv = dir.path().join("sweep.csv");
+    ok(&[
+        "sweep",
+        "--shape",
+        "data/part.csv",
+        "--samples",
+        "48",
+        "--radius",
+        "7",
+        "--mu",
+        "0.1:1:3",
+        "-o",
+        s(&csv),
+        "--plot",
+        s(&dir.path().join("sweep.png")),
+    ]);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(text.lines().count(), 4, "{text}");
+    assert!(text.starts_with("mu,adhesion,M1,M2,M3,D2,D3"));
+}
+
+#[test]
 fn bad_input_is_rejected_cleanly() {
     let dir = tempfile::tempdir().unwrap();
     let write = |name: &str, text: &str| {

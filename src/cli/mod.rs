@@ -6,6 +6,7 @@ mod inspect;
 mod plan;
 mod render;
 mod sample;
+mod sweep;
 
 use clap::{Parser, Subcommand};
 use gaitmap::Error;
@@ -47,6 +48,8 @@ enum Command {
     Plan(plan::Args),
     /// Replay a plan against a map file and the kinematics.
     ValidatePlan(plan::ValidateArgs),
+    /// Member counts against µ or f_po, as CSV and a plot.
+    Sweep(sweep::Args),
 }
 
 /// Run the command line; returns the process exit status.
@@ -63,6 +66,7 @@ pub(crate) fn run() -> i32 {
         Command::Bench(a) => bench::run(a),
         Command::Plan(a) => plan::run(a),
         Command::ValidatePlan(a) => plan::validate(a),
+        Command::Sweep(a) => sweep::run(a),
         Command::Adapters => {
             let list = gaitmap::backend::adapters();
             if list.is_empty() {
