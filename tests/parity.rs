@@ -124,7 +124,33 @@ pub(crate) fn gpu() -> Option<gaitmap::backend::Gpu> {
 
 parity!(cpu, gaitmap::backend::Cpu);
 
+/// Maps past 2³² bits: tiles far into M3 and D3 of N = 4096 (1.1·10¹⁰ and 3.4·10¹⁰ bits), where
+/// ranks need 64 bits, equal the CPU backend's.
+pub(crate) fn beyond_32_bits(backend: &dyn Backend) {
+    use gaitmap::index::MapId;
+    let contacts = Shape::parse("ellipse:50,35").unwrap().sample(4096, 7.0).unwrap();
+    let problem = Problem::new(&contacts, params(0.3, 1.0, [0.0; 3], 7.0));
+    let (a, b) = (backend.prepare(&problem).unwrap(), gaitmap::backend::Cpu.prepare(&problem).unwrap());
+    for id in [MapId::m(3), MapId::d(3)] {
+        let words = id.word_count(4096).unwrap();
+        assert!(words * 32 > 1 << 33);
+        for first in [(1u64 << 28) + 5, words / 4 * 3 + 7] {
+            let (mut x, mut y) = (vec![0u32; 256], vec![0u32; 256]);
+            a.fill(id, first, &mut x).unwrap();
+            b.fill(id, first, &mut y).unwrap();
+            assert_eq!(x, y, "{id} at word {first}");
+            assert!(y.iter().any(|&w| w != 0), "{id} at word {first}: an all-zero tile proves little");
+        }
+    }
+}
+
 mod gpu {
+    #[test]
+    fn beyond_32_bits() {
+        if let Some(g) = super::gpu() {
+            super::beyond_32_bits(&g);
+        }
+    }
     #[test]
     fn random_inputs() {
         if let Some(g) = super::gpu() {
