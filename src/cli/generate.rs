@@ -3,7 +3,7 @@
 use super::INTERRUPTED;
 use gaitmap::backend;
 use gaitmap::generate::{generate, total_bits, Request};
-use gaitmap::model::{contacts_csv, shape::Shape, AdhesionModel, Params};
+use gaitmap::model::{AdhesionModel, Params};
 use gaitmap::{Error, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
@@ -11,15 +11,8 @@ use std::path::PathBuf;
 /// Where the contacts come from and the physics, shared with other commands.
 #[derive(clap::Args)]
 pub(crate) struct Input {
-    /// Contact-set CSV (s,x,y,nx,ny[,reachable]).
-    #[arg(long, conflicts_with = "shape", required_unless_present = "shape")]
-    contacts: Option<PathBuf>,
-    /// Sample this shape instead (see `gaitmap sample --help`).
-    #[arg(long, requires = "samples")]
-    shape: Option<String>,
-    /// Number of contacts when sampling --shape.
-    #[arg(long)]
-    samples: Option<usize>,
+    #[command(flatten)]
+    source: super::source::ContactSource,
     /// Number of fingers K: maps M_1..M_K and D_2..D_K.
     #[arg(long)]
     pub(crate) fingers: usize,
@@ -61,14 +54,8 @@ impl Input {
             radius: self.radius,
         };
         params.validate()?;
-        match (&self.contacts, &self.shape) {
-            (Some(path), _) => Ok((contacts_csv::read(path)?, params, None)),
-            (None, Some(spec)) => {
-                let n = self.samples.ok_or_else(|| Error::param("--samples", "required with --shape"))?;
-                Ok((Shape::parse(spec)?.sample(n, self.radius)?, params, Some(spec.clone())))
-            }
-            (None, None) => Err(Error::param("--contacts", "give --contacts FILE or --shape SPEC --samples N")),
-        }
+        let (contacts, shape) = self.source.load(self.radius)?;
+        Ok((contacts, params, shape))
     }
 }
 

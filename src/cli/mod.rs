@@ -6,6 +6,7 @@ mod inspect;
 mod plan;
 mod render;
 mod sample;
+mod source;
 mod sweep;
 
 use clap::{Parser, Subcommand};

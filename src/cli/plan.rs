@@ -1,6 +1,6 @@
 //! `gaitmap plan` and `gaitmap validate-plan`.
 
-use gaitmap::model::{contacts_csv, shape::Shape, AdhesionModel, ContactSet, Params, Problem};
+use gaitmap::model::{AdhesionModel, Params, Problem};
 use gaitmap::plan::{self, FileMaps, Kinematics, MapSource, OnDemandMaps, Plan, PlanRequest};
 use gaitmap::store::{write_atomic, MapFile};
 use gaitmap::{Error, Result};
@@ -40,15 +40,8 @@ pub(crate) struct Args {
     /// Evaluate each tuple the search touches with the CPU kernel instead of reading a file.
     #[arg(long)]
     on_demand: bool,
-    /// On demand: contact-set CSV.
-    #[arg(long)]
-    contacts: Option<PathBuf>,
-    /// On demand: shape to sample instead.
-    #[arg(long)]
-    shape: Option<String>,
-    /// On demand: number of contacts when sampling --shape.
-    #[arg(long)]
-    samples: Option<usize>,
+    #[command(flatten)]
+    source: super::source::ContactSource,
     /// On demand: friction coefficient.
     #[arg(long)]
     mu: Option<f64>,
@@ -78,14 +71,7 @@ pub(crate) fn run(a: Args) -> Result<()> {
             radius,
         };
         params.validate()?;
-        let contacts: ContactSet = match (&a.contacts, &a.shape) {
-            (Some(p), _) => contacts_csv::read(p)?,
-            (None, Some(s)) => Shape::parse(s)?
-                .sample(a.samples.ok_or_else(|| Error::param("--samples", "required with --shape"))?, radius)?,
-            _ => {
-                return Err(Error::param("--contacts", "--on-demand needs --contacts FILE or --shape SPEC --samples N"))
-            }
-        };
+        let (contacts, _) = a.source.load(radius)?;
         let fingers = a.fingers.unwrap_or(3);
         let problem = Problem::new(&contacts, params);
         let maps = OnDemandMaps::new(&problem, fingers)?;

@@ -3,22 +3,15 @@
 
 use gaitmap::backend;
 use gaitmap::index::{MapId, TileIter};
-use gaitmap::model::{contacts_csv, shape::Shape, AdhesionModel, ContactSet, Params, Problem};
+use gaitmap::model::{AdhesionModel, Params, Problem};
 use gaitmap::store::write_atomic;
 use gaitmap::{Error, Result};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub(crate) struct Args {
-    /// Contact-set CSV.
-    #[arg(long)]
-    contacts: Option<PathBuf>,
-    /// Or a shape to sample.
-    #[arg(long)]
-    shape: Option<String>,
-    /// Contacts when sampling --shape.
-    #[arg(long)]
-    samples: Option<usize>,
+    #[command(flatten)]
+    source: super::source::ContactSource,
     /// Number of fingers K.
     #[arg(long, default_value_t = 3)]
     fingers: usize,
@@ -63,12 +56,7 @@ pub(crate) fn run(a: Args) -> Result<()> {
     let mus = values("--mu", &a.mu)?;
     let fpos = values("--adhesion", &a.adhesion)?;
     let model: AdhesionModel = a.adhesion_model.parse()?;
-    let contacts: ContactSet = match (&a.contacts, &a.shape) {
-        (Some(p), _) => contacts_csv::read(p)?,
-        (None, Some(s)) => Shape::parse(s)?
-            .sample(a.samples.ok_or_else(|| Error::param("--samples", "required with --shape"))?, a.radius)?,
-        _ => return Err(Error::param("--contacts", "give --contacts FILE or --shape SPEC --samples N")),
-    };
+    let (contacts, _) = a.source.load(a.radius)?;
     let (swept, xs) = if mus.len() > 1 { ("mu", mus.clone()) } else { ("adhesion", fpos.clone()) };
     let backend = backend::select(&a.backend, None)?;
     let maps = MapId::all_for(a.fingers);
