@@ -149,11 +149,6 @@ impl MapId {
         v.extend((2..=fingers).map(MapId::d));
         v
     }
-
-    /// Tuple length as stored in `list` output (k for both kinds: D lists R then ρ).
-    pub fn tuple_len(&self) -> usize {
-        self.k
-    }
 }
 
 impl std::fmt::Display for MapId {

@@ -200,17 +200,6 @@ impl Shape {
         mark_reachable(&mut set, &outline, radius);
         Ok(set)
     }
-
-    /// A dense closed outline of the contour (for pictures).
-    pub fn outline(&self) -> Vec<Vec2> {
-        match self {
-            Shape::Circle(r) => (0..720)
-                .map(|j| Vec2::new((TAU * j as f64 / 720.0).cos(), (TAU * j as f64 / 720.0).sin()) * *r)
-                .collect(),
-            Shape::Polar(p) => (0..2048).map(|j| p.frame(TAU * j as f64 / 2048.0).0).collect(),
-            Shape::Polygon(poly) => poly.vertices.clone(),
-        }
-    }
 }
 
 fn sample_polar(polar: &Polar, n: usize) -> (Vec<Contact>, f64, Vec<Vec2>) {
