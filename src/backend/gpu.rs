@@ -39,6 +39,20 @@ pub fn adapters() -> Vec<wgpu::AdapterInfo> {
     pollster::block_on(instance().enumerate_adapters(wgpu::Backends::all())).iter().map(|a| a.get_info()).collect()
 }
 
+/// Whether this machine may have a hardware GPU at all. On Linux a GPU driver exposes a render
+/// node or an NVIDIA device file; without one, `auto` goes straight to the CPU backend instead
+/// of starting a Vulkan instance (which costs time and makes software drivers print noise).
+pub(super) fn hardware_may_exist() -> bool {
+    if cfg!(target_os = "linux") {
+        let render = std::fs::read_dir("/dev/dri")
+            .map(|d| d.flatten().any(|e| e.file_name().to_string_lossy().starts_with("renderD")))
+            .unwrap_or(false);
+        render || std::path::Path::new("/dev/nvidia0").exists()
+    } else {
+        true
+    }
+}
+
 /// Whether an adapter is real hardware (a software rasteriser such as lavapipe reports `Cpu`).
 fn is_hardware(info: &wgpu::AdapterInfo) -> bool {
     !matches!(info.device_type, wgpu::DeviceType::Cpu)

@@ -71,6 +71,7 @@ pub fn select(name: &str, adapter: Option<&str>) -> Result<Box<dyn Backend>> {
         "cpu" => Ok(Box::new(Cpu)),
         "gpu" => Ok(Box::new(Gpu::open(adapter, false)?)),
         // A software Vulkan device is slower than the SIMD path: auto takes hardware only.
+        "auto" if adapter.is_none() && !gpu::hardware_may_exist() => Ok(Box::new(Cpu)),
         "auto" => match Gpu::open(adapter, adapter.is_none()) {
             Ok(gpu) => Ok(Box::new(gpu)),
             Err(_) if adapter.is_none() => Ok(Box::new(Cpu)),
