@@ -30,7 +30,7 @@ pub(super) const MAX_VALUES: usize = 56 + 28;
 /// three of them, computed in f32 as a cross product (exact f64 cross rounded to f32, or f32
 /// products) and a dot product, is off from the exact determinant of the f64 vectors by at most
 /// about 1.3e-6 (3·√3·2⁻²⁴ from the inputs plus ≤ 12 roundings of terms ≤ 1). The band keeps a
-/// factor of five on top; `tests/cpu.rs` measures the worst error on adversarial inputs.
+/// factor of five on top; `tests/parity.rs` compares every word on adversarial inputs.
 pub(super) const BAND: f32 = 1.0 / 131072.0;
 
 /// Pairs at least this close to opposite are not trusted as hull separators: the segment
