@@ -97,7 +97,8 @@ pub fn generate(
             filler.fill(*id, tile.first_word, &mut buf)?;
             members += buf.iter().map(|w| w.count_ones() as u64).sum::<u64>();
             writer.write_words(&buf)?;
-            done += tile.bits(bit_count).end - tile.bits(bit_count).start;
+            let bits = tile.bits(bit_count);
+            done += bits.end - bits.start;
             progress(done);
         }
         counts.insert(id.to_string(), members);

@@ -9,7 +9,7 @@
 
 use super::tables::Tables;
 use super::{Backend, Filler, Reference};
-use crate::index::{Binomials, MapId, MapKind, MAX_K};
+use crate::index::{ones, Binomials, MapId, MapKind, MAX_K};
 use crate::model::{decide, AdhesionModel, Problem};
 use crate::{Error, Result};
 use std::sync::{Arc, Mutex};
@@ -441,10 +441,7 @@ impl<'a> GpuFiller<'a> {
         let mut count = 0;
         let mut t = [0u32; MAX_K];
         for (w, &word) in unsure.iter().enumerate() {
-            let mut bits = word;
-            while bits != 0 {
-                let l = bits.trailing_zeros();
-                bits &= bits - 1;
+            for l in ones(word) {
                 count += 1;
                 let bit = first_bit + w as u64 * 32 + l as u64;
                 let member = match id.kind {

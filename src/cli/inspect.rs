@@ -1,6 +1,6 @@
 //! `gaitmap stats`, `list` and `export`: reading map files.
 
-use gaitmap::index::{MapId, MapKind};
+use gaitmap::index::MapId;
 use gaitmap::store::{npy, MapFile};
 use gaitmap::{Error, Result};
 use std::io::Write;
@@ -78,7 +78,6 @@ pub(crate) fn list(a: ListArgs) -> Result<()> {
         let line: Vec<String> = t.iter().map(u32::to_string).collect();
         writeln!(out, "{}", line.join(" ")).map_err(io)?;
     }
-    debug_assert!(matches!(id.kind, MapKind::Equilibrium | MapKind::Regrasp));
     out.flush().map_err(io)
 }
 

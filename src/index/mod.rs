@@ -182,6 +182,18 @@ impl std::str::FromStr for MapId {
     }
 }
 
+/// The positions of the set bits of `word`, lowest first.
+#[inline]
+pub fn ones(mut word: u32) -> impl Iterator<Item = u32> {
+    std::iter::from_fn(move || {
+        (word != 0).then(|| {
+            let l = word.trailing_zeros();
+            word &= word - 1;
+            l
+        })
+    })
+}
+
 /// Read bit `b` of a word array.
 #[inline]
 pub fn bit(words: &[u32], b: u64) -> bool {

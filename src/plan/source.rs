@@ -3,9 +3,9 @@
 //! samplings far too fine to precompute.
 
 use crate::backend::{Backend, Cpu, Filler};
-use crate::index::{Binomials, MapId, MAX_K};
+use crate::index::{Binomials, MapId, MapKind, MAX_K};
 use crate::model::Problem;
-use crate::store::MapFile;
+use crate::store::{MapFile, MapView};
 use crate::Result;
 use std::cell::RefCell;
 use std::collections::HashMap;
@@ -26,18 +26,22 @@ pub trait MapSource {
 pub struct FileMaps<'a> {
     file: &'a MapFile,
     binomials: Binomials,
+    /// The views, looked up once: `[kind][k]`.
+    views: [[Option<MapView<'a>>; MAX_K + 1]; 2],
 }
 
 impl<'a> FileMaps<'a> {
     /// Maps of an open file.
     pub fn new(file: &'a MapFile) -> Self {
-        FileMaps { binomials: Binomials::new(file.meta().n), file }
+        let view = |id: MapId| file.map(id).ok();
+        let views = [std::array::from_fn(|k| view(MapId::m(k))), std::array::from_fn(|k| view(MapId::d(k)))];
+        FileMaps { binomials: Binomials::new(file.meta().n), file, views }
     }
 
     fn bit(&self, id: MapId, bit: u64) -> bool {
-        // Every map of 1..=fingers is in a file written by `generate`; a shard answers false
-        // outside its range.
-        self.file.map(id).ok().and_then(|v| v.bit(bit)).unwrap_or(false)
+        // A map the file lacks, or a bit outside a shard's range, answers false.
+        let kind = (id.kind == MapKind::Regrasp) as usize;
+        self.views[kind][id.k].as_ref().and_then(|v| v.bit(bit)).unwrap_or(false)
     }
 }
 

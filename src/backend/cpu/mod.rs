@@ -16,7 +16,7 @@ mod lanes;
 
 use super::tables::Tables;
 use super::{Backend, Filler};
-use crate::index::{next_colex, Binomials, MapId, MapKind, MAX_K};
+use crate::index::{next_colex, ones, Binomials, MapId, MapKind, MAX_K};
 use crate::model::{decide, Problem};
 use crate::Result;
 use lanes::{certify, values, LaneGens, Lanes, RowGens, V3Ref, L, MAX_VALUES, V3};
@@ -191,12 +191,10 @@ impl<'a> CpuFiller<'a> {
         values(tables, gens, Some(&lane), bhat.as_ref(), vals, dots);
         let (inside, outside) = certify(tables, vals, dots, bhat.is_some(), todo);
         let mut bits = inside & todo;
-        let mut unsure = feasible & !((inside | outside) & todo);
+        let unsure = feasible & !((inside | outside) & todo);
         let mut tuple = [0u32; MAX_K];
         tuple[1..=row.len()].copy_from_slice(row);
-        while unsure != 0 {
-            let l = unsure.trailing_zeros();
-            unsure &= unsure - 1;
+        for l in ones(unsure) {
             tuple[0] = (b0 + l as usize) as u32;
             if decide::holds(p, &tuple[..=row.len()]) {
                 bits |= 1 << l;
@@ -285,10 +283,8 @@ impl<'a> CpuFiller<'a> {
         values(tables, gens, None, Some(&bhat), &mut scratch.vals, &mut []);
         let (inside, outside) = certify(tables, &scratch.vals, &[], true, todo);
         let mut bits = (inside & todo) | (feasible & zero);
-        let mut unsure = todo & !(inside | outside);
-        while unsure != 0 {
-            let l = unsure.trailing_zeros();
-            unsure &= unsure - 1;
+        let unsure = todo & !(inside | outside);
+        for l in ones(unsure) {
             if decide::resists_pull_off(p, rest, (b0 + l as usize) as u32) {
                 bits |= 1 << l;
             }
