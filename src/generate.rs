@@ -2,13 +2,13 @@
 //! Tiles are produced one at a time and streamed to the writer, so memory stays at one tile
 //! whatever the map size.
 
-use crate::backend::Backend;
-use crate::index::{MapId, TileIter};
-use crate::model::{ContactSet, Params, Problem};
-use crate::store::{ContactColumns, MapWriter, Meta};
+use crate::backend::{Backend, Filler};
+use crate::index::{MapId, Tile, TileIter};
+use crate::model::{domain, ContactSet, Params, Problem};
+use crate::store::{ContactColumns, MapWriter, Meta, Output};
 use crate::{Error, Result};
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::ops::ControlFlow;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Largest number of fingers a map file stores.
@@ -30,22 +30,9 @@ impl Request<'_> {
     /// Check the request as a whole (parameters, finger count against N and storage).
     pub fn validate(&self) -> Result<()> {
         self.params.validate()?;
-        if self.fingers == 0 || self.fingers > MAX_FINGERS {
-            return Err(Error::param("--fingers", format!("{} (must be 1..={MAX_FINGERS})", self.fingers)));
-        }
-        let n = self.contacts.len();
-        if n < self.fingers {
-            return Err(Error::param(
-                "--fingers",
-                format!("{} fingers need at least as many contacts, the set has {n}", self.fingers),
-            ));
-        }
-        for id in MapId::all_for(self.fingers) {
-            if id.bit_count(n).is_none_or(|b| b > (1u64 << 46)) {
-                return Err(Error::param("--samples", format!("{id} over {n} contacts is too large to store")));
-            }
-        }
-        Ok(())
+        check_size(self.contacts.len(), self.fingers)?;
+        let (_, l) = domain::frame(self.contacts).map_err(|m| Error::param("contacts", m))?;
+        domain::check_params(&self.params, l)
     }
 
     /// The metadata block for this request.
@@ -73,7 +60,7 @@ pub type Counts = BTreeMap<String, u64>;
 pub fn generate(
     req: &Request<'_>,
     backend: &dyn Backend,
-    dest: &Path,
+    dest: &Output,
     progress: &dyn Fn(u64),
     interrupt: &AtomicBool,
 ) -> Result<Counts> {
@@ -82,29 +69,89 @@ pub fn generate(
     let n = problem.n();
     let maps: Vec<(MapId, std::ops::Range<u64>)> =
         MapId::all_for(req.fingers).into_iter().map(|id| (id, 0..id.word_count(n).expect("validated"))).collect();
-    let filler = backend.prepare(&problem)?;
     let mut writer = MapWriter::create(dest, &req.meta(&problem), &maps)?;
+    let filler = backend.prepare(&problem)?;
     let mut counts = Counts::new();
     let mut done = 0u64;
     for (id, words) in &maps {
         let bit_count = id.bit_count(n).expect("validated");
         let mut members = 0u64;
-        for tile in TileIter::new(words.clone(), backend.tile_words()) {
-            if interrupt.load(Ordering::Relaxed) {
-                return Err(Error::Interrupted);
-            }
-            let mut buf = vec![0u32; tile.words as usize];
-            filler.fill(*id, tile.first_word, &mut buf)?;
-            members += buf.iter().map(|w| w.count_ones() as u64).sum::<u64>();
-            writer.write_words(&buf)?;
+        drive(filler.as_ref(), *id, TileIter::new(words.clone(), backend.tile_words()), interrupt, |tile, buf| {
+            members += popcount(buf);
+            writer.write_words(buf)?;
             let bits = tile.bits(bit_count);
             done += bits.end - bits.start;
             progress(done);
-        }
+            Ok(ControlFlow::Continue(()))
+        })?;
         counts.insert(id.to_string(), members);
     }
     writer.finish()?;
     Ok(counts)
+}
+
+/// The one tile loop of generation, sweeps and benchmarks: fill each tile of map `id` in
+/// turn and hand its words to `sink`, stopping cleanly when `interrupt` is set or when
+/// `sink` breaks.
+pub fn drive(
+    filler: &dyn Filler,
+    id: MapId,
+    tiles: impl IntoIterator<Item = Tile>,
+    interrupt: &AtomicBool,
+    mut sink: impl FnMut(Tile, &[u32]) -> Result<ControlFlow<()>>,
+) -> Result<()> {
+    let mut buf = Vec::new();
+    for tile in tiles {
+        if interrupt.load(Ordering::Relaxed) {
+            return Err(Error::Interrupted);
+        }
+        buf.clear();
+        buf.resize(tile.words as usize, 0);
+        filler.fill(id, tile.first_word, &mut buf)?;
+        if sink(tile, &buf)?.is_break() {
+            break;
+        }
+    }
+    Ok(())
+}
+
+/// Number of set bits in `words`.
+pub fn popcount(words: &[u32]) -> u64 {
+    words.iter().map(|w| w.count_ones() as u64).sum()
+}
+
+/// Largest map a file stores, in bits (2^46 bits = 8 TiB).
+pub const MAX_MAP_BITS: u64 = 1 << 46;
+
+/// Check that `fingers` fingers over `n` contacts give maps a file can store — before any
+/// contact is sampled or read.
+pub fn check_size(n: usize, fingers: usize) -> Result<()> {
+    if fingers == 0 || fingers > MAX_FINGERS {
+        return Err(Error::param("--fingers", format!("{fingers} (must be 1..={MAX_FINGERS})")));
+    }
+    if n < fingers {
+        return Err(Error::param(
+            "--fingers",
+            format!("{fingers} fingers need at least as many contacts, the set has {n}"),
+        ));
+    }
+    for id in MapId::all_for(fingers) {
+        match id.bit_count(n) {
+            Some(b) if b <= MAX_MAP_BITS => {}
+            bits => {
+                let size =
+                    bits.map_or("more than 2^64 bits".to_string(), |b| format!("{}", indicatif::HumanBytes(b / 8)));
+                return Err(Error::param(
+                    "--samples",
+                    format!(
+                        "{id} over {n} contacts would take {size}; a map holds at most {} (fewer samples or fingers)",
+                        indicatif::HumanBytes(MAX_MAP_BITS / 8)
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Total number of bits a request decides (for progress bars).

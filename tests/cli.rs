@@ -1,32 +1,6 @@
 //! The command line end to end, on the bundled data and on bad input.
 
-use std::path::Path;
-use std::process::{Command, Output};
-
-fn gaitmap(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gaitmap")).args(args).current_dir(env!("CARGO_MANIFEST_DIR")).output().unwrap()
-}
-
-fn ok(args: &[&str]) -> String {
-    let out = gaitmap(args);
-    assert!(out.status.success(), "gaitmap {args:?} failed: {}", String::from_utf8_lossy(&out.stderr));
-    String::from_utf8(out.stdout).unwrap()
-}
-
-/// Runs and fails with a message on stderr containing every one of `needles`, no panic.
-fn fails(args: &[&str], needles: &[&str]) {
-    let out = gaitmap(args);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success(), "gaitmap {args:?} should fail");
-    assert!(!err.contains("panicked"), "gaitmap {args:?} panicked: {err}");
-    for n in needles {
-        assert!(err.contains(n), "gaitmap {args:?}: stderr lacks '{n}': {err}");
-    }
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
+use crate::cli_util::{fails, ok, s};
 
 #[test]
 fn sample_generate_stats_list_render_export() {

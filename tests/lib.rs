@@ -3,6 +3,8 @@
 mod common;
 
 mod cli;
+mod cli_util;
+mod hardening;
 mod oracle;
 mod parity;
 mod planner;

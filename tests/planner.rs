@@ -4,7 +4,7 @@ use gaitmap::backend::Reference;
 use gaitmap::generate::{generate, Request};
 use gaitmap::model::{shape::Shape, AdhesionModel, ContactSet, Params, Problem};
 use gaitmap::plan::{plan, validate, FileMaps, Kinematics, OnDemandMaps, Plan, PlanRequest};
-use gaitmap::store::MapFile;
+use gaitmap::store::{MapFile, Output};
 use std::sync::atomic::AtomicBool;
 
 fn params(mu: f64, pull_off: f64) -> Params {
@@ -76,7 +76,7 @@ fn plans_validate_and_on_demand_equals_file() {
     for (i, (contacts, p, rot)) in cases().into_iter().enumerate() {
         let path = dir.path().join(format!("{i}.gmap"));
         let req = Request { contacts: &contacts, params: p, fingers: 3, shape: None };
-        generate(&req, &Reference, &path, &|_| {}, &AtomicBool::new(false)).unwrap();
+        generate(&req, &Reference, &Output::new(&path, &[], false).unwrap(), &|_| {}, &AtomicBool::new(false)).unwrap();
         let file = MapFile::open(&path, true).unwrap();
         let maps = FileMaps::new(&file);
         let kin = Kinematics::new(&file.meta().contacts.to_set(), p.radius);

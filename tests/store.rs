@@ -5,7 +5,7 @@ use gaitmap::backend::Reference;
 use gaitmap::generate::{generate, Request};
 use gaitmap::index::MapId;
 use gaitmap::model::Problem;
-use gaitmap::store::{npy, MapFile};
+use gaitmap::store::{npy, MapFile, Output};
 use gaitmap::Error;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
@@ -17,7 +17,7 @@ fn small_file(dir: &Path) -> (PathBuf, gaitmap::model::ContactSet, gaitmap::mode
     params.radius = 4.0;
     let path = dir.join("m.gmap");
     let req = Request { contacts: &contacts, params, fingers: 3, shape: None };
-    generate(&req, &Reference, &path, &|_| {}, &AtomicBool::new(false)).unwrap();
+    generate(&req, &Reference, &Output::new(&path, &[], false).unwrap(), &|_| {}, &AtomicBool::new(false)).unwrap();
     (path, contacts, params)
 }
 
@@ -35,7 +35,7 @@ fn round_trip_is_exact_and_deterministic() {
     // Same input ⇒ byte-identical file.
     let again = dir.path().join("again.gmap");
     let req = Request { contacts: &contacts, params, fingers: 3, shape: None };
-    generate(&req, &Reference, &again, &|_| {}, &AtomicBool::new(false)).unwrap();
+    generate(&req, &Reference, &Output::new(&again, &[], false).unwrap(), &|_| {}, &AtomicBool::new(false)).unwrap();
     assert_eq!(std::fs::read(&path).unwrap(), std::fs::read(&again).unwrap());
     // No temporary files are left behind.
     let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
@@ -81,9 +81,19 @@ fn truncation_magic_and_version_errors_are_clear() {
     let mut bad = good.clone();
     bad[0] = b'X';
     assert!(open_err(&bad, dir.path()).contains("not a gaitmap map file"));
-    let mut future = good.clone();
-    future[8..12].copy_from_slice(&2u32.to_le_bytes());
-    assert!(open_err(&future, dir.path()).contains("newer"));
+    // A flipped version byte is corruption (the header checksum says so); a real newer file
+    // (consistent checksum) asks for an upgrade.
+    let mut flipped = good.clone();
+    flipped[8..12].copy_from_slice(&2u32.to_le_bytes());
+    let msg = open_err(&flipped, dir.path());
+    assert!(msg.contains("corrupted header") && !msg.contains("upgrade"), "{msg}");
+    let mut future = flipped.clone();
+    let word = |at: usize| u64::from_le_bytes(future[at..at + 8].try_into().unwrap()) as usize;
+    let table_end = word(32) + 48 * u32::from_le_bytes(future[12..16].try_into().unwrap()) as usize;
+    future[48..52].fill(0);
+    let crc = crc32fast::hash(&future[..table_end]);
+    future[48..52].copy_from_slice(&crc.to_le_bytes());
+    assert!(open_err(&future, dir.path()).contains("upgrade gaitmap"));
     let mut longer = good.clone();
     longer.push(0);
     assert!(open_err(&longer, dir.path()).contains("unexpected bytes"));
@@ -95,7 +105,7 @@ fn npy_export_writes_words_and_sidecar() {
     let (path, ..) = small_file(dir.path());
     let file = MapFile::open(&path, true).unwrap();
     let out = dir.path().join("npy");
-    npy::export(&file, &out).unwrap();
+    npy::export(&file, &out, false, &AtomicBool::new(false)).unwrap();
     let m3 = std::fs::read(out.join("M3.npy")).unwrap();
     assert_eq!(&m3[..6], b"\x93NUMPY");
     let header_len = u16::from_le_bytes([m3[8], m3[9]]) as usize;

@@ -320,7 +320,7 @@ impl<'a> GpuFiller<'a> {
         let bit_count = id.bit_count(p.n()).expect("checked");
         let (start, rho0) = match id.kind {
             MapKind::Equilibrium => (first_bit, 0),
-            MapKind::Regrasp => (first_bit / n, (first_bit % n) as u32),
+            MapKind::Regrasp => self.binomials.split_regrasp_bit(first_bit),
         };
         let groups = (words as u32).div_ceil(WORKGROUP);
         let dispatch_x = groups.min(self.engine.device.limits().max_compute_workgroups_per_dimension);
@@ -437,23 +437,14 @@ impl<'a> GpuFiller<'a> {
     /// Decide every unsure bit with the reference; returns how many there were.
     fn resolve(&self, id: MapId, first_bit: u64, out: &mut [u32], unsure: &[u32]) -> u64 {
         let p = self.problem;
-        let n = p.n() as u64;
         let mut count = 0;
         let mut t = [0u32; MAX_K];
         for (w, &word) in unsure.iter().enumerate() {
             for l in ones(word) {
                 count += 1;
                 let bit = first_bit + w as u64 * 32 + l as u64;
-                let member = match id.kind {
-                    MapKind::Equilibrium => {
-                        self.binomials.unrank(bit, id.k, &mut t[..id.k]);
-                        decide::equilibrium(p, &t[..id.k])
-                    }
-                    MapKind::Regrasp => {
-                        self.binomials.unrank(bit / n, id.k - 1, &mut t[..id.k - 1]);
-                        decide::regrasp(p, &t[..id.k - 1], (bit % n) as u32)
-                    }
-                };
+                self.binomials.tuple_of(id, bit, &mut t[..id.k]);
+                let member = decide::member(p, id, &t[..id.k]);
                 if member {
                     out[w] |= 1 << l;
                 } else {

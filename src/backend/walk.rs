@@ -16,15 +16,15 @@ pub fn walk_equilibrium(b: &Binomials, k: usize, bits: Range<u64>, mut f: impl F
     }
 }
 
-/// Call `f(bit, rest, removed)` for every D_k bit in `bits` (bit = rank(rest)·n + removed).
+/// Call `f(bit, rest, removed)` for every D_k bit in `bits` (in [`Binomials::regrasp_bit`] order).
 pub fn walk_regrasp(b: &Binomials, k: usize, bits: Range<u64>, mut f: impl FnMut(u64, &[u32], u32)) {
     if bits.is_empty() {
         return;
     }
     let n = b.n() as u64;
     let mut rest = [0u32; MAX_K];
-    b.unrank(bits.start / n, k - 1, &mut rest[..k - 1]);
-    let mut rho = (bits.start % n) as u32;
+    let (rank, mut rho) = b.split_regrasp_bit(bits.start);
+    b.unrank(rank, k - 1, &mut rest[..k - 1]);
     for bit in bits {
         f(bit, &rest[..k - 1], rho);
         rho += 1;

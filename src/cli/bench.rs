@@ -7,11 +7,13 @@
 
 use super::generate::Input;
 use gaitmap::backend;
+use gaitmap::generate::drive;
 use gaitmap::index::{MapId, TileIter};
 use gaitmap::model::Problem;
 use gaitmap::{Error, Result};
 use serde_json::json;
 use std::collections::HashMap;
+use std::ops::ControlFlow;
 use std::time::Instant;
 
 /// Words per compared block; every backend's tile size is a multiple of it.
@@ -86,23 +88,16 @@ pub(crate) fn run(a: Args) -> Result<()> {
             let tiles: Vec<_> = TileIter::new(0..words, b.tile_words()).collect();
             let mut hashes = HashMap::new();
             let mut bits = 0;
-            for i in spread(tiles.len()) {
-                if start.elapsed().as_secs_f64() > a.seconds && bits > 0 {
-                    break;
-                }
-                if super::INTERRUPTED.load(std::sync::atomic::Ordering::Relaxed) {
-                    return Err(Error::Interrupted);
-                }
-                let t = tiles[i];
-                let mut buf = vec![0u32; t.words as usize];
-                filler.fill(*id, t.first_word, &mut buf)?;
+            drive(filler.as_ref(), *id, spread(tiles.len()).map(|i| tiles[i]), &super::INTERRUPTED, |t, buf| {
                 bits += t.bits(bit_count).end - t.bits(bit_count).start;
                 // Hash in fixed blocks so backends with different tile sizes can be compared.
                 for (j, block) in buf.chunks(COMPARE_WORDS).enumerate() {
                     let key = t.first_word + (j * COMPARE_WORDS) as u64;
                     hashes.insert(key, xxhash_rust::xxh3::xxh3_64(bytemuck::cast_slice(block)));
                 }
-            }
+                let out_of_time = start.elapsed().as_secs_f64() > a.seconds;
+                Ok(if out_of_time { ControlFlow::Break(()) } else { ControlFlow::Continue(()) })
+            })?;
             let seconds = start.elapsed().as_secs_f64();
             runs.push(Run {
                 backend: b.name().into(),

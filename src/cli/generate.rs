@@ -54,8 +54,13 @@ impl Input {
             radius: self.radius,
         };
         params.validate()?;
-        let (contacts, shape) = self.source.load(self.radius)?;
+        let (contacts, shape) = self.source.load(self.radius, Some(self.fingers))?;
         Ok((contacts, params, shape))
+    }
+
+    /// The files this input reads.
+    pub(crate) fn inputs(&self) -> Vec<&std::path::Path> {
+        self.source.inputs()
     }
 }
 
@@ -69,12 +74,13 @@ pub(crate) struct Args {
     /// GPU adapter to use (part of its name, see `gaitmap adapters`).
     #[arg(long)]
     adapter: Option<String>,
-    /// Output map file.
+    /// Output map file (a regular file; see --force).
     #[arg(short, long)]
     output: PathBuf,
 }
 
 pub(crate) fn run(a: Args) -> Result<()> {
+    let output = super::output(&a.output, &a.input.inputs())?;
     let (contacts, params, shape) = a.input.contacts_and_params()?;
     let req = Request { contacts: &contacts, params, fingers: a.input.fingers, shape };
     req.validate()?;
@@ -88,7 +94,8 @@ pub(crate) fn run(a: Args) -> Result<()> {
     );
     bar.set_message(format!("generating with {}", backend.name()));
     let start = std::time::Instant::now();
-    let counts = generate(&req, backend.as_ref(), &a.output, &|done| bar.set_position(done), &INTERRUPTED);
+    let counts =
+        super::with_cleanup(|| generate(&req, backend.as_ref(), &output, &|done| bar.set_position(done), &INTERRUPTED));
     bar.finish_and_clear();
     let counts = counts?;
     let summary: Vec<String> = counts.iter().map(|(k, v)| format!("|{k}| = {v}")).collect();

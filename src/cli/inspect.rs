@@ -25,13 +25,13 @@ pub(crate) fn stats(a: StatsArgs) -> Result<()> {
     for e in file.entries() {
         counts.insert(e.id.to_string(), file.map(e.id)?.count().into());
     }
-    if a.json {
+    let text = if a.json {
         let out = serde_json::json!({ "n": meta.n, "fingers": meta.fingers, "counts": counts, "params": meta.params });
-        println!("{out}");
+        format!("{out}\n")
     } else {
         let p = &meta.params;
-        println!(
-            "{}: N = {}, K = {} fingers, µ = {}, f_po = {} ({:?}), w_ext = {:?}, r = {}",
+        let mut text = format!(
+            "{}: N = {}, K = {} fingers, µ = {}, f_po = {} ({:?}), w_ext = {:?}, r = {}\n",
             a.file.display(),
             meta.n,
             meta.fingers,
@@ -43,16 +43,17 @@ pub(crate) fn stats(a: StatsArgs) -> Result<()> {
         );
         for e in file.entries() {
             let c = file.map(e.id)?.count();
-            println!(
-                "  {:<3} {:>14} of {:>16} ({:.4}%)",
+            text += &format!(
+                "  {:<3} {:>14} of {:>16} ({:.4}%)\n",
                 e.id.to_string(),
                 c,
                 e.bit_count,
                 100.0 * c as f64 / e.bit_count.max(1) as f64
             );
         }
-    }
-    Ok(())
+        text
+    };
+    super::print(&text)
 }
 
 #[derive(clap::Args)]
@@ -95,7 +96,8 @@ pub(crate) struct ExportArgs {
 
 pub(crate) fn export(a: ExportArgs) -> Result<()> {
     let file = MapFile::open(&a.file, !a.no_verify)?;
-    for p in npy::export(&file, &a.npy)? {
+    let written = super::with_cleanup(|| npy::export(&file, &a.npy, super::forced(), &super::INTERRUPTED))?;
+    for p in written {
         eprintln!("wrote {}", p.display());
     }
     Ok(())

@@ -10,11 +10,59 @@ mod source;
 mod sweep;
 
 use clap::{Parser, Subcommand};
-use gaitmap::Error;
-use std::sync::atomic::{AtomicBool, Ordering};
+use gaitmap::store::Output;
+use gaitmap::{Error, Result};
+use std::io::Write;
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
-/// Set by Ctrl-C; long jobs poll it between tiles and stop cleanly.
+/// Set by Ctrl-C, SIGTERM or SIGHUP; long jobs poll it and stop cleanly.
 pub(crate) static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// Number of running sections that own temporary files (and poll [`INTERRUPTED`] to remove
+/// them); outside them a signal ends the process at once, as there is nothing to clean up.
+static CLEANING: AtomicUsize = AtomicUsize::new(0);
+
+/// Run `f`, which owns temporary files and polls [`INTERRUPTED`], so that a signal lets it
+/// clean up instead of ending the process.
+pub(crate) fn with_cleanup<T>(f: impl FnOnce() -> Result<T>) -> Result<T> {
+    CLEANING.fetch_add(1, Ordering::SeqCst);
+    let r = f();
+    CLEANING.fetch_sub(1, Ordering::SeqCst);
+    r
+}
+
+/// Write a whole output, never leaving a temporary file behind on a signal.
+pub(crate) fn write(out: &Output, bytes: &[u8]) -> Result<()> {
+    with_cleanup(|| out.write(bytes))
+}
+
+fn on_signal() {
+    INTERRUPTED.store(true, Ordering::SeqCst);
+    if CLEANING.load(Ordering::SeqCst) == 0 {
+        eprintln!("gaitmap: interrupted; no output was written");
+        std::process::exit(130);
+    }
+}
+
+/// `--force`: replace read-only outputs.
+static FORCE: AtomicBool = AtomicBool::new(false);
+
+/// Check an output path against the command's inputs before any work starts.
+pub(crate) fn output(path: &Path, inputs: &[&Path]) -> Result<Output> {
+    Output::new(path, inputs, FORCE.load(Ordering::Relaxed))
+}
+
+/// Whether `--force` was given.
+pub(crate) fn forced() -> bool {
+    FORCE.load(Ordering::Relaxed)
+}
+
+/// Print to stdout, reporting a full disk as an error and a closed pipe as a quiet stop.
+pub(crate) fn print(text: &str) -> Result<()> {
+    let mut out = std::io::stdout().lock();
+    out.write_all(text.as_bytes()).and_then(|()| out.flush()).map_err(|e| Error::io("<stdout>", e))
+}
 
 #[derive(Parser)]
 #[command(
@@ -25,6 +73,11 @@ pub(crate) static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Replace an output file even if it is read-only, or an existing export folder. Outputs
+    /// are never the same file as an input; a symbolic link is followed and the file it
+    /// points to is replaced; FIFOs and character devices are written through.
+    #[arg(long, global = true)]
+    force: bool,
 }
 
 #[derive(Subcommand)]
@@ -56,7 +109,8 @@ enum Command {
 /// Run the command line; returns the process exit status.
 pub(crate) fn run() -> i32 {
     let cli = Cli::parse();
-    let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::Relaxed));
+    FORCE.store(cli.force, Ordering::Relaxed);
+    let _ = ctrlc::set_handler(on_signal);
     let result = match cli.command {
         Command::Sample(a) => sample::run(a),
         Command::Generate(a) => generate::run(a),
@@ -68,21 +122,12 @@ pub(crate) fn run() -> i32 {
         Command::Plan(a) => plan::run(a),
         Command::ValidatePlan(a) => plan::validate(a),
         Command::Sweep(a) => sweep::run(a),
-        Command::Adapters => {
-            let list = gaitmap::backend::adapters();
-            if list.is_empty() {
-                println!("no adapters (install a Vulkan driver; apt-get install mesa-vulkan-drivers gives lavapipe)");
-            }
-            for a in list {
-                println!("{} ({:?}, {:?}, driver {} {})", a.name, a.backend, a.device_type, a.driver, a.driver_info);
-            }
-            Ok(())
-        }
+        Command::Adapters => adapters(),
     };
     match result {
         Ok(()) => 0,
         Err(Error::Interrupted) => {
-            eprintln!("gaitmap: interrupted; nothing was written");
+            eprintln!("gaitmap: interrupted; no output was written");
             130
         }
         Err(Error::Io { source, .. }) if source.kind() == std::io::ErrorKind::BrokenPipe => 0,
@@ -91,4 +136,16 @@ pub(crate) fn run() -> i32 {
             1
         }
     }
+}
+
+fn adapters() -> Result<()> {
+    let list = gaitmap::backend::adapters();
+    let mut text = String::new();
+    if list.is_empty() {
+        text += "no adapters (install a Vulkan driver; apt-get install mesa-vulkan-drivers gives lavapipe)\n";
+    }
+    for a in list {
+        text += &format!("{} ({:?}, {:?}, driver {} {})\n", a.name, a.backend, a.device_type, a.driver, a.driver_info);
+    }
+    print(&text)
 }

@@ -2,7 +2,7 @@
 
 use gaitmap::model::{AdhesionModel, Params, Problem};
 use gaitmap::plan::{self, FileMaps, Kinematics, MapSource, OnDemandMaps, Plan, PlanRequest};
-use gaitmap::store::{write_atomic, MapFile};
+use gaitmap::store::MapFile;
 use gaitmap::{Error, Result};
 use std::path::PathBuf;
 
@@ -60,6 +60,9 @@ pub(crate) struct Args {
 }
 
 pub(crate) fn run(a: Args) -> Result<()> {
+    let mut inputs = a.source.inputs();
+    inputs.extend(a.file.as_deref());
+    let output = a.output.as_deref().map(|p| super::output(p, &inputs)).transpose()?;
     let (plan, contacts, radius, extra) = if a.on_demand {
         let mu = a.mu.ok_or_else(|| Error::param("--mu", "required with --on-demand"))?;
         let radius = a.radius.ok_or_else(|| Error::param("--radius", "required with --on-demand"))?;
@@ -71,7 +74,7 @@ pub(crate) fn run(a: Args) -> Result<()> {
             radius,
         };
         params.validate()?;
-        let (contacts, _) = a.source.load(radius)?;
+        let (contacts, _) = a.source.load(radius, None)?;
         let fingers = a.fingers.unwrap_or(3);
         let problem = Problem::new(&contacts, params);
         let maps = OnDemandMaps::new(&problem, fingers)?;
@@ -94,8 +97,8 @@ pub(crate) fn run(a: Args) -> Result<()> {
         (plan, contacts, meta.params.radius, String::new())
     };
     let json = serde_json::to_string_pretty(&plan).expect("serialises");
-    if let Some(out) = &a.output {
-        write_atomic(out, json.as_bytes())?;
+    if let Some(out) = &output {
+        super::write(out, json.as_bytes())?;
     }
     if a.json {
         println!("{json}");
@@ -114,7 +117,7 @@ pub(crate) fn run(a: Args) -> Result<()> {
             let mut png = Vec::new();
             img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
                 .map_err(|e| Error::param("--render", format!("PNG encoding failed: {e}")))?;
-            write_atomic(&dir.join(format!("{name}.png")), &png)?;
+            super::write(&super::output(&dir.join(format!("{name}.png")), &inputs)?, &png)?;
         }
         eprintln!("wrote {} key-step pictures and sheet.png to {}", frames.len(), dir.display());
     }

@@ -29,6 +29,7 @@ pub(crate) struct Args {
 
 pub(crate) fn run(a: Args) -> Result<()> {
     let id: MapId = a.map.parse()?;
+    let output = super::output(&a.output, &[&a.file])?;
     let file = MapFile::open(&a.file, !a.no_verify)?;
     let view = file.map(id)?;
     let meta = file.meta();
@@ -40,6 +41,14 @@ pub(crate) fn run(a: Args) -> Result<()> {
         }
         Ok(v)
     };
+    let unused = match (id.kind, id.k) {
+        (MapKind::Equilibrium, 3) => a.removed.map(|_| "--removed"),
+        (MapKind::Regrasp, 3) => a.fixed.map(|_| "--fixed"),
+        _ => a.fixed.map(|_| "--fixed").or(a.removed.map(|_| "--removed")),
+    };
+    if let Some(flag) = unused {
+        return Err(Error::param(flag, format!("does not apply to {id} (M3 takes --fixed, D3 --removed)")));
+    }
     let reachable: Vec<bool> = meta.contacts.reachable.iter().map(|&r| r != 0).collect();
     let mut pic = PairPicture {
         title: String::new(),
@@ -81,7 +90,7 @@ pub(crate) fn run(a: Args) -> Result<()> {
     let mut png = Vec::new();
     img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
         .map_err(|e| Error::param("--output", format!("PNG encoding failed: {e}")))?;
-    gaitmap::store::write_atomic(&a.output, &png)?;
+    super::write(&output, &png)?;
     eprintln!("wrote {} ({}×{})", a.output.display(), img.width(), img.height());
     Ok(())
 }

@@ -20,10 +20,12 @@ pub(crate) struct Args {
 }
 
 pub(crate) fn run(a: Args) -> gaitmap::Result<()> {
+    let inputs: Vec<&std::path::Path> = Shape::file_of(&a.shape).map(|(p, _)| p).into_iter().collect();
+    let output = super::output(&a.output, &inputs)?;
     let set = Shape::parse(&a.shape)?.sample(a.samples, a.radius)?;
     let mut buf = Vec::new();
     contacts_csv::write(&set, &mut buf).expect("writing to memory");
-    gaitmap::store::write_atomic(&a.output, &buf)?;
+    super::write(&output, &buf)?;
     let unreachable = set.contacts.iter().filter(|c| !c.reachable).count();
     eprintln!(
         "{}: {} contacts, perimeter {:.6}, {} unreachable by a finger of radius {}",

@@ -2,10 +2,11 @@
 //! and a plot. Maps are counted tile by tile in memory; nothing is written but the results.
 
 use gaitmap::backend;
+use gaitmap::generate::{drive, popcount};
 use gaitmap::index::{MapId, TileIter};
 use gaitmap::model::{AdhesionModel, Params, Problem};
-use gaitmap::store::write_atomic;
 use gaitmap::{Error, Result};
+use std::ops::ControlFlow;
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -38,14 +39,17 @@ pub(crate) struct Args {
     plot: Option<PathBuf>,
 }
 
+/// Most parameter values in one sweep (each is a whole map computation).
+const MAX_VALUES: usize = 10_000;
+
 fn values(name: &str, spec: &str) -> Result<Vec<f64>> {
     let bad = || Error::param(name, format!("'{spec}' (give V, A,B,C or A:B:COUNT)"));
     let num = |s: &str| s.trim().parse::<f64>().map_err(|_| bad());
     if let Some((a, rest)) = spec.split_once(':') {
         let (b, n) = rest.split_once(':').ok_or_else(bad)?;
         let (a, b, n) = (num(a)?, num(b)?, n.trim().parse::<usize>().map_err(|_| bad())?);
-        if n < 2 {
-            return Err(bad());
+        if !(2..=MAX_VALUES).contains(&n) {
+            return Err(Error::param(name, format!("'{spec}': COUNT must be 2..={MAX_VALUES}")));
         }
         return Ok((0..n).map(|i| a + (b - a) * i as f64 / (n - 1) as f64).collect());
     }
@@ -55,8 +59,17 @@ fn values(name: &str, spec: &str) -> Result<Vec<f64>> {
 pub(crate) fn run(a: Args) -> Result<()> {
     let mus = values("--mu", &a.mu)?;
     let fpos = values("--adhesion", &a.adhesion)?;
+    if mus.len() * fpos.len() > MAX_VALUES {
+        return Err(Error::param(
+            "--mu",
+            format!("{} × {} parameter pairs (at most {MAX_VALUES})", mus.len(), fpos.len()),
+        ));
+    }
     let model: AdhesionModel = a.adhesion_model.parse()?;
-    let (contacts, _) = a.source.load(a.radius)?;
+    let inputs = a.source.inputs();
+    let output = super::output(&a.output, &inputs)?;
+    let plot = a.plot.as_deref().map(|p| super::output(p, &inputs)).transpose()?;
+    let (contacts, _) = a.source.load(a.radius, Some(a.fingers))?;
     let (swept, xs) = if mus.len() > 1 { ("mu", mus.clone()) } else { ("adhesion", fpos.clone()) };
     let backend = backend::select(&a.backend, None)?;
     let maps = MapId::all_for(a.fingers);
@@ -72,14 +85,11 @@ pub(crate) fn run(a: Args) -> Result<()> {
             let mut counts = Vec::new();
             for id in &maps {
                 let mut c = 0u64;
-                for t in TileIter::new(0..id.word_count(contacts.len()).expect("validated"), backend.tile_words()) {
-                    if super::INTERRUPTED.load(std::sync::atomic::Ordering::Relaxed) {
-                        return Err(Error::Interrupted);
-                    }
-                    let mut buf = vec![0u32; t.words as usize];
-                    filler.fill(*id, t.first_word, &mut buf)?;
-                    c += buf.iter().map(|w| w.count_ones() as u64).sum::<u64>();
-                }
+                let tiles = TileIter::new(0..id.word_count(contacts.len()).expect("validated"), backend.tile_words());
+                drive(filler.as_ref(), *id, tiles, &super::INTERRUPTED, |_, buf| {
+                    c += popcount(buf);
+                    Ok(ControlFlow::Continue(()))
+                })?;
                 counts.push(c);
             }
             csv += &format!("{mu},{fpo},{}\n", counts.iter().map(u64::to_string).collect::<Vec<_>>().join(","));
@@ -90,21 +100,53 @@ pub(crate) fn run(a: Args) -> Result<()> {
             rows.push(counts);
         }
     }
-    write_atomic(&a.output, csv.as_bytes())?;
-    if let Some(p) = &a.plot {
-        let series: Vec<(String, Vec<f64>)> = ["M2", "M3", "D3"]
-            .iter()
-            .filter_map(|name| {
-                let col = maps.iter().position(|m| m.to_string() == *name)?;
-                Some((name.to_string(), rows.iter().map(|r| r[col] as f64).collect()))
-            })
-            .collect();
+    super::write(&output, csv.as_bytes())?;
+    if let Some(plot) = &plot {
+        let series = plot_series(&maps, &rows, mus.len(), &fpos);
         let title = format!("counts vs {swept} (N = {}, r = {})", contacts.len(), a.radius);
         let img = gaitmap::render::line_plot(&title, swept, &xs, &series);
         let mut png = Vec::new();
         img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
             .map_err(|e| Error::param("--plot", format!("PNG encoding failed: {e}")))?;
-        write_atomic(p, &png)?;
+        super::write(plot, &png)?;
     }
     Ok(())
+}
+
+/// The plotted lines: M2, M3 and D3 against the swept parameter. Rows run µ-major, so with
+/// both µ and f_po swept each f_po value is a line of its own against µ.
+fn plot_series(maps: &[MapId], rows: &[Vec<u64>], mus: usize, fpos: &[f64]) -> Vec<(String, Vec<f64>)> {
+    let lines = if mus > 1 { fpos.len() } else { 1 };
+    let mut series = Vec::new();
+    for name in ["M2", "M3", "D3"] {
+        let Some(col) = maps.iter().position(|m| m.to_string() == name) else { continue };
+        for (j, fpo) in fpos.iter().enumerate().take(lines) {
+            let label = if lines > 1 { format!("{name}, f_po = {fpo}") } else { name.to_string() };
+            series.push((label, rows.iter().skip(j).step_by(lines).map(|r| r[col] as f64).collect()));
+        }
+    }
+    series
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn both_swept_gives_one_line_per_adhesion_value() {
+        let maps = MapId::all_for(3);
+        let col = maps.iter().position(|m| *m == MapId::m(2)).unwrap();
+        // µ ∈ {a, b, c} × f_po ∈ {0, 1}: row value 10·µ index + f_po index in the M2 column.
+        let width = maps.len();
+        let rows: Vec<Vec<u64>> = (0..3)
+            .flat_map(|i| (0..2).map(move |j| (0..width).map(|c| if c == col { 10 * i + j } else { 0 }).collect()))
+            .collect();
+        let series = plot_series(&maps, &rows, 3, &[0.0, 1.0]);
+        let m2: Vec<_> = series.iter().filter(|(l, _)| l.starts_with("M2")).collect();
+        assert_eq!(m2.len(), 2);
+        assert_eq!(m2[0], &("M2, f_po = 0".to_string(), vec![0.0, 10.0, 20.0]));
+        assert_eq!(m2[1], &("M2, f_po = 1".to_string(), vec![1.0, 11.0, 21.0]));
+        let one = plot_series(&maps, &rows[..3], 1, &[0.0, 1.0, 2.0]);
+        assert_eq!(one.iter().filter(|(l, _)| l == "M2").count(), 1);
+    }
 }

@@ -47,6 +47,43 @@ impl Binomials {
         tuple.iter().enumerate().map(|(j, &i)| self.c(i as usize, j + 1)).sum()
     }
 
+    /// Bit of (R, ρ) in D_k: rank(R)·N + ρ — the one place the D layout is written
+    /// (the WGSL kernels take it from here through their parameters).
+    #[inline]
+    pub fn regrasp_bit(&self, rest: &[u32], removed: u32) -> u64 {
+        self.rank(rest) * self.n as u64 + removed as u64
+    }
+
+    /// The bit of a tuple of `id`: an ascending M_k tuple, or (R ascending, ρ) for D_k.
+    #[inline]
+    pub fn bit_of(&self, id: MapId, tuple: &[u32]) -> u64 {
+        match id.kind {
+            MapKind::Equilibrium => self.rank(tuple),
+            MapKind::Regrasp => {
+                let (rest, removed) = tuple.split_at(tuple.len() - 1);
+                self.regrasp_bit(rest, removed[0])
+            }
+        }
+    }
+
+    /// Split a D_k bit into rank(R) and ρ.
+    #[inline]
+    pub fn split_regrasp_bit(&self, bit: u64) -> (u64, u32) {
+        (bit / self.n as u64, (bit % self.n as u64) as u32)
+    }
+
+    /// The tuple of bit `bit` of `id` into `out` (length k), the inverse of [`Self::bit_of`].
+    pub fn tuple_of(&self, id: MapId, bit: u64, out: &mut [u32]) {
+        match id.kind {
+            MapKind::Equilibrium => self.unrank(bit, id.k, out),
+            MapKind::Regrasp => {
+                let (rank, removed) = self.split_regrasp_bit(bit);
+                self.unrank(rank, id.k - 1, &mut out[..id.k - 1]);
+                out[id.k - 1] = removed;
+            }
+        }
+    }
+
     /// The ascending k-tuple of colex rank `rank` (inverse of [`Binomials::rank`]).
     pub fn unrank(&self, mut rank: u64, k: usize, out: &mut [u32]) {
         let mut hi = self.n;

@@ -4,18 +4,19 @@
 //! Decision (docs/MODEL.md): a normal whose length differs from 1 by more than 1e-6 is
 //! rejected, not silently normalised — it almost always means swapped or wrong columns.
 
-use super::{Contact, ContactSet, Vec2};
+use super::{domain, textfile, Contact, ContactSet, Vec2};
 use crate::{Error, Result};
 use std::io::Write;
 use std::path::Path;
 
 const REQUIRED: [&str; 5] = ["s", "x", "y", "nx", "ny"];
 const NORMAL_TOL: f64 = 1e-6;
+/// Largest contact-set file read (about 20 million rows).
+pub const MAX_BYTES: u64 = 2 << 30;
 
 /// Read and validate a contact set.
 pub fn read(path: &Path) -> Result<ContactSet> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    parse(&text, path)
+    parse(&textfile::read(path, MAX_BYTES, textfile::MAX_LINE)?, path)
 }
 
 /// Parse contact-set CSV text; `path` is only used in messages.
@@ -88,17 +89,22 @@ pub fn parse(text: &str, path: &Path) -> Result<ContactSet> {
         if let Some(j) = seen.insert((x.to_bits(), y.to_bits()), contacts.len()) {
             return Err(at(lineno, format!("point ({x}, {y}) repeats contact {j}")));
         }
+        if contacts.len() == domain::MAX_CONTACTS {
+            return Err(at(lineno, format!("more than {} contacts", domain::MAX_CONTACTS)));
+        }
         contacts.push(Contact { s, p, normal: Vec2::new(nx, ny) / len, curvature, reachable });
     }
-    if contacts.len() < 3 {
-        return Err(Error::Input {
-            path: path.to_path_buf(),
-            msg: format!("need at least 3 contacts, found {}", contacts.len()),
-        });
+    let input = |msg: String| Error::Input { path: path.to_path_buf(), msg };
+    let (Some(first), Some(last)) = (contacts.first(), contacts.last()) else {
+        return Err(input("need at least 3 contacts, found 0".into()));
+    };
+    let closing = (first.p - last.p).norm();
+    let set = ContactSet { perimeter: last.s - first.s + closing, contacts };
+    domain::frame(&set).map_err(input)?;
+    if !set.perimeter.is_finite() {
+        return Err(input("the contour's length overflows".into()));
     }
-    let last = contacts.last().expect("non-empty");
-    let closing = (contacts[0].p - last.p).norm();
-    Ok(ContactSet { perimeter: last.s - contacts[0].s + closing, contacts })
+    Ok(set)
 }
 
 /// Write a contact set (with the `kappa` column) to `w`.

@@ -15,6 +15,17 @@ pub fn feasible(p: &Problem, tuple: &[u32]) -> bool {
     (0..tuple.len()).all(|a| (a + 1..tuple.len()).all(|b| p.compatible(tuple[a], tuple[b])))
 }
 
+/// Membership of a tuple of map `id`: an ascending M_k tuple, or (R ascending, ρ) for D_k.
+pub fn member(p: &Problem, id: crate::index::MapId, tuple: &[u32]) -> bool {
+    match id.kind {
+        crate::index::MapKind::Equilibrium => equilibrium(p, tuple),
+        crate::index::MapKind::Regrasp => {
+            let (rest, removed) = tuple.split_at(tuple.len() - 1);
+            regrasp(p, rest, removed[0])
+        }
+    }
+}
+
 /// I ∈ M_k: the feasible tuple can hold the object (SPEC §1, the paper's Eqs. 1–5).
 pub fn equilibrium(p: &Problem, tuple: &[u32]) -> bool {
     feasible(p, tuple) && holds(p, tuple)

@@ -6,12 +6,14 @@
 
 pub mod contacts_csv;
 pub mod decide;
+pub mod domain;
 pub mod geometry;
 mod params;
 pub mod polyline;
 mod problem;
 pub mod reach;
 pub mod shape;
+pub mod textfile;
 
 pub use decide::{equilibrium, feasible, regrasp};
 pub use params::{AdhesionModel, Params};

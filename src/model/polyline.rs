@@ -1,11 +1,14 @@
 //! Closed polygons from files: CSV `x,y` rows or an SVG path (parsed and flattened with
 //! `roxmltree` and `kurbo`), checked to be simple and oriented counter-clockwise.
 
-use super::{Contact, Vec2};
+use super::{domain, textfile, Contact, Vec2};
 use crate::{Error, Result};
 use rstar::primitives::{GeomWithData, Line};
 use rstar::{RTree, AABB};
 use std::path::Path;
+
+/// Largest polygon file read.
+const MAX_BYTES: u64 = 256 << 20;
 
 /// A simple closed polygon, counter-clockwise, without the closing duplicate vertex.
 #[derive(Clone, Debug)]
@@ -28,12 +31,34 @@ impl Polygon {
                 vertices.len()
             )));
         }
+        if let Some(i) =
+            vertices.iter().position(|v| !(v.x.abs() <= domain::MAX_COORD && v.y.abs() <= domain::MAX_COORD))
+        {
+            return Err(input(format!(
+                "vertex {} at ({}, {}) is outside |x|, |y| ≤ {}",
+                i + 1,
+                domain::show(vertices[i].x),
+                domain::show(vertices[i].y),
+                domain::show(domain::MAX_COORD)
+            )));
+        }
         if let Some((a, b)) = self_intersection(&vertices) {
             return Err(input(format!(
                 "the polygon intersects itself (edges starting at vertices {} and {})",
                 a + 1,
                 b + 1
             )));
+        }
+        let extent = vertices.iter().map(|v| (v - vertices[0]).norm()).fold(0.0, f64::max);
+        if extent.is_nan() || extent < domain::EXTENT.0 {
+            return Err(input(format!(
+                "the polygon's extent {} is below {}; rescale the units",
+                domain::show(extent),
+                domain::show(domain::EXTENT.0)
+            )));
+        }
+        if signed_area(&vertices).abs() < domain::MIN_AREA * extent * extent {
+            return Err(input("the polygon encloses no area (collinear or repeated vertices)".into()));
         }
         if signed_area(&vertices) < 0.0 {
             vertices.reverse();
@@ -45,7 +70,7 @@ impl Polygon {
 
     /// Read `x,y` rows (an optional `x,y` header, `#` comments).
     pub fn from_csv(path: &Path) -> Result<Polygon> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let text = textfile::read(path, MAX_BYTES, textfile::MAX_LINE)?;
         let mut pts = Vec::new();
         for (i, line) in text.lines().enumerate() {
             let line = line.trim();
@@ -73,16 +98,25 @@ impl Polygon {
         Polygon::new(pts, path)
     }
 
-    /// Read the first `<path>` of an SVG file and flatten its curves. SVG's y axis points
+    /// Read the one `<path>` of an SVG file and flatten its curves. SVG's y axis points
     /// down; it is flipped so the part looks as drawn. Units are taken as the model's units.
+    /// The path must be closed (end with `Z`, or return to its start).
     pub fn from_svg(path: &Path) -> Result<Polygon> {
         let input = |msg: String| Error::Input { path: path.to_path_buf(), msg };
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let text = textfile::read(path, MAX_BYTES, MAX_BYTES as usize)?;
         let doc = roxmltree::Document::parse(&text).map_err(|e| input(format!("not valid SVG/XML: {e}")))?;
-        let node = doc
-            .descendants()
-            .find(|n| n.has_tag_name("path") && n.attribute("d").is_some())
-            .ok_or_else(|| input("no <path d=\"...\"> element found".into()))?;
+        let paths: Vec<_> =
+            doc.descendants().filter(|n| n.has_tag_name("path") && n.attribute("d").is_some()).collect();
+        let node = match paths[..] {
+            [] => return Err(input("no <path d=\"...\"> element found".into())),
+            [one] => one,
+            _ => {
+                return Err(input(format!(
+                    "{} <path> elements found; the part must be one path (delete or merge the others)",
+                    paths.len()
+                )))
+            }
+        };
         if node.ancestors().any(|a| a.attribute("transform").is_some()) {
             return Err(input("transform attributes are not supported; apply them to the path first".into()));
         }
@@ -102,6 +136,10 @@ impl Polygon {
         });
         if subpaths != 1 {
             return Err(input(format!("the path must be one closed contour, found {subpaths} subpaths")));
+        }
+        let closed = matches!(bez.elements().last(), Some(kurbo::PathEl::ClosePath)) || pts.first() == pts.last();
+        if !closed {
+            return Err(input("the path is open; close it with Z (a part's contour is a closed curve)".into()));
         }
         Polygon::new(pts, path)
     }

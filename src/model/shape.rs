@@ -102,18 +102,11 @@ impl Shape {
     /// `fourier:R,a1,b1,...`, `polygon:FILE.csv`, `svg:FILE.svg`, or a path ending in
     /// `.csv` / `.svg`.
     pub fn parse(spec: &str) -> Result<Shape> {
-        let bad = |msg: String| Error::param("--shape", format!("'{spec}': {msg}"));
-        if let Some(path) = spec.strip_prefix("polygon:") {
-            return Ok(Shape::Polygon(Polygon::from_csv(Path::new(path))?));
-        }
-        if let Some(path) = spec.strip_prefix("svg:") {
-            return Ok(Shape::Polygon(Polygon::from_svg(Path::new(path))?));
-        }
-        if spec.ends_with(".csv") {
-            return Ok(Shape::Polygon(Polygon::from_csv(Path::new(spec))?));
-        }
-        if spec.ends_with(".svg") {
-            return Ok(Shape::Polygon(Polygon::from_svg(Path::new(spec))?));
+        let bad = |msg: String| Error::param("--shape", format!("'{}': {msg}", abbreviate(spec)));
+        match Shape::file_of(spec) {
+            Some((path, true)) => return Ok(Shape::Polygon(Polygon::from_svg(path)?)),
+            Some((path, false)) => return Ok(Shape::Polygon(Polygon::from_csv(path)?)),
+            None => {}
         }
         let (name, args) = spec.split_once(':').ok_or_else(|| {
             bad("expected NAME:ARGS (circle, ellipse, superellipse, fourier) or a .csv/.svg file".into())
@@ -143,8 +136,10 @@ impl Shape {
             }
             ("superellipse", 3) => {
                 positive(&nums)?;
-                if nums[2] < 1.0 {
-                    return Err(bad("exponent P must be ≥ 1 (P < 1 has cusps with no normal)".into()));
+                if !(1.0..=100.0).contains(&nums[2]) {
+                    return Err(bad("exponent P must be in [1, 100] (P < 1 has cusps with no normal; past 100 the \
+                         corners overflow f64, and P = 100 is already a rounded rectangle)"
+                        .into()));
                 }
                 Shape::Polar(Polar::Superellipse(nums[0], nums[1], nums[2]))
             }
@@ -166,11 +161,24 @@ impl Shape {
         Ok(shape)
     }
 
+    /// The polygon file a spec names, if any, and whether it is SVG (else CSV).
+    pub fn file_of(spec: &str) -> Option<(&Path, bool)> {
+        if let Some(path) = spec.strip_prefix("polygon:") {
+            Some((Path::new(path), false))
+        } else if let Some(path) = spec.strip_prefix("svg:") {
+            Some((Path::new(path), true))
+        } else if spec.ends_with(".csv") || spec.ends_with(".svg") {
+            Some((Path::new(spec), spec.ends_with(".svg")))
+        } else {
+            None
+        }
+    }
+
     /// Sample `n` contacts uniformly in arc length, counter-clockwise from parameter 0, and
     /// mark which a finger disc of radius `radius` can reach.
     pub fn sample(&self, n: usize, radius: f64) -> Result<ContactSet> {
-        if n < 3 {
-            return Err(Error::param("--samples", format!("{n} (need at least 3)")));
+        if !(3..=super::domain::MAX_CONTACTS).contains(&n) {
+            return Err(Error::param("--samples", format!("{n} (need 3..={})", super::domain::MAX_CONTACTS)));
         }
         if !(radius.is_finite() && radius > 0.0) {
             return Err(Error::param("--radius", format!("{radius} (must be a finite number > 0)")));
@@ -184,7 +192,7 @@ impl Shape {
                         Contact { s: r * phi, p: nu * *r, normal: nu, curvature: 1.0 / r, reachable: true }
                     })
                     .collect();
-                let m = (64 * n).max(16384);
+                let m = outline_points(n);
                 let outline = (0..m)
                     .map(|j| Vec2::new((TAU * j as f64 / m as f64).cos(), (TAU * j as f64 / m as f64).sin()) * *r)
                     .collect();
@@ -197,13 +205,40 @@ impl Shape {
             }
         };
         let mut set = ContactSet { contacts, perimeter };
+        let (_, l) = super::domain::frame(&set).map_err(|m| Error::param("--shape", m))?;
+        if !(radius >= super::domain::RADIUS.0 * l && radius <= super::domain::RADIUS.1 * l) {
+            return Err(Error::param(
+                "--radius",
+                format!(
+                    "{} is outside [{}, {}] times the part's extent L = {}",
+                    super::domain::show(radius),
+                    super::domain::show(super::domain::RADIUS.0),
+                    super::domain::show(super::domain::RADIUS.1),
+                    super::domain::show(l)
+                ),
+            ));
+        }
         mark_reachable(&mut set, &outline, radius);
         Ok(set)
     }
 }
 
+/// A spec as quoted in messages: at most 60 characters.
+fn abbreviate(spec: &str) -> String {
+    match spec.char_indices().nth(60) {
+        Some((at, _)) => format!("{}… ({} characters)", &spec[..at], spec.chars().count()),
+        None => spec.to_string(),
+    }
+}
+
+/// Points of the fine outline used for arc length and reachability: 64 per sample, within
+/// bounds that keep memory at a few hundred MB for the largest sets.
+fn outline_points(n: usize) -> usize {
+    (64 * n).clamp(16384, 1 << 24)
+}
+
 fn sample_polar(polar: &Polar, n: usize) -> (Vec<Contact>, f64, Vec<Vec2>) {
-    let m = (64 * n).max(16384);
+    let m = outline_points(n);
     let grid: Vec<f64> = (0..=m).map(|j| TAU * j as f64 / m as f64).collect();
     let mut cum = vec![0.0; m + 1];
     for j in 0..m {

@@ -57,8 +57,7 @@ impl MapSource for FileMaps<'_> {
     }
     fn regrasp(&self, rest: &[u32], removed: u32) -> bool {
         let k = rest.len() + 1;
-        (2..=self.fingers()).contains(&k)
-            && self.bit(MapId::d(k), self.binomials.rank(rest) * self.n() as u64 + removed as u64)
+        (2..=self.fingers()).contains(&k) && self.bit(MapId::d(k), self.binomials.regrasp_bit(rest, removed))
     }
 }
 
@@ -112,7 +111,6 @@ impl MapSource for OnDemandMaps<'_> {
     }
     fn regrasp(&self, rest: &[u32], removed: u32) -> bool {
         let k = rest.len() + 1;
-        (2..=self.fingers).contains(&k)
-            && self.bit(MapId::d(k), self.binomials.rank(rest) * self.n as u64 + removed as u64)
+        (2..=self.fingers).contains(&k) && self.bit(MapId::d(k), self.binomials.regrasp_bit(rest, removed))
     }
 }

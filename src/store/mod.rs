@@ -20,10 +20,12 @@
 
 mod meta;
 pub mod npy;
+pub mod output;
 mod reader;
 mod writer;
 
 pub use meta::{ContactColumns, Meta};
+pub use output::{Output, OutputDir};
 pub use reader::{MapFile, MapView};
 pub use writer::MapWriter;
 
@@ -69,35 +71,6 @@ impl MapEntry {
         b[40..44].copy_from_slice(&self.crc.to_le_bytes());
         b
     }
-}
-
-/// A temporary file beside `dest`, readable like any file the user writes (0644 on Unix),
-/// to be renamed over `dest` once complete.
-pub fn temp_beside(dest: &std::path::Path) -> crate::Result<tempfile::NamedTempFile> {
-    let dir = match dest.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => std::path::Path::new("."),
-    };
-    let tmp = tempfile::Builder::new()
-        .prefix(".gaitmap-")
-        .suffix(".tmp")
-        .tempfile_in(dir)
-        .map_err(|e| crate::Error::io(dir, e))?;
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        std::fs::set_permissions(tmp.path(), std::fs::Permissions::from_mode(0o644))
-            .map_err(|e| crate::Error::io(tmp.path(), e))?;
-    }
-    Ok(tmp)
-}
-
-/// Write `bytes` to `dest` atomically: a temporary file beside it, then a rename.
-pub fn write_atomic(dest: &std::path::Path, bytes: &[u8]) -> crate::Result<()> {
-    let tmp = temp_beside(dest)?;
-    std::fs::write(tmp.path(), bytes).map_err(|e| crate::Error::io(dest, e))?;
-    tmp.persist(dest).map_err(|e| crate::Error::io(dest, e.error))?;
-    Ok(())
 }
 
 fn align_up(x: u64) -> u64 {

@@ -7,34 +7,47 @@
 //! bits = np.unpackbits(words.view(np.uint8), bitorder="little")[: meta["maps"]["M3"]["bit_count"]]
 //! ```
 
-use super::MapFile;
+use super::{MapFile, OutputDir};
 use crate::{Error, Result};
 use npyz::WriterBuilder;
 use std::io::Write;
 use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
 
-/// Write every map of `file` into `dir` (created if missing); returns the files written.
-pub fn export(file: &MapFile, dir: &Path) -> Result<Vec<std::path::PathBuf>> {
-    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+/// Write every map of `file` into the new folder `dir` (replacing an existing folder only
+/// with `force`), atomically: the folder appears complete or not at all. Returns the files
+/// written.
+/// Setting `interrupt` stops between chunks of words and removes the partial folder.
+pub fn export(file: &MapFile, dir: &Path, force: bool, interrupt: &AtomicBool) -> Result<Vec<std::path::PathBuf>> {
+    let out = OutputDir::new(dir, force)?;
+    let bytes = file.entries().iter().map(|e| e.word_count * 4 + 4096).sum();
+    out.ensure_space(bytes)?;
     let mut written = Vec::new();
     let mut maps = serde_json::Map::new();
     for entry in file.entries() {
         let view = file.map(entry.id)?;
-        let path = dir.join(format!("{}.npy", entry.id));
-        let tmp = super::temp_beside(&path)?;
+        let name = format!("{}.npy", entry.id);
+        let (path, shown) = (out.file(&name), out.final_path(&name));
+        let io = |e| Error::io(&shown, e);
         {
-            let mut w = std::io::BufWriter::new(tmp.as_file());
+            let f = std::fs::File::create(&path).map_err(io)?;
+            let mut w = std::io::BufWriter::new(f);
             let mut npy = npyz::WriteOptions::new()
                 .default_dtype()
                 .shape(&[view.words.len() as u64])
                 .writer(&mut w)
                 .begin_nd()
-                .map_err(|e| Error::io(&path, e))?;
-            npy.extend(view.words.iter().copied()).map_err(|e| Error::io(&path, e))?;
-            npy.finish().map_err(|e| Error::io(&path, e))?;
-            w.flush().map_err(|e| Error::io(&path, e))?;
+                .map_err(io)?;
+            for chunk in view.words.chunks(1 << 20) {
+                if interrupt.load(Ordering::Relaxed) {
+                    return Err(Error::Interrupted);
+                }
+                npy.extend(chunk.iter().copied()).map_err(io)?;
+            }
+            npy.finish().map_err(io)?;
+            w.flush().map_err(io)?;
+            w.get_ref().sync_all().map_err(io)?;
         }
-        tmp.persist(&path).map_err(|e| Error::io(&path, e.error))?;
         maps.insert(
             entry.id.to_string(),
             serde_json::json!({
@@ -49,16 +62,17 @@ pub fn export(file: &MapFile, dir: &Path) -> Result<Vec<std::path::PathBuf>> {
                 },
             }),
         );
-        written.push(path);
+        written.push(shown);
     }
     let sidecar = serde_json::json!({
         "format": "gaitmap npy export 1: bit b of a map is bit b % 32 of word b / 32 (little-endian uint32)",
         "meta": file.meta(),
         "maps": maps,
     });
-    let path = dir.join("meta.json");
     let text = serde_json::to_string_pretty(&sidecar).expect("serialises");
-    super::write_atomic(&path, text.as_bytes())?;
-    written.push(path);
+    let path = out.file("meta.json");
+    std::fs::write(&path, text).map_err(|e| Error::io(out.final_path("meta.json"), e))?;
+    written.push(out.final_path("meta.json"));
+    out.publish()?;
     Ok(written)
 }

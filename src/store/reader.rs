@@ -23,6 +23,15 @@ fn u64_at(b: &[u8], at: usize) -> u64 {
     u64::from_le_bytes(b[at..at + 8].try_into().expect("8 bytes"))
 }
 
+/// The fixed header fields, before they are trusted.
+struct Header {
+    count: usize,
+    meta: std::ops::Range<usize>,
+    table_off: u64,
+    table_end: usize,
+    file_len: u64,
+}
+
 impl MapFile {
     /// Open and validate `path`; with `verify`, also check every map's checksum.
     pub fn open(path: &Path, verify: bool) -> Result<MapFile> {
@@ -39,42 +48,9 @@ impl MapFile {
         // another program rewrites the file in place while we read it.
         let mmap = unsafe { memmap2::Mmap::map(&file) }.map_err(|e| Error::io(path, e))?;
         let b: &[u8] = &mmap;
-        if &b[..8] != MAGIC {
-            return Err(bad("not a gaitmap map file (wrong magic bytes)".into()));
-        }
-        let version = u32_at(b, 8);
-        if version > FORMAT_VERSION {
-            return Err(bad(format!(
-                "format version {version} is newer than this gaitmap reads ({FORMAT_VERSION}); upgrade gaitmap"
-            )));
-        }
-        if version == 0 {
-            return Err(bad("format version 0 is invalid (corrupted header)".into()));
-        }
-        let count = u32_at(b, 12) as usize;
-        let (meta_off, meta_len, table_off, file_len) = (u64_at(b, 16), u64_at(b, 24), u64_at(b, 32), u64_at(b, 40));
-        if len < file_len {
-            return Err(bad(format!("truncated: {len} bytes, the header says {file_len}")));
-        }
-        if len > file_len {
-            return Err(bad(format!("{} unexpected bytes after the end of the maps", len - file_len)));
-        }
-        let table_end = (count as u64).checked_mul(ENTRY_LEN as u64).and_then(|t| t.checked_add(table_off));
-        let structural = meta_off == HEADER_LEN as u64
-            && meta_off.checked_add(meta_len).is_some_and(|e| e <= table_off)
-            && table_end.is_some_and(|e| e <= file_len)
-            && count <= 2 * MAX_K;
-        if !structural {
-            return Err(bad("corrupted header (section offsets out of range)".into()));
-        }
-        let table_end = table_end.expect("checked") as usize;
-        let mut prefix = b[..table_end].to_vec();
-        prefix[48..52].fill(0);
-        if crc32fast::hash(&prefix) != u32_at(b, 48) {
-            return Err(bad("header checksum mismatch: the header, metadata or map table is corrupted".into()));
-        }
-        let meta_bytes = &b[meta_off as usize..(meta_off + meta_len) as usize];
-        let meta: Meta = serde_json::from_slice(meta_bytes).map_err(|e| bad(format!("unreadable metadata: {e}")))?;
+        let header = read_header(b, len).map_err(bad)?;
+        let meta: Meta =
+            serde_json::from_slice(&b[header.meta.clone()]).map_err(|e| bad(format!("unreadable metadata: {e}")))?;
         if !meta.contacts.consistent()
             || meta.contacts.len() != meta.n
             || meta.n < 3
@@ -83,44 +59,7 @@ impl MapFile {
         {
             return Err(bad("inconsistent metadata".into()));
         }
-        let mut entries = Vec::with_capacity(count);
-        let mut expect_off = table_end as u64;
-        for i in 0..count {
-            let e = &b[table_off as usize + i * ENTRY_LEN..][..ENTRY_LEN];
-            let kind = match e[0] {
-                b'M' => MapKind::Equilibrium,
-                b'D' => MapKind::Regrasp,
-                _ => return Err(bad(format!("map table entry {i}: unknown kind byte {}", e[0]))),
-            };
-            let id = MapId { kind, k: e[1] as usize };
-            let entry = MapEntry {
-                id,
-                bit_count: u64_at(e, 8),
-                first_word: u64_at(e, 16),
-                word_count: u64_at(e, 24),
-                offset: u64_at(e, 32),
-                crc: u32_at(e, 40),
-            };
-            let total_words = id.word_count(meta.n);
-            let end = entry.word_count.checked_mul(4).and_then(|l| l.checked_add(entry.offset));
-            let ok = (1..=MAX_K).contains(&id.k)
-                && Some(entry.bit_count) == id.bit_count(meta.n)
-                && total_words.is_some_and(|t| entry.first_word.checked_add(entry.word_count).is_some_and(|e| e <= t))
-                && entry.offset % super::ALIGN == 0
-                && entry.offset >= expect_off
-                && end.is_some_and(|e| e <= file_len);
-            if !ok {
-                return Err(bad(format!("map table entry {i} ({id}) is inconsistent with the file")));
-            }
-            if b[expect_off as usize..entry.offset as usize].iter().any(|&x| x != 0) {
-                return Err(bad(format!("corrupted padding before map {id}")));
-            }
-            expect_off = end.expect("checked");
-            entries.push(entry);
-        }
-        if b[expect_off as usize..].iter().any(|&x| x != 0) {
-            return Err(bad("corrupted padding after the last map".into()));
-        }
+        let entries = read_table(b, &header, meta.n).map_err(bad)?;
         if verify {
             for e in &entries {
                 let bytes = &b[e.offset as usize..(e.offset + e.word_count * 4) as usize];
@@ -157,8 +96,105 @@ impl MapFile {
         let bytes = &self.mmap[entry.offset as usize..(entry.offset + entry.word_count * 4) as usize];
         // Offsets are 64-byte aligned within a page-aligned mapping, so the cast cannot fail.
         let words: &[u32] = bytemuck::cast_slice(bytes);
-        Ok(MapView { entry, words, n: self.meta.n, binomials: &self.binomials })
+        Ok(MapView { entry, words, binomials: &self.binomials })
     }
+}
+
+/// Check the magic, the section offsets and the header checksum — the checksum before the
+/// version, so that a flipped version byte reads as corruption, not as a newer format.
+fn read_header(b: &[u8], len: u64) -> std::result::Result<Header, String> {
+    if &b[..8] != MAGIC {
+        return Err("not a gaitmap map file (wrong magic bytes)".into());
+    }
+    let version = u32_at(b, 8);
+    let count = u32_at(b, 12) as usize;
+    let (meta_off, meta_len, table_off, file_len) = (u64_at(b, 16), u64_at(b, 24), u64_at(b, 32), u64_at(b, 40));
+    let table_end = (count as u64).checked_mul(ENTRY_LEN as u64).and_then(|t| t.checked_add(table_off));
+    let structural = meta_off == HEADER_LEN as u64
+        && meta_off.checked_add(meta_len).is_some_and(|e| e <= table_off)
+        && table_end.is_some_and(|e| e <= file_len && e <= len)
+        && count <= 2 * MAX_K;
+    let crc_ok = structural && {
+        let mut prefix = b[..table_end.expect("checked") as usize].to_vec();
+        prefix[48..52].fill(0);
+        crc32fast::hash(&prefix) == u32_at(b, 48)
+    };
+    if version > FORMAT_VERSION && !crc_ok {
+        return Err(format!(
+            "corrupted header, or a format newer than this gaitmap reads (version field {version}, this \
+             gaitmap reads {FORMAT_VERSION})"
+        ));
+    }
+    if version > FORMAT_VERSION {
+        return Err(format!(
+            "format version {version} is newer than this gaitmap reads ({FORMAT_VERSION}); upgrade gaitmap"
+        ));
+    }
+    if len < file_len {
+        return Err(format!("truncated: {len} bytes, the header says {file_len}"));
+    }
+    if len > file_len {
+        return Err(format!("{} unexpected bytes after the end of the maps", len - file_len));
+    }
+    if !structural {
+        return Err("corrupted header (section offsets out of range)".into());
+    }
+    if !crc_ok {
+        return Err("header checksum mismatch: the header, metadata or map table is corrupted".into());
+    }
+    if version == 0 {
+        return Err("format version 0 is invalid (corrupted header)".into());
+    }
+    Ok(Header {
+        count,
+        meta: meta_off as usize..(meta_off + meta_len) as usize,
+        table_off,
+        table_end: table_end.expect("checked") as usize,
+        file_len,
+    })
+}
+
+/// Decode and check the map table against the file and N, and the zero padding around maps.
+fn read_table(b: &[u8], h: &Header, n: usize) -> std::result::Result<Vec<MapEntry>, String> {
+    let mut entries = Vec::with_capacity(h.count);
+    let mut expect_off = h.table_end as u64;
+    for i in 0..h.count {
+        let e = &b[h.table_off as usize + i * ENTRY_LEN..][..ENTRY_LEN];
+        let kind = match e[0] {
+            b'M' => MapKind::Equilibrium,
+            b'D' => MapKind::Regrasp,
+            _ => return Err(format!("map table entry {i}: unknown kind byte {}", e[0])),
+        };
+        let id = MapId { kind, k: e[1] as usize };
+        let entry = MapEntry {
+            id,
+            bit_count: u64_at(e, 8),
+            first_word: u64_at(e, 16),
+            word_count: u64_at(e, 24),
+            offset: u64_at(e, 32),
+            crc: u32_at(e, 40),
+        };
+        let total_words = id.word_count(n);
+        let end = entry.word_count.checked_mul(4).and_then(|l| l.checked_add(entry.offset));
+        let ok = (1..=MAX_K).contains(&id.k)
+            && Some(entry.bit_count) == id.bit_count(n)
+            && total_words.is_some_and(|t| entry.first_word.checked_add(entry.word_count).is_some_and(|e| e <= t))
+            && entry.offset % super::ALIGN == 0
+            && entry.offset >= expect_off
+            && end.is_some_and(|e| e <= h.file_len);
+        if !ok {
+            return Err(format!("map table entry {i} ({id}) is inconsistent with the file"));
+        }
+        if b[expect_off as usize..entry.offset as usize].iter().any(|&x| x != 0) {
+            return Err(format!("corrupted padding before map {id}"));
+        }
+        expect_off = end.expect("checked");
+        entries.push(entry);
+    }
+    if b[expect_off as usize..].iter().any(|&x| x != 0) {
+        return Err("corrupted padding after the last map".into());
+    }
+    Ok(entries)
 }
 
 /// One map's words, straight from the mapping.
@@ -168,7 +204,6 @@ pub struct MapView<'a> {
     pub entry: MapEntry,
     /// The words held (the entry's word range).
     pub words: &'a [u32],
-    n: usize,
     binomials: &'a Binomials,
 }
 
@@ -188,36 +223,38 @@ impl MapView<'_> {
 
     /// Membership of (R, ρ) in D_k, R ascending.
     pub fn contains_regrasp(&self, rest: &[u32], removed: u32) -> Option<bool> {
-        self.bit(self.binomials.rank(rest) * self.n as u64 + removed as u64)
+        self.bit(self.binomials.regrasp_bit(rest, removed))
+    }
+
+    /// Word `i` of the view with the padding bits past the map's end cleared (they are zero in
+    /// a valid file; only a file opened without verification can have them set).
+    fn word(&self, i: usize) -> u32 {
+        let w = self.words[i];
+        let first = (self.entry.first_word + i as u64) * 32;
+        match self.entry.bit_count.saturating_sub(first) {
+            0 => 0,
+            left if left < 32 => w & ((1u32 << left) - 1),
+            _ => w,
+        }
     }
 
     /// Number of members held.
     pub fn count(&self) -> u64 {
-        self.words.iter().map(|w| w.count_ones() as u64).sum()
+        (0..self.words.len()).map(|i| self.word(i).count_ones() as u64).sum()
     }
 
-    /// Every member held, in bit order, as (tuple, removed) — `removed` only for D maps.
+    /// Every member held, in bit order — D maps as (R, ρ). Bits that no valid map sets
+    /// (ρ ∈ R, padding) are skipped, so a corrupted file opened without verification never
+    /// lists an impossible tuple.
     pub fn members(&self) -> impl Iterator<Item = Vec<u32>> + '_ {
-        let k = self.entry.id.k;
-        let n = self.n as u64;
-        let kind = self.entry.id.kind;
-        self.words.iter().enumerate().flat_map(move |(wi, &w)| {
+        let id = self.entry.id;
+        (0..self.words.len()).flat_map(move |wi| {
             let base = (self.entry.first_word + wi as u64) * 32;
-            (0..32).filter(move |b| w >> b & 1 == 1).map(move |b| {
-                let bit = base + b;
-                match kind {
-                    MapKind::Equilibrium => {
-                        let mut t = vec![0; k];
-                        self.binomials.unrank(bit, k, &mut t);
-                        t
-                    }
-                    MapKind::Regrasp => {
-                        let mut t = vec![0; k];
-                        self.binomials.unrank(bit / n, k - 1, &mut t[..k - 1]);
-                        t[k - 1] = (bit % n) as u32;
-                        t
-                    }
-                }
+            crate::index::ones(self.word(wi)).filter_map(move |b| {
+                let mut t = vec![0; id.k];
+                self.binomials.tuple_of(id, base + b as u64, &mut t);
+                let possible = id.kind == MapKind::Equilibrium || !t[..id.k - 1].contains(&t[id.k - 1]);
+                possible.then_some(t)
             })
         })
     }

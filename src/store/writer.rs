@@ -2,19 +2,18 @@
 //! to the destination, checksummed on the way, and renamed into place only when complete —
 //! an interrupted or failed run never leaves a half-written map.
 
-use super::{align_up, MapEntry, Meta, ALIGN, ENTRY_LEN, FORMAT_VERSION, HEADER_LEN, MAGIC};
+use super::{align_up, MapEntry, Meta, Output, ALIGN, ENTRY_LEN, FORMAT_VERSION, HEADER_LEN, MAGIC};
 use crate::index::MapId;
 use crate::{Error, Result};
 use std::io::{BufWriter, Seek, SeekFrom, Write};
 use std::ops::Range;
-use std::path::{Path, PathBuf};
 
 #[cfg(target_endian = "big")]
 compile_error!("gaitmap writes little-endian words straight from memory");
 
 /// Writes one `.gmap` file.
-pub struct MapWriter {
-    dest: PathBuf,
+pub struct MapWriter<'o> {
+    dest: &'o Output,
     tmp: tempfile::NamedTempFile,
     out: BufWriter<std::fs::File>,
     prefix: Vec<u8>,
@@ -26,10 +25,11 @@ pub struct MapWriter {
     hasher: crc32fast::Hasher,
 }
 
-impl MapWriter {
+impl<'o> MapWriter<'o> {
     /// Start a file at `dest` holding, for each `(map, words)`, that word range of the map.
-    pub fn create(dest: &Path, meta: &Meta, maps: &[(MapId, Range<u64>)]) -> Result<MapWriter> {
-        let tmp = super::temp_beside(dest)?;
+    /// Refuses, before writing anything, a file larger than the free space.
+    pub fn create(dest: &'o Output, meta: &Meta, maps: &[(MapId, Range<u64>)]) -> Result<MapWriter<'o>> {
+        let tmp = dest.temp_file()?;
         let out = BufWriter::with_capacity(1 << 20, tmp.reopen().map_err(|e| Error::io(tmp.path(), e))?);
         let meta_json = serde_json::to_vec(meta).expect("metadata serialises");
         let table_offset = (HEADER_LEN + meta_json.len()).div_ceil(8) * 8;
@@ -51,8 +51,9 @@ impl MapWriter {
         prefix[32..40].copy_from_slice(&(table_offset as u64).to_le_bytes());
         prefix[40..48].copy_from_slice(&offset.to_le_bytes());
         prefix[HEADER_LEN..HEADER_LEN + meta_json.len()].copy_from_slice(&meta_json);
+        dest.ensure_space(offset)?;
         let mut w = MapWriter {
-            dest: dest.to_path_buf(),
+            dest,
             tmp,
             out,
             prefix,
@@ -122,9 +123,7 @@ impl MapWriter {
         let file = self.out.get_mut();
         file.seek(SeekFrom::Start(0)).map_err(io)?;
         file.write_all(&self.prefix).map_err(io)?;
-        file.sync_all().map_err(io)?;
-        self.tmp.persist(&self.dest).map_err(|e| Error::io(&self.dest, e.error))?;
-        Ok(())
+        self.dest.publish(self.tmp)
     }
 
     fn put(&mut self, bytes: &[u8]) -> Result<()> {

@@ -242,10 +242,11 @@ impl<'a> CpuFiller<'a> {
         let mut scratch = Scratch::new();
         let mut rest = [0u32; MAX_K];
         let rest = &mut rest[..k - 1];
-        self.binomials.unrank(start / n, k - 1, rest);
-        let mut lo = (start % n) as usize;
+        let (rank, lo) = self.binomials.split_regrasp_bit(start);
+        self.binomials.unrank(rank, k - 1, rest);
+        let mut lo = lo as usize;
         loop {
-            let base = self.binomials.rank(rest) * n;
+            let base = self.binomials.regrasp_bit(rest, 0);
             let hi = n.min(end - base) as usize;
             if decide::feasible(p, rest) && decide::holds(p, rest) {
                 let gens = self.row_gens(rest);

@@ -1,0 +1,160 @@
+//! The documented input domain (docs/MODEL.md, "Input domain"): contact sets and parameters
+//! outside it are rejected with a message, because f64 (and the f32 certificates of the fast
+//! backends) can no longer decide them reliably — huge or tiny magnitudes overflow or
+//! underflow, a contour far from the origin loses its shape to rounding, a flat contour has
+//! no centroid and inward normals describe a different part.
+
+use super::{ContactSet, Params};
+
+/// Most contacts in one set (indices are u32 and ranks are u64).
+pub const MAX_CONTACTS: usize = 1 << 24;
+/// Largest |x|, |y| of a contact.
+pub const MAX_COORD: f64 = 1e9;
+/// Smallest and largest extent L = max |p_i − o| of a contact set.
+pub const EXTENT: (f64, f64) = (1e-9, 1e9);
+/// Largest max |p_i| / L: a contour further from the coordinate origin loses precision.
+pub const MAX_OFFSET: f64 = 1e6;
+/// Smallest |area| / L² of the polygon through the contacts.
+pub const MIN_AREA: f64 = 1e-6;
+/// Finger radius range relative to L.
+pub const RADIUS: (f64, f64) = (1e-6, 1e3);
+/// Non-zero forces (f_po, F_x, F_y, T_z / L) lie in this range of magnitudes.
+pub const FORCE: (f64, f64) = (1e-15, 1e15);
+
+/// Area centroid o, extent L and signed area of the polygon through the contacts, or why the
+/// set is outside the domain.
+pub fn frame(set: &ContactSet) -> Result<(super::Vec2, f64), String> {
+    let n = set.len();
+    if n < 3 {
+        return Err(format!("need at least 3 contacts, found {n}"));
+    }
+    if n > MAX_CONTACTS {
+        return Err(format!("{n} contacts (at most {MAX_CONTACTS})"));
+    }
+    let finite = |c: &super::Contact| [c.p.x, c.p.y, c.normal.x, c.normal.y, c.s].iter().all(|v| v.is_finite());
+    if let Some(i) = set.contacts.iter().position(|c| !finite(c)) {
+        return Err(format!("contact {i} is not finite (the shape's values overflow in f64)"));
+    }
+    if let Some((i, c)) =
+        set.contacts.iter().enumerate().find(|(_, c)| !(c.p.x.abs() <= MAX_COORD && c.p.y.abs() <= MAX_COORD))
+    {
+        return Err(format!(
+            "contact {i} at ({}, {}) is outside |x|, |y| ≤ {}",
+            show(c.p.x),
+            show(c.p.y),
+            show(MAX_COORD)
+        ));
+    }
+    let area = signed_area(set);
+    let origin = set.centroid();
+    let l = set.contacts.iter().map(|c| (c.p - origin).norm()).fold(0.0, f64::max);
+    if !(l >= EXTENT.0 && l <= EXTENT.1) {
+        return Err(format!(
+            "the contour's extent L = {} is outside [{}, {}]; rescale the units",
+            show(l),
+            show(EXTENT.0),
+            show(EXTENT.1)
+        ));
+    }
+    if area.is_nan() || area.abs() < MIN_AREA * l * l {
+        return Err(format!(
+            "the contour encloses no area (|area| = {} for an extent of {}): the contacts are collinear \
+             or the contour folds back on itself",
+            show(area.abs()),
+            show(l)
+        ));
+    }
+    let far = set.contacts.iter().map(|c| c.p.norm()).fold(0.0, f64::max);
+    if far > MAX_OFFSET * l {
+        return Err(format!(
+            "the contour (extent {}) lies {} from the coordinate origin; move it closer (at most {} times \
+             its extent)",
+            show(l),
+            show(far),
+            show(MAX_OFFSET)
+        ));
+    }
+    inward_normals(set, area)?;
+    Ok((origin, l))
+}
+
+/// Twice the signed area of the polygon through the contacts, halved.
+fn signed_area(set: &ContactSet) -> f64 {
+    let p = &set.contacts;
+    (0..p.len())
+        .map(|i| {
+            let (a, b) = (p[i].p, p[(i + 1) % p.len()].p);
+            a.x * b.y - b.x * a.y
+        })
+        .sum::<f64>()
+        / 2.0
+}
+
+/// Normals must point out of the contour: compared with the outward normal of the chord
+/// through each contact's neighbours, most of them must agree.
+fn inward_normals(set: &ContactSet, area: f64) -> Result<(), String> {
+    let c = &set.contacts;
+    let n = c.len();
+    let orientation = area.signum();
+    let inward = (0..n)
+        .filter(|&i| {
+            let chord = c[(i + 1) % n].p - c[(i + n - 1) % n].p;
+            let outward = super::Vec2::new(chord.y, -chord.x) * orientation;
+            outward.dot(&c[i].normal) < 0.0
+        })
+        .count();
+    if 2 * inward > n {
+        return Err(format!(
+            "the normals point into the part at {inward} of {n} contacts; give outward unit normals \
+             (negate nx and ny)"
+        ));
+    }
+    Ok(())
+}
+
+/// Check parameters against a contact set of extent `l`.
+pub fn check_params(params: &Params, l: f64) -> crate::Result<()> {
+    let param = crate::Error::param;
+    let r = params.radius;
+    if !(r >= RADIUS.0 * l && r <= RADIUS.1 * l) {
+        return Err(param(
+            "--radius",
+            format!(
+                "{} is outside [{}, {}] times the part's extent L = {}",
+                show(r),
+                show(RADIUS.0),
+                show(RADIUS.1),
+                show(l)
+            ),
+        ));
+    }
+    let [fx, fy, tz] = params.wext;
+    for (name, v) in [("--adhesion", params.pull_off), ("--wext", fx), ("--wext", fy), ("--wext", tz / l)] {
+        if v != 0.0 && !(v.abs() >= FORCE.0 && v.abs() <= FORCE.1) {
+            let what = if name == "--wext" && v == tz / l { " (torque / L)" } else { "" };
+            return Err(param(
+                name,
+                format!(
+                    "{}{what} is outside 0 ∪ [{}, {}] in magnitude; rescale the units",
+                    show(v),
+                    show(FORCE.0),
+                    show(FORCE.1)
+                ),
+            ));
+        }
+    }
+    if params.mu > 1e6 {
+        return Err(param("--mu", format!("{} (at most 1e6; the cone is a half-plane long before)", show(params.mu))));
+    }
+    Ok(())
+}
+
+/// A number as messages show it: plain between 1e-4 and 1e9, else in exponent form, so
+/// that 1e200 does not print 200 digits.
+pub fn show(v: f64) -> String {
+    if v == 0.0 || (v.abs() >= 1e-4 && v.abs() < 1e9) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}

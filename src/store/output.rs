@@ -1,0 +1,387 @@
+//! Output paths that never lose a user's file.
+//!
+//! Every file gaitmap writes goes through an [`Output`], checked before any work starts:
+//!
+//! - an output that is the same file as one of the command's inputs is refused;
+//! - a regular file is replaced atomically (a temporary file beside it, fsynced, renamed over
+//!   it) and keeps its permissions; a read-only one is replaced only with `--force`;
+//! - a symbolic link is followed: the file it points to is replaced, the link stays;
+//! - a FIFO or character device (`/dev/null`, `/dev/stdout`) is written through, never
+//!   renamed over; map files, which are written in place and renamed, refuse them;
+//! - folders, sockets and block devices are refused.
+//!
+//! Temporary files are named `.gaitmap-PID@HOST@RANDOM.tmp`. A process killed with SIGKILL
+//! (or a power loss) cannot remove its own; the next gaitmap run that writes into the same
+//! folder removes those whose process, on this host, no longer exists. Files of other hosts
+//! (a shared cluster file system) are left alone.
+
+use crate::{Error, Result};
+use std::fs::{File, OpenOptions};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// A checked output path; see the module docs for the rules.
+#[derive(Debug)]
+pub struct Output {
+    given: PathBuf,
+    target: Target,
+}
+
+#[derive(Debug)]
+enum Target {
+    /// A regular file (or a new path) replaced by rename; `mode` of the file it replaces.
+    Replace { path: PathBuf, mode: Option<u32> },
+    /// A FIFO or character device, written through.
+    Stream { path: PathBuf, what: &'static str },
+}
+
+impl Output {
+    /// Check `given` as the output of a command that reads `inputs`; `force` allows replacing
+    /// a read-only file.
+    pub fn new(given: &Path, inputs: &[&Path], force: bool) -> Result<Output> {
+        let bad = |msg: String| Error::Input { path: given.to_path_buf(), msg };
+        let path = resolve_links(given)?;
+        let target = match std::fs::metadata(&path) {
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                let dir = parent_of(&path);
+                if !dir.is_dir() {
+                    return Err(bad(format!("the folder {} does not exist", dir.display())));
+                }
+                Target::Replace { path, mode: None }
+            }
+            Err(e) => return Err(Error::io(given, e)),
+            Ok(m) => {
+                let kind = special_kind(&m);
+                match kind {
+                    Some(what @ ("a FIFO" | "a character device")) => Target::Stream { path, what },
+                    Some(what) => return Err(bad(format!("is {what}; refusing to write to it"))),
+                    None if m.is_dir() => return Err(bad("is a folder; give a file name".into())),
+                    None => {
+                        if m.permissions().readonly() && !force {
+                            return Err(bad("is read-only; pass --force to replace it".into()));
+                        }
+                        Target::Replace { path, mode: Some(mode_of(&m)) }
+                    }
+                }
+            }
+        };
+        let out = Output { given: given.to_path_buf(), target };
+        out.check_not_input(inputs)?;
+        Ok(out)
+    }
+
+    /// The path as the user gave it.
+    pub fn path(&self) -> &Path {
+        &self.given
+    }
+
+    fn check_not_input(&self, inputs: &[&Path]) -> Result<()> {
+        let path = match &self.target {
+            Target::Replace { path, .. } | Target::Stream { path, .. } => path,
+        };
+        for input in inputs {
+            if same_file::is_same_file(path, input).unwrap_or(false) {
+                return Err(Error::Input {
+                    path: self.given.clone(),
+                    msg: format!("is the same file as the input {}; choose another output", input.display()),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Write `bytes` as the whole output.
+    pub fn write(&self, bytes: &[u8]) -> Result<()> {
+        match &self.target {
+            Target::Stream { path, .. } => {
+                let mut f = OpenOptions::new().write(true).open(path).map_err(|e| Error::io(path, e))?;
+                f.write_all(bytes).map_err(|e| Error::io(path, e))
+            }
+            Target::Replace { path, mode } => {
+                let tmp = temp_file_in(parent_of(path), *mode)?;
+                let io = |e| Error::io(path, e);
+                tmp.as_file().write_all(bytes).map_err(io)?;
+                self.publish(tmp)
+            }
+        }
+    }
+
+    /// A temporary file beside the destination, for writers that stream and seek; refuses
+    /// FIFOs and devices. Publish it with [`Output::publish`].
+    pub fn temp_file(&self) -> Result<tempfile::NamedTempFile> {
+        match &self.target {
+            Target::Replace { path, mode } => temp_file_in(parent_of(path), *mode),
+            Target::Stream { what, .. } => Err(Error::Input {
+                path: self.given.clone(),
+                msg: format!(
+                    "is {what}; a map file is written in place and renamed, so give a regular file \
+                     (`gaitmap sweep` or `bench` compute maps without storing them)"
+                ),
+            }),
+        }
+    }
+
+    /// Rename a complete temporary file from [`Output::temp_file`] over the destination.
+    pub fn publish(&self, tmp: tempfile::NamedTempFile) -> Result<()> {
+        let Target::Replace { path, mode } = &self.target else {
+            unreachable!("temp_file refuses streams");
+        };
+        let io = |e| Error::io(tmp.path(), e);
+        set_mode(tmp.as_file(), mode.unwrap_or(NEW_MODE)).map_err(io)?;
+        tmp.as_file().sync_all().map_err(io)?;
+        tmp.persist(path).map_err(|e| Error::io(path, e.error))?;
+        Ok(())
+    }
+
+    /// Refuse, before any work, an output of `bytes` that the destination's file system
+    /// cannot hold.
+    pub fn ensure_space(&self, bytes: u64) -> Result<()> {
+        let Target::Replace { path, .. } = &self.target else { return Ok(()) };
+        check_space(&self.given, parent_of(path), bytes)
+    }
+}
+
+/// A folder written as a whole: files go into a temporary folder beside `dest`, which is
+/// renamed into place once complete. An existing `dest` is replaced only with `force`.
+pub struct OutputDir {
+    dest: PathBuf,
+    tmp: tempfile::TempDir,
+}
+
+impl OutputDir {
+    /// Check `dest` (a new path, or with `force` an existing folder) and start the folder.
+    pub fn new(dest: &Path, force: bool) -> Result<OutputDir> {
+        let bad = |msg: String| Error::Input { path: dest.to_path_buf(), msg };
+        match std::fs::symlink_metadata(dest) {
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => return Err(Error::io(dest, e)),
+            Ok(m) if m.is_dir() && force => {}
+            Ok(m) if m.is_dir() => return Err(bad("already exists; remove it or pass --force to replace it".into())),
+            Ok(_) => return Err(bad("exists and is not a folder; give a new folder name".into())),
+        }
+        let parent = parent_of(dest);
+        if !parent.is_dir() {
+            return Err(bad(format!("the folder {} does not exist", parent.display())));
+        }
+        sweep_stale(parent);
+        let tmp = tempfile::Builder::new()
+            .prefix(&temp_prefix())
+            .suffix(".tmp")
+            .tempdir_in(parent)
+            .map_err(|e| Error::io(parent, e))?;
+        Ok(OutputDir { dest: dest.to_path_buf(), tmp })
+    }
+
+    /// Refuse, before any work, a folder of `bytes` that the file system cannot hold.
+    pub fn ensure_space(&self, bytes: u64) -> Result<()> {
+        check_space(&self.dest, self.tmp.path(), bytes)
+    }
+
+    /// Where to write the file `name` of the folder (inside the temporary folder).
+    pub fn file(&self, name: &str) -> PathBuf {
+        self.tmp.path().join(name)
+    }
+
+    /// The final path of the file `name`, for messages.
+    pub fn final_path(&self, name: &str) -> PathBuf {
+        self.dest.join(name)
+    }
+
+    /// Move the complete folder into place (replacing an old one only after the new one is
+    /// complete).
+    pub fn publish(self) -> Result<()> {
+        let io = |e| Error::io(&self.dest, e);
+        let staged = self.tmp.keep();
+        if self.dest.exists() {
+            let old = tempfile::Builder::new()
+                .prefix(&temp_prefix())
+                .suffix(".tmp")
+                .tempdir_in(parent_of(&self.dest))
+                .map_err(io)?
+                .keep();
+            std::fs::rename(&self.dest, old.join("old")).map_err(io)?;
+            std::fs::rename(&staged, &self.dest).map_err(io)?;
+            std::fs::remove_dir_all(&old).map_err(io)?;
+        } else {
+            std::fs::rename(&staged, &self.dest).map_err(io)?;
+        }
+        Ok(())
+    }
+}
+
+/// Refuse `bytes` more in `dir` (for the output `shown`) when its file system has less free.
+/// A replaced file's blocks are freed only after the rename, so new output needs room of its
+/// own.
+fn check_space(shown: &Path, dir: &Path, bytes: u64) -> Result<()> {
+    match free_bytes(dir) {
+        Some(free) if bytes > free => Err(Error::Input {
+            path: shown.to_path_buf(),
+            msg: format!(
+                "needs {} ({bytes} bytes) but its file system has {} free",
+                indicatif::HumanBytes(bytes),
+                indicatif::HumanBytes(free)
+            ),
+        }),
+        _ => Ok(()),
+    }
+}
+
+/// Follow symbolic links to the file they name (which need not exist yet).
+fn resolve_links(given: &Path) -> Result<PathBuf> {
+    let mut path = given.to_path_buf();
+    for _ in 0..40 {
+        match std::fs::symlink_metadata(&path) {
+            Ok(m) if m.file_type().is_symlink() => {
+                let to = std::fs::read_link(&path).map_err(|e| Error::io(&path, e))?;
+                path = if to.is_absolute() { to } else { parent_of(&path).join(to) };
+            }
+            _ => return Ok(path),
+        }
+    }
+    Err(Error::Input { path: given.to_path_buf(), msg: "too many levels of symbolic links".into() })
+}
+
+fn parent_of(path: &Path) -> &Path {
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    }
+}
+
+#[cfg(unix)]
+fn special_kind(m: &std::fs::Metadata) -> Option<&'static str> {
+    use std::os::unix::fs::FileTypeExt;
+    let t = m.file_type();
+    if t.is_fifo() {
+        Some("a FIFO")
+    } else if t.is_char_device() {
+        Some("a character device")
+    } else if t.is_block_device() {
+        Some("a block device")
+    } else if t.is_socket() {
+        Some("a socket")
+    } else {
+        None
+    }
+}
+
+#[cfg(not(unix))]
+fn special_kind(_: &std::fs::Metadata) -> Option<&'static str> {
+    None
+}
+
+#[cfg(unix)]
+fn mode_of(m: &std::fs::Metadata) -> u32 {
+    use std::os::unix::fs::PermissionsExt;
+    m.permissions().mode() & 0o7777
+}
+
+#[cfg(not(unix))]
+fn mode_of(_: &std::fs::Metadata) -> u32 {
+    0o644
+}
+
+#[cfg(unix)]
+fn free_bytes(dir: &Path) -> Option<u64> {
+    let s = rustix::fs::statvfs(dir).ok()?;
+    Some(s.f_bavail.saturating_mul(s.f_frsize))
+}
+
+#[cfg(not(unix))]
+fn free_bytes(_: &Path) -> Option<u64> {
+    None
+}
+
+fn host() -> String {
+    #[cfg(unix)]
+    {
+        rustix::system::uname().nodename().to_string_lossy().replace(['/', '@'], "_")
+    }
+    #[cfg(not(unix))]
+    {
+        "localhost".to_string()
+    }
+}
+
+fn temp_prefix() -> String {
+    format!(".gaitmap-{}@{}@", std::process::id(), host())
+}
+
+/// A new temporary file in `dir` with `mode` (0644 for a new file), after removing stale
+/// temporary files of dead processes there.
+fn temp_file_in(dir: &Path, mode: Option<u32>) -> Result<tempfile::NamedTempFile> {
+    sweep_stale(dir);
+    let tmp = tempfile::Builder::new()
+        .prefix(&temp_prefix())
+        .suffix(".tmp")
+        .tempfile_in(dir)
+        .map_err(|e| Error::io(dir, e))?;
+    // Writable by the owner until it is complete; [`Output::publish`] sets the final mode.
+    set_mode(tmp.as_file(), mode.unwrap_or(NEW_MODE) | 0o200).map_err(|e| Error::io(tmp.path(), e))?;
+    Ok(tmp)
+}
+
+/// Mode of a new output file: readable like any file the user writes.
+const NEW_MODE: u32 = 0o644;
+
+#[cfg(unix)]
+fn set_mode(f: &File, mode: u32) -> std::io::Result<()> {
+    use std::os::unix::fs::PermissionsExt;
+    f.set_permissions(std::fs::Permissions::from_mode(mode))
+}
+
+#[cfg(not(unix))]
+fn set_mode(_: &File, _: u32) -> std::io::Result<()> {
+    Ok(())
+}
+
+/// The pid of a temporary file or folder this host's gaitmap left, from its name.
+fn stale_pid(name: &str, host: &str) -> Option<u32> {
+    let rest = name.strip_prefix(".gaitmap-")?.strip_suffix(".tmp")?;
+    let (pid, rest) = rest.split_once('@')?;
+    let (h, _) = rest.rsplit_once('@')?;
+    (h == host).then(|| pid.parse().ok()).flatten()
+}
+
+/// Remove temporary files in `dir` whose process, on this host, has died.
+fn sweep_stale(dir: &Path) {
+    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    let host = host();
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let Some(pid) = stale_pid(&name.to_string_lossy(), &host) else { continue };
+        if pid == std::process::id() || alive(pid) {
+            continue;
+        }
+        let path = entry.path();
+        let removed = if path.is_dir() { std::fs::remove_dir_all(&path) } else { std::fs::remove_file(&path) };
+        if removed.is_ok() {
+            eprintln!("gaitmap: removed {}, left by process {pid}, which has ended", path.display());
+        }
+    }
+}
+
+#[cfg(unix)]
+fn alive(pid: u32) -> bool {
+    let Some(pid) = i32::try_from(pid).ok().and_then(rustix::process::Pid::from_raw) else { return false };
+    // EPERM means the process exists but belongs to someone else.
+    !matches!(rustix::process::test_kill_process(pid), Err(rustix::io::Errno::SRCH))
+}
+
+#[cfg(not(unix))]
+fn alive(_: u32) -> bool {
+    true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::stale_pid;
+
+    #[test]
+    fn temp_names_carry_pid_and_host() {
+        assert_eq!(stale_pid(".gaitmap-123@node-1.cluster@AbC9x.tmp", "node-1.cluster"), Some(123));
+        assert_eq!(stale_pid(".gaitmap-123@node-2@AbC9x.tmp", "node-1"), None);
+        assert_eq!(stale_pid(".gaitmap-AbC9x.tmp", "node-1"), None);
+        assert_eq!(stale_pid("part.gmap", "node-1"), None);
+    }
+}

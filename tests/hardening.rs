@@ -1,0 +1,553 @@
+//! Hostile use through the command line: outputs that must never destroy a user's file,
+//! signals, unbounded inputs, degenerate contours and out-of-range numbers (issue 8).
+
+use crate::cli_util::{command, fails, gaitmap, ok, s};
+use gaitmap::backend::Cpu;
+use gaitmap::generate::{generate, Request};
+use gaitmap::model::{shape::Shape, Params};
+use gaitmap::store::{MapFile, Output};
+use std::path::{Path, PathBuf};
+use std::process::Stdio;
+use std::sync::atomic::AtomicBool;
+use std::time::{Duration, Instant};
+
+/// The bundled part sampled at 40 points into `dir/in.csv`.
+fn part_csv(dir: &Path) -> PathBuf {
+    let csv = dir.join("in.csv");
+    ok(&["sample", "--shape", "data/part.csv", "--samples", "40", "--radius", "7", "-o", s(&csv)]);
+    csv
+}
+
+/// Three-finger maps of `part_csv` in `dir/m.gmap`.
+fn part_map(dir: &Path) -> PathBuf {
+    let csv = part_csv(dir);
+    let gmap = dir.join("m.gmap");
+    let args = ["generate", "--contacts", s(&csv), "--fingers", "3", "--mu", "0.3", "--radius", "7"];
+    ok(&[&args[..], &["--backend", "cpu", "-o", s(&gmap)]].concat());
+    gmap
+}
+
+fn temp_files(dir: &Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with(".gaitmap-"))
+        .collect()
+}
+
+#[cfg(unix)]
+fn mode(p: &Path) -> u32 {
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::metadata(p).unwrap().permissions().mode() & 0o777
+}
+
+#[test]
+fn output_equal_to_an_input_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let gmap = part_map(dir.path());
+    let csv = dir.path().join("in.csv");
+    let poly = dir.path().join("poly.csv");
+    std::fs::copy("data/part.csv", &poly).unwrap();
+    let hard = dir.path().join("hard.csv");
+    std::fs::hard_link(&csv, &hard).unwrap();
+    let soft = dir.path().join("soft.csv");
+    std::os::unix::fs::symlink(&csv, &soft).unwrap();
+    let before: Vec<Vec<u8>> = [&csv, &gmap, &poly].iter().map(|p| std::fs::read(p).unwrap()).collect();
+    let physics = ["--fingers", "3", "--mu", "0.3", "--radius", "7"];
+    for out in [&csv, &hard, &soft] {
+        fails(
+            &[&["generate", "--contacts", s(&csv)], &physics[..], &["-o", s(out)]].concat(),
+            &["same file as the input"],
+        );
+    }
+    fails(&["sweep", "--contacts", s(&csv), "--radius", "7", "--mu", "0.3", "-o", s(&csv)], &["same file"]);
+    fails(
+        &["sweep", "--contacts", s(&csv), "--radius", "7", "--mu", "0.3", "-o", "x.csv", "--plot", s(&csv)],
+        &["same"],
+    );
+    fails(&["sample", "--shape", s(&poly), "--samples", "30", "--radius", "7", "-o", s(&poly)], &["same file"]);
+    fails(&["plan", s(&gmap), "--rotate", "20", "-o", s(&gmap)], &["same file"]);
+    fails(&["render", s(&gmap), "--map", "M2", "-o", s(&gmap)], &["same file"]);
+    let after: Vec<Vec<u8>> = [&csv, &gmap, &poly].iter().map(|p| std::fs::read(p).unwrap()).collect();
+    assert!(before == after, "an input was modified");
+    assert!(temp_files(dir.path()).is_empty());
+}
+
+#[cfg(unix)]
+#[test]
+fn special_read_only_and_linked_outputs_are_handled() {
+    use std::os::unix::fs::{FileTypeExt, PermissionsExt};
+    let dir = tempfile::tempdir().unwrap();
+    let sample = |out: &Path| -> Vec<String> {
+        ["sample", "--shape", "circle:50", "--samples", "12", "--radius", "5", "-o", s(out)].map(String::from).to_vec()
+    };
+    let run = |args: &[String]| ok(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    // Character devices and FIFOs are written through, never replaced.
+    run(&sample(Path::new("/dev/null")));
+    assert!(std::fs::metadata("/dev/null").unwrap().file_type().is_char_device());
+    fails(
+        &[
+            "generate",
+            "--shape",
+            "circle:50",
+            "--samples",
+            "12",
+            "--fingers",
+            "2",
+            "--mu",
+            "0.3",
+            "--radius",
+            "5",
+            "-o",
+            "/dev/null",
+        ],
+        &["character device", "regular file"],
+    );
+    let fifo = dir.path().join("fifo");
+    assert!(std::process::Command::new("mkfifo").arg(&fifo).status().unwrap().success());
+    let reader = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || std::fs::read_to_string(fifo).unwrap())
+    };
+    run(&sample(&fifo));
+    assert!(reader.join().unwrap().starts_with("s,x,y,nx,ny"));
+    assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
+    // Read-only files need --force, and keep their mode; other modes are kept too.
+    let ro = dir.path().join("ro.csv");
+    std::fs::write(&ro, "keep me").unwrap();
+    std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o444)).unwrap();
+    fails(&sample(&ro).iter().map(String::as_str).collect::<Vec<_>>(), &["read-only", "--force"]);
+    assert_eq!(std::fs::read_to_string(&ro).unwrap(), "keep me");
+    run(&[sample(&ro), vec!["--force".into()]].concat());
+    assert!(std::fs::read_to_string(&ro).unwrap().starts_with("s,x,y"));
+    assert_eq!(mode(&ro), 0o444);
+    let private = dir.path().join("private.csv");
+    std::fs::write(&private, "old").unwrap();
+    std::fs::set_permissions(&private, std::fs::Permissions::from_mode(0o600)).unwrap();
+    run(&sample(&private));
+    assert_eq!(mode(&private), 0o600);
+    // A symbolic link is followed: the file it names is replaced, the link stays.
+    let target = dir.path().join("target.csv");
+    std::fs::write(&target, "old").unwrap();
+    let link = dir.path().join("link.csv");
+    std::os::unix::fs::symlink(&target, &link).unwrap();
+    run(&sample(&link));
+    assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
+    assert!(std::fs::read_to_string(&target).unwrap().starts_with("s,x,y"));
+    // Folders and missing folders are refused.
+    fails(&sample(dir.path()).iter().map(String::as_str).collect::<Vec<_>>(), &["is a folder"]);
+    fails(&sample(&dir.path().join("no/such.csv")).iter().map(String::as_str).collect::<Vec<_>>(), &["does not exist"]);
+    assert!(temp_files(dir.path()).is_empty());
+}
+
+/// The host part of temporary file names.
+fn host() -> String {
+    std::fs::read_to_string("/proc/sys/kernel/hostname").unwrap().trim().replace(['/', '@'], "_")
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn stale_temporary_files_of_dead_processes_are_removed() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut child = std::process::Command::new("true").spawn().unwrap();
+    let dead = child.id();
+    child.wait().unwrap();
+    let host = host();
+    let stale = format!(".gaitmap-{dead}@{host}@abc123.tmp");
+    let alive = format!(".gaitmap-{}@{host}@abc123.tmp", std::process::id());
+    let elsewhere = format!(".gaitmap-{dead}@some-other-node@abc123.tmp");
+    for name in [&stale, &alive, &elsewhere] {
+        std::fs::write(dir.path().join(name), "partial").unwrap();
+    }
+    let out = gaitmap(&[
+        "sample",
+        "--shape",
+        "circle:5",
+        "--samples",
+        "12",
+        "--radius",
+        "1",
+        "-o",
+        s(&dir.path().join("c.csv")),
+    ]);
+    assert!(out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("which has ended"));
+    let mut left = temp_files(dir.path());
+    left.sort();
+    let mut expect = vec![alive, elsewhere];
+    expect.sort();
+    assert_eq!(left, expect);
+}
+
+/// Wait for `child` at most `limit`; its exit code, or None (and the child killed).
+fn wait_for(child: &mut std::process::Child, limit: Duration) -> Option<i32> {
+    let start = Instant::now();
+    while start.elapsed() < limit {
+        if let Some(status) = child.try_wait().unwrap() {
+            return status.code();
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    None
+}
+
+fn signal(child: &std::process::Child, sig: &str) {
+    assert!(std::process::Command::new("kill").args([sig, &child.id().to_string()]).status().unwrap().success());
+}
+
+#[cfg(unix)]
+#[test]
+fn sigint_and_sigterm_stop_generate_and_leave_nothing() {
+    for sig in ["-INT", "-TERM"] {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("big.gmap");
+        let mut child = command(&[
+            "generate",
+            "--shape",
+            "circle:50",
+            "--samples",
+            "600",
+            "--fingers",
+            "3",
+            "--mu",
+            "0.3",
+            "--radius",
+            "2",
+            "--backend",
+            "reference",
+            "-o",
+            s(&out),
+        ])
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+        let start = Instant::now();
+        while temp_files(dir.path()).is_empty() && start.elapsed() < Duration::from_secs(20) {
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        assert!(!temp_files(dir.path()).is_empty(), "generate never started writing");
+        signal(&child, sig);
+        assert_eq!(wait_for(&mut child, Duration::from_secs(5)), Some(130), "{sig}");
+        assert!(temp_files(dir.path()).is_empty(), "{sig} left {:?}", temp_files(dir.path()));
+        assert!(!out.exists());
+    }
+}
+
+#[cfg(unix)]
+#[test]
+fn interrupts_stop_sample_and_list_promptly() {
+    let dir = tempfile::tempdir().unwrap();
+    // A long sampling: interrupted within a second, nothing written.
+    let csv = dir.path().join("fine.csv");
+    let mut child =
+        command(&["sample", "--shape", "fourier:50,0.1,0.1", "--samples", "3000000", "--radius", "1", "-o", s(&csv)])
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+    std::thread::sleep(Duration::from_millis(300));
+    assert!(child.try_wait().unwrap().is_none(), "sampling finished too fast to test");
+    signal(&child, "-INT");
+    assert_eq!(wait_for(&mut child, Duration::from_secs(1)), Some(130));
+    assert!(!csv.exists() && temp_files(dir.path()).is_empty());
+    // `list` blocked on a full pipe that nobody reads stops on SIGTERM.
+    let gmap = dir.path().join("dense.gmap");
+    ok(&[
+        "generate",
+        "--shape",
+        "data/part.csv",
+        "--samples",
+        "150",
+        "--fingers",
+        "3",
+        "--mu",
+        "0.5",
+        "--radius",
+        "7",
+        "--backend",
+        "cpu",
+        "-o",
+        s(&gmap),
+    ]);
+    let mut child = command(&["list", s(&gmap), "--map", "D3"]).stdout(Stdio::piped()).spawn().unwrap();
+    std::thread::sleep(Duration::from_millis(300));
+    signal(&child, "-TERM");
+    let mut stdout = child.stdout.take().unwrap();
+    let drain = std::thread::spawn(move || std::io::copy(&mut stdout, &mut std::io::sink()).unwrap());
+    assert_eq!(wait_for(&mut child, Duration::from_secs(1)), Some(130));
+    drain.join().unwrap();
+}
+
+#[test]
+fn export_is_atomic_and_never_clobbers() {
+    let dir = tempfile::tempdir().unwrap();
+    let gmap = part_map(dir.path());
+    let out = dir.path().join("npy");
+    ok(&["export", s(&gmap), "--npy", s(&out)]);
+    assert!(out.join("meta.json").exists() && out.join("D3.npy").exists());
+    fails(&["export", s(&gmap), "--npy", s(&out)], &["already exists", "--force"]);
+    std::fs::write(out.join("stray.txt"), "x").unwrap();
+    ok(&["export", s(&gmap), "--npy", s(&out), "--force"]);
+    assert!(out.join("meta.json").exists() && !out.join("stray.txt").exists());
+    fails(&["export", s(&gmap), "--npy", s(&gmap)], &["not a folder"]);
+    assert!(temp_files(dir.path()).is_empty());
+}
+
+#[test]
+fn oversized_outputs_and_inputs_are_refused_up_front() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("huge.gmap");
+    // About 6.7 TB of maps: more than any test machine's disk.
+    fails(
+        &[
+            "generate",
+            "--shape",
+            "circle:50",
+            "--samples",
+            "4000",
+            "--fingers",
+            "4",
+            "--mu",
+            "0.3",
+            "--radius",
+            "1",
+            "-o",
+            s(&out),
+        ],
+        &["needs", "TiB", "free"],
+    );
+    assert!(!out.exists() && temp_files(dir.path()).is_empty());
+    // Too large to store at all: refused before sampling ten million contacts.
+    let start = Instant::now();
+    fails(
+        &[
+            "generate",
+            "--shape",
+            "circle:50",
+            "--samples",
+            "10000000",
+            "--fingers",
+            "4",
+            "--mu",
+            "0.3",
+            "--radius",
+            "1",
+            "-o",
+            s(&out),
+        ],
+        &["over 10000000 contacts would take", "at most"],
+    );
+    assert!(start.elapsed() < Duration::from_secs(5), "the size check came after sampling");
+    // Endless or binary input.
+    let physics = ["--fingers", "3", "--mu", "0.3", "--radius", "7", "-o", s(&out)];
+    fails(&[&["generate", "--contacts", "/dev/zero"], &physics[..]].concat(), &["/dev/zero:1: line longer than"]);
+    fails(
+        &["sample", "--shape", "polygon:/dev/zero", "--samples", "9", "--radius", "1", "-o", s(&out)],
+        &["longer than"],
+    );
+}
+
+#[test]
+fn degenerate_and_extreme_contours_are_rejected() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases: &[(&str, &str, &[&str])] = &[
+        ("collinear.csv", "x,y\n0,0\n1,0\n2,0\n", &["encloses no area"]),
+        ("flat.svg", r#"<svg><path d="M 0 0 L 100 0 L 50 0 Z"/></svg>"#, &["encloses no area"]),
+        ("huge.csv", "x,y\n0,0\n1e200,0\n0,1\n", &["vertex 2", "outside"]),
+        ("tiny.csv", "x,y\n0,0\n1e-300,0\n0,1e-300\n", &["extent"]),
+        ("open.svg", r#"<svg><path d="M 0 0 L 100 0 L 50 80"/></svg>"#, &["open", "Z"]),
+        (
+            "two.svg",
+            r#"<svg><path d="M 0 0 L 9 0 L 5 8 Z"/><path d="M 0 0 L 1 0 L 0 1 Z"/></svg>"#,
+            &["2 <path> elements"],
+        ),
+        ("bowtie.csv", "x,y\n0,0\n10,10\n10,0\n0,10\n", &["intersects itself"]),
+    ];
+    for (name, text, needles) in cases {
+        let path = dir.path().join(name);
+        std::fs::write(&path, text).unwrap();
+        fails(&["sample", "--shape", s(&path), "--samples", "20", "--radius", "1", "-o", "/dev/null"], needles);
+    }
+    let long = format!("fourier:50{}", ",0.001".repeat(20000));
+    for (spec, needles) in [
+        ("superellipse:50,30,1000", &["[1, 100]"][..]),
+        ("circle:1e200", &["outside |x|, |y|"][..]),
+        ("circle:1e-308", &["extent"][..]),
+        (long.as_str(), &["characters)"][..]),
+    ] {
+        fails(&["sample", "--shape", spec, "--samples", "20", "--radius", "1e-3", "-o", "/dev/null"], needles);
+        let out = gaitmap(&["sample", "--shape", spec, "--samples", "20", "--radius", "1e-3", "-o", "/dev/null"]);
+        assert!(out.stderr.len() < 1000, "{} bytes of message", out.stderr.len());
+    }
+}
+
+#[test]
+fn contact_sets_that_lie_are_rejected_and_a_bom_is_accepted() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = part_csv(dir.path());
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let rows: Vec<Vec<String>> = text.lines().skip(1).map(|l| l.split(',').map(String::from).collect()).collect();
+    let write = |name: &str, f: &dyn Fn(usize, &mut Vec<String>)| {
+        let mut out = String::from("s,x,y,nx,ny,reachable,kappa\n");
+        for (i, r) in rows.iter().enumerate() {
+            let mut r = r.clone();
+            f(i, &mut r);
+            out += &(r.join(",") + "\n");
+        }
+        let p = dir.path().join(name);
+        std::fs::write(&p, out).unwrap();
+        p
+    };
+    let negate = |v: &str| format!("{}", -v.parse::<f64>().unwrap());
+    let inward = write("inward.csv", &|_, r| {
+        r[3] = negate(&r[3]);
+        r[4] = negate(&r[4]);
+    });
+    let huge = write("huge.csv", &|i, r| {
+        if i == 5 {
+            r[1] = "1e200".into();
+        }
+    });
+    for (file, needles) in [(&inward, &["point into the part"][..]), (&huge, &["contact 5", "outside"][..])] {
+        fails(
+            &["generate", "--contacts", s(file), "--fingers", "2", "--mu", "0.3", "--radius", "7", "-o", "/dev/null"],
+            needles,
+        );
+    }
+    let bom = dir.path().join("bom.csv");
+    std::fs::write(&bom, format!("\u{feff}{text}")).unwrap();
+    let gmap = dir.path().join("bom.gmap");
+    ok(&["generate", "--contacts", s(&bom), "--fingers", "2", "--mu", "0.3", "--radius", "7", "-o", s(&gmap)]);
+}
+
+#[test]
+fn forces_and_sizes_outside_the_documented_range_are_rejected() {
+    let base = ["generate", "--shape", "circle:50", "--samples", "24", "--fingers", "2"];
+    let run = |extra: &[&str], needles: &[&str]| fails(&[&base[..], extra, &["-o", "/dev/null"]].concat(), needles);
+    run(&["--mu", "0.3", "--radius", "5", "--adhesion", "1e154"], &["--adhesion", "outside"]);
+    run(&["--mu", "0.3", "--radius", "5", "--wext", "1e200,0,0"], &["--wext", "outside"]);
+    run(&["--mu", "0.3", "--radius", "5", "--wext", "0,0,1e-300"], &["--wext", "torque"]);
+    run(&["--mu", "0.3", "--radius", "1e-300"], &["--radius"]);
+    run(&["--mu", "1e300", "--radius", "5"], &["--mu"]);
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("w.gmap");
+    ok(&[&base[..], &["--mu", "0.3", "--radius", "5", "--wext", "1e-3,0,0", "-o", s(&out)]].concat());
+}
+
+/// The bit positions of map `name` in a map file: (offset of its words, bit count).
+fn map_words(bytes: &[u8], name: &str) -> (usize, u64) {
+    let u64_at = |at: usize| u64::from_le_bytes(bytes[at..at + 8].try_into().unwrap());
+    let count = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+    let table = u64_at(32) as usize;
+    (0..count)
+        .map(|i| table + 48 * i)
+        .find(|&e| format!("{}{}", bytes[e] as char, bytes[e + 1]) == name)
+        .map(|e| (u64_at(e + 32) as usize, u64_at(e + 8)))
+        .unwrap()
+}
+
+#[test]
+fn no_verify_never_shows_impossible_counts_or_tuples() {
+    let dir = tempfile::tempdir().unwrap();
+    let gmap = part_map(dir.path());
+    let mut bytes = std::fs::read(&gmap).unwrap();
+    let (m1, m1_bits) = map_words(&bytes, "M1");
+    assert_eq!(m1_bits, 40);
+    bytes[m1 + 7] = 0xff; // bits 56..63 of M1: padding past bit 40
+    let (d2, _) = map_words(&bytes, "D2");
+    let bit = 7 * 40 + 7; // (R = {7}, ρ = 7): ρ ∈ R, never a member
+    bytes[d2 + bit / 8] |= 1 << (bit % 8);
+    std::fs::write(&gmap, &bytes).unwrap();
+    fails(&["stats", s(&gmap)], &["corrupted"]);
+    let stats: serde_json::Value = serde_json::from_str(&ok(&["stats", s(&gmap), "--json", "--no-verify"])).unwrap();
+    assert!(stats["counts"]["M1"].as_u64().unwrap() <= 40);
+    let list = ok(&["list", s(&gmap), "--map", "D2", "--no-verify"]);
+    assert!(!list.lines().any(|l| l == "7 7"));
+}
+
+#[cfg(unix)]
+#[test]
+fn stdout_errors_are_reported_and_closed_pipes_are_quiet() {
+    let dir = tempfile::tempdir().unwrap();
+    let gmap = part_map(dir.path());
+    let commands: [&[&str]; 4] =
+        [&["stats", s(&gmap)], &["stats", s(&gmap), "--json"], &["list", s(&gmap), "--map", "M2"], &["adapters"]];
+    for args in commands {
+        let full = std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
+        let out = command(args).stdout(full).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?} on a full disk: {err}");
+        assert!(err.contains("No space left") && !err.contains("panicked"), "{args:?}: {err}");
+        let mut child = command(args).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{args:?} into a closed pipe: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn maps_reopen_and_agree_across_the_documented_length_range() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut files = Vec::new();
+    for scale in [1e-7, 1.0, 1e7] {
+        let contacts = Shape::parse(&format!("circle:{}", 50.0 * scale)).unwrap().sample(30, 5.0 * scale).unwrap();
+        let params =
+            Params { mu: 0.3, pull_off: 0.0, adhesion_model: Default::default(), wext: [0.0; 3], radius: 5.0 * scale };
+        let req = Request { contacts: &contacts, params, fingers: 3, shape: None };
+        let path = dir.path().join(format!("{scale}.gmap"));
+        generate(&req, &Cpu, &Output::new(&path, &[], false).unwrap(), &|_| {}, &AtomicBool::new(false)).unwrap();
+        let file = MapFile::open(&path, true).unwrap();
+        let words: Vec<Vec<u32>> = file.entries().iter().map(|e| file.map(e.id).unwrap().words.to_vec()).collect();
+        files.push(words);
+    }
+    assert!(files.windows(2).all(|w| w[0] == w[1]), "maps change with the unit of length");
+}
+
+#[test]
+fn flags_that_would_be_ignored_are_rejected() {
+    let dir = tempfile::tempdir().unwrap();
+    let gmap = part_map(dir.path());
+    let png = dir.path().join("m.png");
+    fails(&["render", s(&gmap), "--map", "M2", "--fixed", "3", "-o", s(&png)], &["--fixed", "does not apply to M2"]);
+    fails(&["render", s(&gmap), "--map", "D3", "--fixed", "3", "-o", s(&png)], &["--fixed"]);
+    fails(&["render", s(&gmap), "--map", "M3", "--fixed", "3", "--removed", "4", "-o", s(&png)], &["--removed"]);
+    let csv = dir.path().join("in.csv");
+    let x = dir.path().join("x.gmap");
+    let out = gaitmap(&[
+        "generate",
+        "--contacts",
+        s(&csv),
+        "--samples",
+        "9",
+        "--fingers",
+        "2",
+        "--mu",
+        "0.3",
+        "--radius",
+        "7",
+        "-o",
+        s(&x),
+    ]);
+    assert_eq!(out.status.code(), Some(2), "--samples with --contacts: {}", String::from_utf8_lossy(&out.stderr));
+    fails(&["sweep", "--contacts", s(&csv), "--radius", "7", "--mu", "0:1:100000000", "-o", "/dev/null"], &["COUNT"]);
+    fails(
+        &[
+            "sweep",
+            "--contacts",
+            s(&csv),
+            "--radius",
+            "7",
+            "--mu",
+            "0:1:200",
+            "--adhesion",
+            "0:1:200",
+            "-o",
+            "/dev/null",
+        ],
+        &["pairs"],
+    );
+    assert!(!png.exists() && !x.exists());
+}
