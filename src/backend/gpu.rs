@@ -244,6 +244,9 @@ struct Stats {
     kernel_s: f64,
     readback_s: f64,
     resolve_s: f64,
+    /// Wall time inside `fill`: less than kernel + readback + resolve when the two slots
+    /// overlap (the GPU runs sub-tile i + 1 while the CPU resolves sub-tile i).
+    fill_s: f64,
     unsure: u64,
     sub_tiles: u64,
 }
@@ -343,8 +346,8 @@ impl<'a> GpuFiller<'a> {
         }
     }
 
-    /// Record and submit one sub-tile into `slot`.
-    fn submit(&self, slot: &Slot, id: MapId, first_bit: u64, words: u64) {
+    /// Record and submit one sub-tile into `slot`; the index is what [`Self::collect`] waits on.
+    fn submit(&self, slot: &Slot, id: MapId, first_bit: u64, words: u64) -> wgpu::SubmissionIndex {
         let e = &self.engine;
         let params = self.params(id, first_bit, words);
         e.queue.write_buffer(&slot.params, 0, bytemuck::bytes_of(&params));
@@ -385,11 +388,19 @@ impl<'a> GpuFiller<'a> {
             enc.resolve_query_set(q, 0..2, resolve, 0);
             enc.copy_buffer_to_buffer(resolve, 0, &slot.staging, 2 * bytes, 16);
         }
-        e.queue.submit([enc.finish()]);
+        e.queue.submit([enc.finish()])
     }
 
-    /// Wait for `slot`, copy its bits into `out`, and resolve the unsure ones on the CPU.
-    fn collect(&self, slot: &Slot, id: MapId, first_bit: u64, out: &mut [u32]) -> Result<()> {
+    /// Wait for submission `done` of `slot` only (not for later ones, which keep the GPU
+    /// busy meanwhile), copy its bits into `out`, and resolve the unsure ones on the CPU.
+    fn collect(
+        &self,
+        slot: &Slot,
+        done: wgpu::SubmissionIndex,
+        id: MapId,
+        first_bit: u64,
+        out: &mut [u32],
+    ) -> Result<()> {
         let e = &self.engine;
         let t0 = Instant::now();
         let words = out.len() as u64;
@@ -400,7 +411,7 @@ impl<'a> GpuFiller<'a> {
             let _ = tx.send(r);
         });
         e.device
-            .poll(wgpu::PollType::wait_indefinitely())
+            .poll(wgpu::PollType::Wait { submission_index: Some(done), timeout: None })
             .map_err(|err| Error::Backend { backend: "gpu".into(), msg: err.to_string() })?;
         let mapped = rx.recv().ok().and_then(|r| r.ok());
         e.check().map_err(|msg| Error::Backend { backend: "gpu".into(), msg })?;
@@ -523,20 +534,24 @@ impl Filler for GpuFiller<'_> {
         if id == MapId::m(1) {
             return Reference.prepare(self.problem)?.fill(id, first_word, out);
         }
+        let start = Instant::now();
         let slots = self.slots.lock().expect("slots");
         let sub = self.engine.max_words as usize;
         let chunks: Vec<(usize, usize)> = (0..out.len()).step_by(sub).map(|s| (s, (s + sub).min(out.len()))).collect();
         let bit_of = |s: usize| (first_word + s as u64) * 32;
+        let mut pending: Option<(usize, wgpu::SubmissionIndex)> = None;
         for (i, &(s, e)) in chunks.iter().enumerate() {
-            self.submit(&slots[i % 2], id, bit_of(s), (e - s) as u64);
-            if i > 0 {
-                let (ps, pe) = chunks[i - 1];
-                self.collect(&slots[(i - 1) % 2], id, bit_of(ps), &mut out[ps..pe])?;
+            let done = self.submit(&slots[i % 2], id, bit_of(s), (e - s) as u64);
+            if let Some((prev, idx)) = pending.replace((i, done)) {
+                let (ps, pe) = chunks[prev];
+                self.collect(&slots[prev % 2], idx, id, bit_of(ps), &mut out[ps..pe])?;
             }
         }
-        if let Some(&(s, e)) = chunks.last() {
-            self.collect(&slots[(chunks.len() - 1) % 2], id, bit_of(s), &mut out[s..e])?;
+        if let Some((last, idx)) = pending {
+            let (s, e) = chunks[last];
+            self.collect(&slots[last % 2], idx, id, bit_of(s), &mut out[s..e])?;
         }
+        self.stats.lock().expect("stats").fill_s += start.elapsed().as_secs_f64();
         // Bits past the end of the map stay zero (the kernel never sets them).
         Ok(())
     }

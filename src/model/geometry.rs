@@ -64,6 +64,12 @@ pub fn hull_distance(points: &[Wrench], q: &Wrench) -> f64 {
 
 /// Distance from `q` to cone(`gens`) = {Σ α_j g_j : α ≥ 0}, `gens.len() ≤ 8`. Candidates
 /// are explicit points Σ α_j g_j with α ≥ −`COEFF_EPS`, as for [`hull_distance`].
+///
+/// Unlike barycentric λ (at most 1), conic α are unbounded: near-antiparallel pairs or nearly
+/// coplanar triples need α ~ 1/δ, and rounding Σ α g then errs by ~ε Σ|α| in any direction,
+/// which could make a target look closer than it is. Each candidate's distance is therefore
+/// raised by a bound on that rounding, so the result never under-estimates: an ill-conditioned
+/// face can only make a tuple a non-member, never a false member.
 pub fn cone_distance(gens: &[Wrench], q: &Wrench) -> f64 {
     let mut best = q.norm(); // the apex, α = 0
     for mask in 1u32..(1 << gens.len()) {
@@ -86,10 +92,15 @@ pub fn cone_distance(gens: &[Wrench], q: &Wrench) -> f64 {
         };
         let Some(alpha) = alpha.filter(|a| a.iter().all(|x| x.is_finite() && *x >= -COEFF_EPS)) else { continue };
         let x = g.iter().zip(&alpha).fold(Wrench::zeros(), |acc, (v, a)| acc + v * *a);
-        best = best.min((x - q).norm());
+        let weight: f64 = g.iter().zip(&alpha).take(size).map(|(v, a)| a.abs() * v.norm()).sum();
+        best = best.min((x - q).norm() + ROUNDING * size as f64 * weight);
     }
     best
 }
+
+/// Per-term bound on the rounding of a sum of products Σ α_j g_j, relative to Σ|α_j||g_j|:
+/// a few units of f64 rounding per operation, with margin for the norm.
+const ROUNDING: f64 = 4.0 * f64::EPSILON;
 
 /// det[a b c] = a · (b × c).
 pub fn det(a: &Wrench, b: &Wrench, c: &Wrench) -> f64 {
@@ -144,5 +155,41 @@ mod tests {
         let flat = [w(1., 0., 0.), w(0., 1., 0.)];
         assert!(cone_distance(&flat, &w(1., 1., 0.)) < 1e-15);
         assert!((cone_distance(&flat, &w(1., 1., 1.)) - 1.0).abs() < 1e-12);
+    }
+}
+
+#[cfg(test)]
+mod conditioning {
+    use super::*;
+
+    /// Near-antiparallel generators span a wedge of angle π − δ whose interior directions need
+    /// coefficients ~1/δ, and rounding Σ α g then errs by ~ε/δ in every direction. A target just
+    /// off the wedge's plane must never look closer than it is (a false member).
+    #[test]
+    fn ill_conditioned_wedges_never_under_estimate() {
+        let mut rng = 0x9e3779b97f4a7c15u64;
+        let mut uniform = || {
+            rng ^= rng << 13;
+            rng ^= rng >> 7;
+            rng ^= rng << 17;
+            (rng >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for e in 3..=12 {
+            let delta = 10f64.powi(-e);
+            for _ in 0..300 {
+                // A random orthonormal frame (u, v, n): the wedge lies in the (u, v) plane.
+                let a = Wrench::new(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5).normalize();
+                let u = a;
+                let v = u.cross(&Wrench::new(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5)).normalize();
+                let n = u.cross(&v);
+                let g0 = u;
+                let g1 = (u * -delta.cos() + v * delta.sin()).normalize();
+                let h = 3e-9;
+                let q = (v + n * h).normalize();
+                let exact = (q - v * q.dot(&v) - u * q.dot(&u)).norm(); // its out-of-plane part
+                let got = cone_distance(&[g0, g1], &q);
+                assert!(got >= exact * (1.0 - 1e-3), "δ = {delta:e}: distance {got:e} below the true {exact:e}");
+            }
+        }
     }
 }
