@@ -8,7 +8,7 @@ use gaitmap::model::{shape::Shape, AdhesionModel, Params, Problem};
 
 fn bench_maps(c: &mut Criterion) {
     let contacts = Shape::parse("data/part.csv").unwrap().sample(400, 7.0).unwrap();
-    let backends: [(&str, &dyn Backend, u64); 2] = [("cpu", &Cpu, 1 << 16), ("reference", &Reference, 1 << 8)];
+    let backends: [(&str, &dyn Backend, u64); 2] = [("cpu", &Cpu::new(), 1 << 16), ("reference", &Reference, 1 << 8)];
     for (label, pull_off) in [("no adhesion", 0.0), ("adhesion", 1.5)] {
         let params = Params { mu: 0.3, pull_off, adhesion_model: AdhesionModel::Exact, wext: [0.0; 3], radius: 7.0 };
         let problem = Problem::new(&contacts, params);

@@ -1,6 +1,7 @@
 // Map kernels: one thread fills one u32 word (32 consecutive bits) of a tile of M_k or D_k, and
 // a second word of "unsure" flags that the CPU resolves with the reference. Shared pieces:
-// shared/u64.wgsl, shared/certify.wgsl (prepended when the module is built).
+// the generated constants (src/backend/shared.rs), shared/u64.wgsl, shared/certify.wgsl
+// (prepended when the module is built).
 
 struct Params {
     n: u32,
@@ -35,7 +36,7 @@ struct Contact {
 @group(0) @binding(6) var<storage, read_write> out_unsure: array<u32>;
 
 fn c(i: u32, j: u32) -> vec2<u32> {
-    return binom[i * 5u + j];
+    return binom[i * (MAX_K + 1u) + j];
 }
 
 fn compatible(i: u32, j: u32) -> bool {
@@ -43,7 +44,7 @@ fn compatible(i: u32, j: u32) -> bool {
 }
 
 // The ascending k-tuple of colex rank r (into t[0..k)).
-var<private> t: array<u32, 4>;
+var<private> t: array<u32, MAX_K>;
 fn unrank(r_in: vec2<u32>, k: u32) {
     var r = r_in;
     var hi = prm.n;
@@ -111,10 +112,10 @@ fn equilibrium_of(count: u32) -> u32 {
 }
 
 fn thread_word(gid: vec3<u32>) -> u32 {
-    return gid.y * prm.dispatch_x * 64u + gid.x;
+    return gid.y * prm.dispatch_x * WORKGROUP + gid.x;
 }
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(WORKGROUP)
 fn equilibrium(@builtin(global_invocation_id) gid: vec3<u32>) {
     let w = thread_word(gid);
     if (w >= prm.words) { return; }
@@ -142,7 +143,7 @@ fn equilibrium(@builtin(global_invocation_id) gid: vec3<u32>) {
     out_unsure[w] = unsure;
 }
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(WORKGROUP)
 fn regrasp(@builtin(global_invocation_id) gid: vec3<u32>) {
     let w = thread_word(gid);
     if (w >= prm.words) { return; }

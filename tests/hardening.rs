@@ -498,7 +498,8 @@ fn maps_reopen_and_agree_across_the_documented_length_range() {
             Params { mu: 0.3, pull_off: 0.0, adhesion_model: Default::default(), wext: [0.0; 3], radius: 5.0 * scale };
         let req = Request { contacts: &contacts, params, fingers: 3, shape: None };
         let path = dir.path().join(format!("{scale}.gmap"));
-        generate(&req, &Cpu, &Output::new(&path, &[], false).unwrap(), &|_| {}, &AtomicBool::new(false)).unwrap();
+        generate(&req, &Cpu::new(), &Output::new(&path, &[], false).unwrap(), &|_| {}, &AtomicBool::new(false))
+            .unwrap();
         let file = MapFile::open(&path, true).unwrap();
         let words: Vec<Vec<u32>> = file.entries().iter().map(|e| file.map(e.id).unwrap().words.to_vec()).collect();
         files.push(words);

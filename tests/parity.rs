@@ -122,7 +122,45 @@ pub(crate) fn gpu() -> Option<gaitmap::backend::Gpu> {
     }
 }
 
-parity!(cpu, gaitmap::backend::Cpu);
+parity!(cpu, gaitmap::backend::Cpu::new());
+
+/// The fast path does the work: on the bundled part the backend certifies at least 99 % of
+/// the tuples of every map itself (a certificate that always says "unsure" would pass every
+/// parity test, handing all work to the reference).
+pub(crate) fn certifies_almost_every_tuple(backend: &dyn Backend) {
+    use gaitmap::generate::{drive, total_bits};
+    use gaitmap::index::{MapId, TileIter};
+    let contacts = Shape::parse("data/part.csv").unwrap().sample(90, 7.0).unwrap();
+    for (fpo, wext) in [(0.0, [0.0; 3]), (1.5, [0.0; 3]), (0.0, [0.0, -1.0, 0.0])] {
+        let problem = Problem::new(&contacts, params(0.3, fpo, wext, 7.0));
+        let filler = backend.prepare(&problem).unwrap();
+        let stop = std::sync::atomic::AtomicBool::new(false);
+        for id in MapId::all_for(3) {
+            let tiles = TileIter::new(0..id.word_count(90).unwrap(), backend.tile_words());
+            drive(filler.as_ref(), id, tiles, &stop, |_, _| Ok(std::ops::ControlFlow::Continue(()))).unwrap();
+        }
+        let unsure = filler.report().unwrap()["unsure"].as_u64().unwrap();
+        let bits = total_bits(90, 3);
+        assert!(unsure * 100 <= bits, "{}: {unsure} of {bits} tuples left to the reference", backend.name());
+        assert!(fpo == 0.0 || unsure > 0, "no tuple was ever unsure: is the count wired?");
+    }
+}
+
+#[test]
+fn cpu_certifies_almost_every_tuple() {
+    certifies_almost_every_tuple(&gaitmap::backend::Cpu::new());
+}
+
+/// The certificate band is what makes the fast path exact: without it the adversarial inputs
+/// (exact zeros, repeated normals, µ = 0) get wrong bits.
+#[test]
+fn a_band_of_zero_breaks_parity() {
+    let zero = gaitmap::backend::Cpu::with_band(0.0);
+    let result = std::panic::catch_unwind(|| adversarial_inputs(&zero));
+    let msg = result.expect_err("a zero band gave the reference's bits on every adversarial input");
+    let msg = msg.downcast_ref::<String>().expect("a formatted panic");
+    assert!(msg.contains("differs at word"), "{msg}");
+}
 
 /// Maps past 2³² bits: tiles far into M3 and D3 of N = 4096 (1.1·10¹⁰ and 3.4·10¹⁰ bits), where
 /// ranks need 64 bits, equal the CPU backend's.
@@ -130,7 +168,7 @@ pub(crate) fn beyond_32_bits(backend: &dyn Backend) {
     use gaitmap::index::MapId;
     let contacts = Shape::parse("ellipse:50,35").unwrap().sample(4096, 7.0).unwrap();
     let problem = Problem::new(&contacts, params(0.3, 1.0, [0.0; 3], 7.0));
-    let (a, b) = (backend.prepare(&problem).unwrap(), gaitmap::backend::Cpu.prepare(&problem).unwrap());
+    let (a, b) = (backend.prepare(&problem).unwrap(), gaitmap::backend::Cpu::new().prepare(&problem).unwrap());
     for id in [MapId::m(3), MapId::d(3)] {
         let words = id.word_count(4096).unwrap();
         assert!(words * 32 > 1 << 33);
@@ -145,6 +183,12 @@ pub(crate) fn beyond_32_bits(backend: &dyn Backend) {
 }
 
 mod gpu {
+    #[test]
+    fn certifies_almost_every_tuple() {
+        if let Some(g) = super::gpu() {
+            super::certifies_almost_every_tuple(&g);
+        }
+    }
     #[test]
     fn beyond_32_bits() {
         if let Some(g) = super::gpu() {
@@ -163,4 +207,29 @@ mod gpu {
             super::adversarial_inputs(&g);
         }
     }
+}
+
+/// Without an adapter the GPU tests fail when GAITMAP_REQUIRE_GPU is set (as in CI), and
+/// otherwise pass with a visible skip line — checked by running one of them again with the
+/// Vulkan drivers hidden.
+#[test]
+fn gpu_tests_fail_without_an_adapter_only_when_required() {
+    let run = |require: bool| {
+        let mut c = std::process::Command::new(std::env::current_exe().unwrap());
+        c.args(["parity::gpu::certifies_almost_every_tuple", "--exact", "--nocapture"])
+            .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+            .env("VK_DRIVER_FILES", "/nonexistent/icd.json");
+        if require {
+            c.env("GAITMAP_REQUIRE_GPU", "1");
+        } else {
+            c.env_remove("GAITMAP_REQUIRE_GPU");
+        }
+        c.output().unwrap()
+    };
+    let required = run(true);
+    assert!(!required.status.success(), "a required GPU test passed without an adapter");
+    let optional = run(false);
+    let err = String::from_utf8_lossy(&optional.stderr);
+    assert!(optional.status.success(), "{err}");
+    assert!(err.contains("SKIPPING GPU TEST"), "no skip line: {err}");
 }

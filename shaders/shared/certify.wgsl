@@ -1,16 +1,14 @@
-// Certificates of docs/BACKENDS.md, the same tables as the CPU backend (src/backend/cpu/tables.rs):
+// Certificates of docs/BACKENDS.md, the same tables as the CPU backend (src/backend/tables.rs):
 // triple determinants D(a,b,c) for a<b<c in lexicographic order, then B(a,b) = D(g_a, g_b, b̂)
 // for a<b; a certificate holds when its positive entries are all > band and its negative ones
 // all < -band, or the reverse. Results: 0 non-member, 1 member, 2 unsure (the CPU decides).
 
-const MAX_GENS: u32 = 8u;
-const MAX_VALUES: u32 = 84u;
-const CERT_WORDS: u32 = 9u;
-const OPPOSITE: f32 = -0.9999;
+// MAX_GENS, MAX_PAIRS, MAX_VALUES, CERT_WORDS and OPPOSITE come from the generated prelude
+// (src/backend/shared.rs).
 
-var<private> gens: array<vec3<f32>, 8>;
-var<private> vals: array<f32, 84>;
-var<private> dots: array<f32, 28>;
+var<private> gens: array<vec3<f32>, MAX_GENS>;
+var<private> vals: array<f32, MAX_VALUES>;
+var<private> dots: array<f32, MAX_PAIRS>;
 
 // Fill vals (triples, and B values scaled by bscale when cone) and dots for gens[0..m).
 fn fill_values(m: u32, cone: bool, bhat: vec3<f32>, bscale: f32) {

@@ -7,8 +7,9 @@
 //! i is read back and resolved (two sets of buffers), so memory on both sides stays at two
 //! sub-tiles whatever the map size.
 
+use super::shared::{BAND, CERT_WORDS, WORKGROUP};
 use super::tables::Tables;
-use super::{Backend, Filler, Reference};
+use super::{Backend, Filler};
 use crate::index::{ones, Binomials, MapId, MapKind, MAX_K};
 use crate::model::{decide, AdhesionModel, Problem};
 use crate::{Error, Result};
@@ -16,18 +17,20 @@ use std::sync::{Arc, Mutex};
 use std::time::Instant;
 use wgpu::util::DeviceExt;
 
-/// The shader source: shared pieces first, then the map kernels.
-pub const SHADER: &str = concat!(
-    include_str!("../../shaders/shared/u64.wgsl"),
-    include_str!("../../shaders/shared/certify.wgsl"),
-    include_str!("../../shaders/maps.wgsl")
-);
+/// The shader source: the constants shared with Rust, the shared pieces, then the map
+/// kernels.
+pub fn shader_source() -> String {
+    [
+        &super::shared::wgsl_prelude(),
+        include_str!("../../shaders/shared/u64.wgsl"),
+        include_str!("../../shaders/shared/certify.wgsl"),
+        include_str!("../../shaders/maps.wgsl"),
+    ]
+    .concat()
+}
 
-/// Band of the f32 certificates (the CPU backend's, see docs/BACKENDS.md).
-const BAND: f32 = 1.0 / 131072.0;
 /// Largest sub-tile in words (further capped by the adapter's limits).
 const SUB_TILE_WORDS: u64 = 1 << 20;
-const WORKGROUP: u32 = 64;
 
 /// Where a named or automatic choice of adapter looks.
 fn instance() -> wgpu::Instance {
@@ -138,7 +141,7 @@ impl Engine {
             .on_uncaptured_error(Arc::new(move |e: wgpu::Error| sink.lock().expect("error sink").push(e.to_string())));
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("maps.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(SHADER.into()),
+            source: wgpu::ShaderSource::Wgsl(shader_source().into()),
         });
         let storage = |binding: u32, read_only: bool| wgpu::BindGroupLayoutEntry {
             binding,
@@ -499,7 +502,6 @@ impl Slot {
 
 /// Certificate tables in the shader's layout (see shaders/shared/certify.wgsl).
 fn encode(t: &Tables) -> Vec<u32> {
-    const CERT_WORDS: usize = 9;
     let entry = |pos: &[u16], neg: &[u16]| -> Vec<u32> {
         pos.iter().map(|&i| i as u32).chain(neg.iter().map(|&i| i as u32 | 0x8000)).collect()
     };
@@ -532,7 +534,7 @@ fn encode(t: &Tables) -> Vec<u32> {
 impl Filler for GpuFiller<'_> {
     fn fill(&self, id: MapId, first_word: u64, out: &mut [u32]) -> Result<()> {
         if id == MapId::m(1) {
-            return Reference.prepare(self.problem)?.fill(id, first_word, out);
+            return super::fill_singles(self.problem, first_word, out);
         }
         let start = Instant::now();
         let slots = self.slots.lock().expect("slots");
@@ -562,5 +564,51 @@ impl Filler for GpuFiller<'_> {
         v["adapter"] = format!("{} ({:?})", self.engine.info.name, self.engine.info.device_type).into();
         v["timestamps"] = self.engine.timestamps.into();
         Some(v)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Params;
+    use std::mem::offset_of;
+    use wgpu::naga;
+
+    /// The Rust `Params` and the shader's `struct Params` have the same fields at the same
+    /// offsets, read from the parsed shader.
+    #[test]
+    fn params_layout_matches_the_shader() {
+        let module = naga::front::wgsl::parse_str(&super::shader_source()).expect("shader parses");
+        let (members, span) = module
+            .types
+            .iter()
+            .find_map(|(_, t)| match &t.inner {
+                naga::TypeInner::Struct { members, span } if t.name.as_deref() == Some("Params") => {
+                    Some((members.clone(), *span))
+                }
+                _ => None,
+            })
+            .expect("struct Params in the shader");
+        let rust = [
+            ("n", offset_of!(Params, n)),
+            ("k", offset_of!(Params, k)),
+            ("words", offset_of!(Params, words)),
+            ("unloaded", offset_of!(Params, unloaded)),
+            ("start", offset_of!(Params, start)),
+            ("rho0", offset_of!(Params, rho0)),
+            ("stride", offset_of!(Params, stride)),
+            ("bits_left", offset_of!(Params, bits_left)),
+            ("exact", offset_of!(Params, exact)),
+            ("dispatch_x", offset_of!(Params, dispatch_x)),
+            ("pull_off", offset_of!(Params, pull_off)),
+            ("band", offset_of!(Params, band)),
+            ("pad0", offset_of!(Params, pad)),
+            ("pad1", offset_of!(Params, pad) + 4),
+            ("wext", offset_of!(Params, wext)),
+        ];
+        let shader: Vec<(String, usize)> =
+            members.iter().map(|m| (m.name.clone().unwrap_or_default(), m.offset as usize)).collect();
+        let rust: Vec<(String, usize)> = rust.iter().map(|(n, o)| (n.to_string(), *o)).collect();
+        assert_eq!(shader, rust);
+        assert_eq!(span as usize, std::mem::size_of::<Params>());
     }
 }

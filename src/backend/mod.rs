@@ -4,11 +4,12 @@
 mod cpu;
 mod gpu;
 mod reference;
+mod shared;
 mod tables;
 mod walk;
 
 pub use cpu::Cpu;
-pub use gpu::{adapters, Gpu, SHADER};
+pub use gpu::{adapters, shader_source, Gpu};
 pub use reference::Reference;
 pub use walk::{walk_equilibrium, walk_regrasp};
 
@@ -61,6 +62,11 @@ pub(crate) fn compat_matrix(problem: &Problem) -> (Vec<u32>, usize) {
     (compat, stride)
 }
 
+/// M_1 for the fast backends: N bits, where the reference is as fast as anything.
+pub(crate) fn fill_singles(problem: &Problem, first_word: u64, out: &mut [u32]) -> Result<()> {
+    Reference.prepare(problem)?.fill(MapId::m(1), first_word, out)
+}
+
 /// The backends this build can offer, by `--backend` name.
 ///
 /// `adapter` picks a GPU adapter by name (`--adapter`); `auto` uses a hardware GPU when there
@@ -68,13 +74,13 @@ pub(crate) fn compat_matrix(problem: &Problem) -> (Vec<u32>, usize) {
 pub fn select(name: &str, adapter: Option<&str>) -> Result<Box<dyn Backend>> {
     match name {
         "reference" => Ok(Box::new(Reference)),
-        "cpu" => Ok(Box::new(Cpu)),
+        "cpu" => Ok(Box::new(Cpu::new())),
         "gpu" => Ok(Box::new(Gpu::open(adapter, false)?)),
         // A software Vulkan device is slower than the SIMD path: auto takes hardware only.
-        "auto" if adapter.is_none() && !gpu::hardware_may_exist() => Ok(Box::new(Cpu)),
+        "auto" if adapter.is_none() && !gpu::hardware_may_exist() => Ok(Box::new(Cpu::new())),
         "auto" => match Gpu::open(adapter, adapter.is_none()) {
             Ok(gpu) => Ok(Box::new(gpu)),
-            Err(_) if adapter.is_none() => Ok(Box::new(Cpu)),
+            Err(_) if adapter.is_none() => Ok(Box::new(Cpu::new())),
             Err(e) => Err(e),
         },
         other => Err(Error::param("--backend", format!("'{other}' (expected auto, gpu, cpu or reference)"))),

@@ -99,9 +99,10 @@ impl Tables {
         for (pi, &[p, q]) in pairs.iter().enumerate() {
             let (p, q) = (p as usize, q as usize);
             let others: Vec<Entry> = (0..m).filter(|&x| x != p && x != q).map(|x| side(p, q, x)).collect();
-            if !others.is_empty() {
-                hull_outside.push((pi, Cert::new(&others)));
-            }
+            // With no other generators (m = 2, one contact) the certificate is the not-opposite
+            // check alone: the segment between two unit vectors with g_p·g_q > OPPOSITE passes
+            // at least √((1 + OPPOSITE)/2) ≈ 0.007 from the origin.
+            hull_outside.push((pi, Cert::new(&others)));
             let mut with_b = others;
             with_b.push((bp(p, q), -1.0));
             cone_outside.push(Cert::new(&with_b));

@@ -74,7 +74,7 @@ impl<'a> OnDemandMaps<'a> {
     /// Maps of `problem` for up to `fingers` fingers, computed by the CPU backend as needed.
     pub fn new(problem: &'a Problem, fingers: usize) -> Result<Self> {
         Ok(OnDemandMaps {
-            filler: Cpu.prepare(problem)?,
+            filler: Cpu::new().prepare(problem)?,
             binomials: Binomials::new(problem.n()),
             n: problem.n(),
             fingers: fingers.min(MAX_K),

@@ -21,22 +21,7 @@ pub(super) type Lanes = [f32; L];
 pub(super) type V3 = [Lanes; 3];
 /// A 3-vector per lane, borrowed from the per-contact arrays.
 pub(super) type V3Ref<'a> = [&'a Lanes; 3];
-/// Room for every value of m ≤ 8 generators: C(8,3) triples + C(8,2) pairs.
-pub(super) const MAX_VALUES: usize = 56 + 28;
-
-/// Certificates need every value at least this far from zero (2⁻¹⁷ ≈ 7.6e-6).
-///
-/// Inputs are unit vectors rounded from f64 (error ≤ 2⁻²⁴ per component); a determinant of
-/// three of them, computed in f32 as a cross product (exact f64 cross rounded to f32, or f32
-/// products) and a dot product, is off from the exact determinant of the f64 vectors by at most
-/// about 1.3e-6 (3·√3·2⁻²⁴ from the inputs plus ≤ 12 roundings of terms ≤ 1). The band keeps a
-/// factor of five on top; `tests/parity.rs` compares every word on adversarial inputs.
-pub(super) const BAND: f32 = 1.0 / 131072.0;
-
-/// Pairs at least this close to opposite are not trusted as hull separators: the segment
-/// between them would pass within 0.7% of the origin and the margin would not bound the
-/// distance well above the reference's tolerance.
-pub(super) const OPPOSITE: f32 = -0.9999;
+pub(super) use crate::backend::shared::{BAND, MAX_VALUES, OPPOSITE};
 
 /// Generators fixed for a row, and the values among them that every lane shares.
 pub(super) struct RowGens {
@@ -154,9 +139,9 @@ pub(super) fn values(
 }
 
 /// Per lane, whether the certificate holds (0 or 1), OR-ed into `hit`: all `pos` values
-/// > BAND and all `neg` values < −BAND, or the reverse.
+/// > `band` and all `neg` values < −`band`, or the reverse.
 #[inline(always)]
-fn same_sign(vals: &[Lanes], cert: &Cert, hit: &mut [u32; L]) {
+fn same_sign(vals: &[Lanes], cert: &Cert, band: f32, hit: &mut [u32; L]) {
     let (mut pos_lo, mut pos_hi) = ([f32::INFINITY; L], [f32::NEG_INFINITY; L]);
     let (mut neg_lo, mut neg_hi) = ([f32::INFINITY; L], [f32::NEG_INFINITY; L]);
     for &i in &cert.pos {
@@ -174,8 +159,8 @@ fn same_sign(vals: &[Lanes], cert: &Cert, hit: &mut [u32; L]) {
         }
     }
     for l in 0..L {
-        let up = (pos_lo[l] > BAND) & (neg_hi[l] < -BAND);
-        let down = (pos_hi[l] < -BAND) & (neg_lo[l] > BAND);
+        let up = (pos_lo[l] > band) & (neg_hi[l] < -band);
+        let down = (pos_hi[l] < -band) & (neg_lo[l] > band);
         hit[l] |= (up | down) as u32;
     }
 }
@@ -193,18 +178,18 @@ fn to_mask(hit: &[u32; L]) -> u32 {
 /// (`cone` false, target b = 0) or the cone test. Non-member certificates are tried first
 /// (most tuples are not grasps); a phase stops as soon as every lane of `todo` is decided.
 #[multiversion(targets("x86_64+avx512f+avx512bw+avx512vl+avx2+fma", "x86_64+avx2+fma", "aarch64+neon"))]
-pub(super) fn certify(t: &Tables, vals: &[Lanes], dots: &[Lanes], cone: bool, todo: u32) -> (u32, u32) {
+pub(super) fn certify(t: &Tables, vals: &[Lanes], dots: &[Lanes], cone: bool, band: f32, todo: u32) -> (u32, u32) {
     let mut outside = [0u32; L];
     let mut out_mask = 0;
     if cone {
         for cert in &t.cone_outside {
-            same_sign(vals, cert, &mut outside);
+            same_sign(vals, cert, band, &mut outside);
         }
         out_mask = to_mask(&outside);
     } else {
         for (pair, cert) in &t.hull_outside {
             let mut hit = [0u32; L];
-            same_sign(vals, cert, &mut hit);
+            same_sign(vals, cert, band, &mut hit);
             let d = &dots[*pair];
             for l in 0..L {
                 outside[l] |= hit[l] & (d[l] > OPPOSITE) as u32;
@@ -219,7 +204,7 @@ pub(super) fn certify(t: &Tables, vals: &[Lanes], dots: &[Lanes], cone: bool, to
     let mut inside = [0u32; L];
     let member = if cone { &t.cone_member } else { &t.hull_member };
     for (i, cert) in member.iter().enumerate() {
-        same_sign(vals, cert, &mut inside);
+        same_sign(vals, cert, band, &mut inside);
         if i % 4 == 3 && to_mask(&inside) & rest == rest {
             break;
         }

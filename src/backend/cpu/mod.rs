@@ -21,9 +21,32 @@ use crate::model::{decide, Problem};
 use crate::Result;
 use lanes::{certify, values, LaneGens, Lanes, RowGens, V3Ref, L, MAX_VALUES, V3};
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// f32 SIMD (AVX-512 / AVX2 / NEON by run-time dispatch) on all cores.
-pub struct Cpu;
+#[derive(Clone, Copy, Debug)]
+pub struct Cpu {
+    band: f32,
+}
+
+impl Cpu {
+    /// The backend with the proven certificate band ([`lanes::BAND`]).
+    pub const fn new() -> Cpu {
+        Cpu { band: lanes::BAND }
+    }
+
+    /// The backend with certificates that trust values down to `band` instead. Below the
+    /// proven bound the maps are wrong; tests use this to show that the band matters.
+    pub const fn with_band(band: f32) -> Cpu {
+        Cpu { band }
+    }
+}
+
+impl Default for Cpu {
+    fn default() -> Cpu {
+        Cpu::new()
+    }
+}
 
 /// Output words per parallel chunk.
 const CHUNK_WORDS: usize = 4096;
@@ -38,7 +61,7 @@ impl Backend for Cpu {
     }
 
     fn prepare<'a>(&self, problem: &'a Problem) -> Result<Box<dyn Filler + 'a>> {
-        Ok(Box::new(CpuFiller::new(problem)))
+        Ok(Box::new(CpuFiller::new(problem, self.band)))
     }
 }
 
@@ -72,10 +95,13 @@ struct CpuFiller<'a> {
     compat: Vec<u32>,
     stride: usize,
     tables: Vec<Tables>,
+    band: f32,
+    /// Lanes the certificates left to the reference, for `report`.
+    unsure: AtomicU64,
 }
 
 impl<'a> CpuFiller<'a> {
-    fn new(problem: &'a Problem) -> Self {
+    fn new(problem: &'a Problem, band: f32) -> Self {
         let n = problem.n();
         let padded = n.div_ceil(L) * L;
         let pick =
@@ -97,6 +123,8 @@ impl<'a> CpuFiller<'a> {
             compat,
             stride,
             tables,
+            band,
+            unsure: AtomicU64::new(0),
         }
     }
 
@@ -189,9 +217,10 @@ impl<'a> CpuFiller<'a> {
         };
         let todo = feasible & !zero;
         values(tables, gens, Some(&lane), bhat.as_ref(), vals, dots);
-        let (inside, outside) = certify(tables, vals, dots, bhat.is_some(), todo);
+        let (inside, outside) = certify(tables, vals, dots, bhat.is_some(), self.band, todo);
         let mut bits = inside & todo;
         let unsure = feasible & !((inside | outside) & todo);
+        self.count_unsure(unsure);
         let mut tuple = [0u32; MAX_K];
         tuple[1..=row.len()].copy_from_slice(row);
         for l in ones(unsure) {
@@ -201,6 +230,12 @@ impl<'a> CpuFiller<'a> {
             }
         }
         bits
+    }
+
+    fn count_unsure(&self, lanes: u32) {
+        if lanes != 0 {
+            self.unsure.fetch_add(lanes.count_ones() as u64, Ordering::Relaxed);
+        }
     }
 
     /// b̂_M per lane and the lanes where b_M counts as zero, with the reference's exact f64
@@ -282,9 +317,10 @@ impl<'a> CpuFiller<'a> {
         let (bhat, zero) = self.regrasp_targets(rest, b0);
         let todo = feasible & !zero;
         values(tables, gens, None, Some(&bhat), &mut scratch.vals, &mut []);
-        let (inside, outside) = certify(tables, &scratch.vals, &[], true, todo);
+        let (inside, outside) = certify(tables, &scratch.vals, &[], true, self.band, todo);
         let mut bits = (inside & todo) | (feasible & zero);
         let unsure = todo & !(inside | outside);
+        self.count_unsure(unsure);
         for l in ones(unsure) {
             if decide::resists_pull_off(p, rest, (b0 + l as usize) as u32) {
                 bits |= 1 << l;
@@ -376,8 +412,7 @@ fn or_bits(out: &mut [u32], pos: i64, mask: u32) {
 impl Filler for CpuFiller<'_> {
     fn fill(&self, id: MapId, first_word: u64, out: &mut [u32]) -> Result<()> {
         if id == MapId::m(1) {
-            // N bits: the reference is as fast as anything here.
-            return super::Reference.prepare(self.problem)?.fill(id, first_word, out);
+            return super::fill_singles(self.problem, first_word, out);
         }
         out.par_chunks_mut(CHUNK_WORDS).enumerate().for_each(|(c, words)| {
             let start = (first_word + (c * CHUNK_WORDS) as u64) * 32;
@@ -387,5 +422,9 @@ impl Filler for CpuFiller<'_> {
             }
         });
         Ok(())
+    }
+
+    fn report(&self) -> Option<serde_json::Value> {
+        Some(serde_json::json!({ "unsure": self.unsure.load(Ordering::Relaxed) }))
     }
 }
