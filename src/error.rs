@@ -57,6 +57,15 @@ pub enum Error {
         /// Why it cannot run.
         msg: String,
     },
+    /// The planner found no plan. `exhausted`: it stopped at its expansion or memory budget, so
+    /// a plan may still exist; otherwise it explored every state it could reach.
+    #[error("{msg}")]
+    Search {
+        /// Whether a budget stopped the search (rather than the open list emptying).
+        exhausted: bool,
+        /// What happened and what to try.
+        msg: String,
+    },
     /// The user interrupted a long job; nothing was left half-written.
     #[error("interrupted; no output was written")]
     Interrupted,

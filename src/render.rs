@@ -121,7 +121,7 @@ pub fn plan_frames(
     plan: &crate::plan::Plan,
     radius: f64,
 ) -> Vec<(String, RgbImage)> {
-    use crate::plan::Kinematics;
+    use crate::plan::{Action, Kinematics};
     let kin = Kinematics::new(contacts, radius);
     let o = contacts.centroid();
     let outline: Vec<crate::model::Vec2> = contacts.contacts.iter().map(|c| c.p - o).collect();
@@ -157,16 +157,16 @@ pub fn plan_frames(
             *slot = st.contacts.iter().find(|c| c.finger == f).map(|c| c.index);
         }
         let theta = st.theta_deg.to_radians();
-        let last_of_run = st.action == "roll" && plan.steps.get(k + 1).is_none_or(|n| n.action != "roll");
-        if st.action != "roll" || last_of_run {
-            let what = match st.action.as_str() {
-                "roll" => "rolled".to_string(),
+        let last_of_run = st.action == Action::Roll && plan.steps.get(k + 1).is_none_or(|n| n.action != Action::Roll);
+        if st.action != Action::Roll || last_of_run {
+            let what = match st.action {
+                Action::Roll => "rolled".to_string(),
                 a => format!("{a} finger {}", st.finger.unwrap_or(0)),
             };
             let title = format!("{}: {what}, theta = {:.1}", k + 1, st.theta_deg);
-            let acting = if st.action == "place" { st.finger } else { None };
+            let acting = if st.action == Action::Place { st.finger } else { None };
             let mut img = draw(&title, &at, theta, acting);
-            if st.action == "remove" {
+            if st.action == Action::Remove {
                 // Show where the finger lifted off, hollow.
                 if let Some(f) = st.finger {
                     let before = plan.steps[..k].iter().rev().find_map(|s| s.contacts.iter().find(|c| c.finger == f));

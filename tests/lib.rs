@@ -3,6 +3,7 @@
 mod common;
 
 mod cli;
+mod cli_plan;
 mod cli_util;
 mod hardening;
 mod oracle;

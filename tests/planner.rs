@@ -3,15 +3,19 @@
 use gaitmap::backend::Reference;
 use gaitmap::generate::{generate, Request};
 use gaitmap::model::{shape::Shape, AdhesionModel, ContactSet, Params, Problem};
-use gaitmap::plan::{plan, validate, FileMaps, Kinematics, OnDemandMaps, Plan, PlanRequest};
+use gaitmap::plan::{
+    plan, validate, Action, FileMaps, Kinematics, OnDemandMaps, Plan, PlanRequest, DEFAULT_MAX_MEMORY,
+};
 use gaitmap::store::{MapFile, Output};
-use std::sync::atomic::AtomicBool;
+use gaitmap::Error;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
 
 fn params(mu: f64, pull_off: f64) -> Params {
     Params { mu, pull_off, adhesion_model: AdhesionModel::Exact, wext: [0.0; 3], radius: 7.0 }
 }
 
-fn request(rotate: f64, heuristic: bool) -> PlanRequest {
+fn request(rotate: f64, heuristic: bool) -> PlanRequest<'static> {
     PlanRequest {
         rotate_deg: rotate,
         fingers: 3,
@@ -19,7 +23,9 @@ fn request(rotate: f64, heuristic: bool) -> PlanRequest {
         seeds: 16,
         heuristic,
         max_expansions: 2_000_000,
+        max_memory: DEFAULT_MAX_MEMORY,
         weight: 1.0,
+        interrupt: None,
     }
 }
 
@@ -91,7 +97,7 @@ fn plans_validate_and_on_demand_equals_file() {
         );
         // A tampered plan is caught.
         let mut bad = from_file.clone();
-        if let Some(st) = bad.steps.iter_mut().find(|s| s.action == "roll") {
+        if let Some(st) = bad.steps.iter_mut().find(|s| s.action == Action::Roll) {
             st.contacts[0].index = (st.contacts[0].index + 5) % contacts.len() as u32;
             assert!(!validate(&bad, &kin, &maps).is_empty(), "case {i}: tampering unnoticed");
         }
@@ -112,5 +118,172 @@ fn adhesion_never_needs_more_regrasps() {
                 without.totals.regrasps
             );
         }
+    }
+}
+
+/// The bundled part at N = 72, µ = 0.3: a 400° plan needs re-grasps and has slipping rolls.
+fn part_problem() -> (ContactSet, Params) {
+    (Shape::parse("data/part.csv").unwrap().sample(72, 7.0).unwrap(), params(0.3, 0.0))
+}
+
+fn plan_part(req: &PlanRequest) -> gaitmap::Result<Plan> {
+    let (contacts, p) = part_problem();
+    let problem = Problem::new(&contacts, p);
+    let maps = OnDemandMaps::new(&problem, 3).unwrap();
+    plan(&Kinematics::new(&contacts, p.radius), &maps, req)
+}
+
+/// The search's message when it fails: budget exhausted (`true`) or no plan exists.
+fn search_error(r: gaitmap::Result<Plan>) -> (bool, String) {
+    match r {
+        Err(Error::Search { exhausted, msg }) => {
+            assert!(!msg.contains("invalid"), "{msg}");
+            (exhausted, msg)
+        }
+        other => panic!("expected a search error, got {other:?}"),
+    }
+}
+
+#[test]
+fn budgets_stop_the_search_with_their_own_error() {
+    let full = plan_part(&request(400.0, true)).unwrap();
+    let used = full.search["memory_bytes"].as_u64().unwrap() as usize;
+    let expansions = full.search["expansions"].as_u64().unwrap() as usize;
+    assert!(used > 1 << 20, "the case should need more than a MiB: {used}");
+    // The memory estimate is what the budget is checked against: twice of it suffices, half not.
+    assert_eq!(plan_part(&PlanRequest { max_memory: 2 * used, ..request(400.0, true) }).unwrap().steps, full.steps);
+    let (exhausted, msg) = search_error(plan_part(&PlanRequest { max_memory: used / 2, ..request(400.0, true) }));
+    assert!(exhausted && msg.contains("--max-memory") && msg.contains("--weight"), "{msg}");
+    let few = PlanRequest { max_expansions: expansions / 2, ..request(400.0, true) };
+    let (exhausted, msg) = search_error(plan_part(&few));
+    assert!(exhausted && msg.contains("--max-expansions") && msg.contains("--weight"), "{msg}");
+    assert!(msg.contains(&format!("after {} expansions", expansions / 2)), "{msg}");
+}
+
+#[test]
+fn an_impossible_rotation_says_no_plan_exists() {
+    // Frictionless two-finger grasps of an ellipse: only the two axis grasps balance, and
+    // neither can roll or let go, so the open list empties.
+    let contacts = Shape::parse("ellipse:45,30").unwrap().sample(60, 7.0).unwrap();
+    let p = params(0.0, 0.0);
+    let problem = Problem::new(&contacts, p);
+    let maps = OnDemandMaps::new(&problem, 2).unwrap();
+    let req = PlanRequest { fingers: 2, ..request(90.0, true) };
+    let (exhausted, msg) = search_error(plan(&Kinematics::new(&contacts, p.radius), &maps, &req));
+    assert!(!exhausted && msg.contains("no plan exists") && msg.contains("impossible"), "{msg}");
+    assert!(!msg.contains("--weight"), "raising a budget cannot help: {msg}");
+}
+
+#[test]
+fn planning_stops_promptly_when_interrupted() {
+    let flag = AtomicBool::new(true);
+    let t = Instant::now();
+    let r = plan_part(&PlanRequest { interrupt: Some(&flag), ..request(400.0, true) });
+    assert!(matches!(r, Err(Error::Interrupted)), "{r:?}");
+    assert!(t.elapsed() < Duration::from_secs(1));
+    // Mid-search: a 36000° optimal search runs far longer than the flag takes to be set.
+    let flag = AtomicBool::new(false);
+    let req = PlanRequest { interrupt: Some(&flag), max_expansions: usize::MAX, ..request(36_000.0, true) };
+    let (r, stopped_after) = std::thread::scope(|s| {
+        s.spawn(|| {
+            std::thread::sleep(Duration::from_millis(300));
+            flag.store(true, Ordering::Relaxed);
+        });
+        let r = plan_part(&req);
+        (r, t.elapsed())
+    });
+    assert!(matches!(r, Err(Error::Interrupted)), "{r:?}");
+    assert!(stopped_after < Duration::from_millis(1300), "took {stopped_after:?}");
+}
+
+#[test]
+fn bad_requests_are_refused() {
+    let refused = |req: PlanRequest, name: &str, needle: &str| match plan_part(&req) {
+        Err(Error::Param { name: n, msg }) => {
+            assert_eq!(n, name, "{msg}");
+            assert!(msg.contains(needle), "{name}: '{msg}' lacks '{needle}'");
+        }
+        other => panic!("{name} {needle}: expected a parameter error, got {other:?}"),
+    };
+    let r = || request(90.0, true);
+    refused(PlanRequest { fingers: 4, ..r() }, "--fingers", "K = 3");
+    refused(PlanRequest { fingers: 1, ..r() }, "--fingers", "2..=4");
+    for w in [0.0, -1.0, 0.5, f64::NAN, f64::INFINITY] {
+        refused(PlanRequest { weight: w, ..r() }, "--weight", "≥ 1");
+    }
+    for rot in [0.0, f64::NAN, f64::INFINITY, -1e6] {
+        refused(PlanRequest { rotate_deg: rot, ..r() }, "--rotate", "non-zero");
+    }
+    refused(PlanRequest { rotate_deg: 1e-300, start: Some(vec![0, 72]), ..r() }, "--start", "0,72");
+    refused(PlanRequest { max_expansions: 0, ..r() }, "--max-expansions", "at least 1");
+    refused(PlanRequest { max_memory: 0, ..r() }, "--max-memory", "at least 1");
+    refused(PlanRequest { start: Some(vec![3, 3]), ..r() }, "--start", "distinct");
+    refused(PlanRequest { start: Some(vec![3]), ..r() }, "--start", "2..=3");
+    refused(PlanRequest { start: Some(vec![1, 2, 3, 4]), ..r() }, "--start", "2..=3");
+    refused(PlanRequest { start: Some(vec![0, 1]), ..r() }, "--start", "not an equilibrium grasp");
+}
+
+#[test]
+fn validate_recomputes_every_claim_and_never_panics() {
+    let dir = tempfile::tempdir().unwrap();
+    let (contacts, p) = part_problem();
+    let path = dir.path().join("part.gmap");
+    let req = Request { contacts: &contacts, params: p, fingers: 3, shape: None };
+    generate(&req, &Reference, &Output::new(&path, &[], false).unwrap(), &|_| {}, &AtomicBool::new(false)).unwrap();
+    let file = MapFile::open(&path, true).unwrap();
+    let maps = FileMaps::new(&file);
+    let kin = Kinematics::new(&file.meta().contacts.to_set(), p.radius);
+    let good = plan(&kin, &maps, &request(400.0, true)).unwrap();
+    assert!(validate(&good, &kin, &maps).is_empty());
+    let roll = good.steps.iter().position(|s| s.action == Action::Roll).unwrap();
+    let slipping = good.steps.iter().position(|s| s.slip_deg.is_some_and(|d| d > 1e-3)).unwrap();
+    let place = good.steps.iter().position(|s| s.action == Action::Place).unwrap();
+    type Forge = fn(&mut Plan, usize, usize, usize);
+    let forgeries: &[(&str, Forge, &str)] = &[
+        ("false achieved_deg", |p, _, _, _| p.achieved_deg = 99999.0, "achieved_deg is 99999"),
+        ("nine fingers", |p, _, _, _| p.fingers = 9, "fingers = 9; the maps allow 1..=3"),
+        ("no slip", |p, _, s, _| p.steps[s].slip_deg = Some(0.0), "slip_deg is 0"),
+        ("slip omitted", |p, _, s, _| p.steps[s].slip_deg = None, "must state its slip_deg"),
+        (
+            "huge index",
+            |p, r, _, _| p.steps[r].contacts[0].index = 1_000_000_000,
+            "1000000000 is out of range (N = 72)",
+        ),
+        ("huge start index", |p, _, _, _| p.start[1].index = u32::MAX, "out of range"),
+        ("empty contacts", |p, r, _, _| p.steps[r].contacts.clear(), "no finger touches the object"),
+        ("empty start", |p, _, _, _| p.start.clear(), "start: no finger touches"),
+        ("wrong n", |p, _, _, _| p.n = 73, "plan is for n = 73"),
+        ("zero fingers", |p, _, _, _| p.fingers = 0, "fingers = 0"),
+        ("unknown finger", |p, r, _, _| p.steps[r].contacts[0].finger = 7, "finger 7 is not one of"),
+        ("finger twice", |p, r, _, _| p.steps[r].contacts[1].finger = p.steps[r].contacts[0].finger, "once each"),
+        (
+            "contact twice",
+            |p, r, _, _| p.steps[r].contacts[1].index = p.steps[r].contacts[0].index,
+            "two fingers touch",
+        ),
+        ("placed by nobody", |p, _, _, pl| p.steps[pl].finger = None, "place names no finger"),
+        ("roll by one", |p, r, _, _| p.steps[r].finger = Some(1), "a roll moves every finger"),
+        ("one-finger roll", |p, _, _, _| p.start.truncate(1), "rolling needs at least two fingers"),
+        ("roll by three", |p, r, _, _| p.steps[r].contacts[0].index += 3, "same ±1"),
+        ("second finger off", |p, r, _, _| p.steps[r].contacts[1].index += 1, "every finger moving by"),
+        ("false theta", |p, r, _, _| p.steps[r].theta_deg += 1.0, "theta_deg is"),
+        ("false cost", |p, r, _, _| p.steps[r].cost *= 2.0, "roll cost is"),
+        ("free plan", |p, _, _, _| p.totals.cost = 0.0, "totals.cost is 0"),
+        (
+            "consistent lies",
+            |p, _, _, _| {
+                p.steps.iter_mut().for_each(|s| s.cost = 0.0);
+                p.totals.cost = 0.0;
+            },
+            "the replayed steps cost",
+        ),
+        ("miscounted", |p, _, _, _| p.totals.rolls += 1, "totals say"),
+        ("short", |p, _, _, _| p.rotate_deg = 100_000.0, "short of 100000°"),
+    ];
+    for (what, forge, needle) in forgeries {
+        let mut bad = good.clone();
+        forge(&mut bad, roll, slipping, place);
+        let errs = validate(&bad, &kin, &maps);
+        assert!(errs.iter().any(|e| e.contains(needle)), "{what}: no problem mentions '{needle}': {errs:?}");
     }
 }

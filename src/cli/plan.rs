@@ -1,16 +1,17 @@
 //! `gaitmap plan` and `gaitmap validate-plan`.
 
 use gaitmap::model::{AdhesionModel, Params, Problem};
-use gaitmap::plan::{self, FileMaps, Kinematics, MapSource, OnDemandMaps, Plan, PlanRequest};
+use gaitmap::plan::{self, format_deg, Action, FileMaps, Kinematics, MapSource, OnDemandMaps, Plan, PlanRequest};
 use gaitmap::store::MapFile;
 use gaitmap::{Error, Result};
+use std::io::Write;
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub(crate) struct Args {
     /// Map file to plan over (omit with --on-demand).
     file: Option<PathBuf>,
-    /// Rotation to achieve, degrees (negative: clockwise).
+    /// Rotation to achieve, degrees (negative: clockwise; non-zero, at most ±36000).
     #[arg(long, allow_negative_numbers = true)]
     rotate: f64,
     /// Initial grasp: contact indices of fingers 1, 2[, 3]; omitted, the planner picks the best.
@@ -22,12 +23,16 @@ pub(crate) struct Args {
     /// Candidate starts for the multi-source search (the grasps that roll furthest; 0 = all).
     #[arg(long, default_value_t = 64)]
     seeds: usize,
-    /// Heuristic weight (1: optimal plans; e.g. 1.5: faster, at most 1.5× costlier).
+    /// Heuristic weight ≥ 1 (1: optimal plans; e.g. 1.5: faster, at most 1.5× costlier).
     #[arg(long, default_value_t = 1.0)]
     weight: f64,
     /// Give up after this many search expansions.
     #[arg(long, default_value_t = 3_000_000)]
     max_expansions: usize,
+    /// Give up before the search holds more memory than this: bytes, or a number with K, M, G
+    /// or T (powers of 1024), e.g. 500M, 2G.
+    #[arg(long, default_value = "4G", value_parser = parse_size)]
+    max_memory: usize,
     /// Print the plan as JSON.
     #[arg(long)]
     json: bool,
@@ -100,14 +105,7 @@ pub(crate) fn run(a: Args) -> Result<()> {
     if let Some(out) = &output {
         super::write(out, json.as_bytes())?;
     }
-    if a.json {
-        println!("{json}");
-    } else {
-        print_plan(&plan);
-        if !extra.is_empty() {
-            println!("{extra}");
-        }
-    }
+    // Files first, so that a closed or full stdout leaves them complete.
     if let Some(dir) = &a.render {
         std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
         let frames = gaitmap::render::plan_frames(&contacts, &plan, radius);
@@ -121,10 +119,19 @@ pub(crate) fn run(a: Args) -> Result<()> {
         }
         eprintln!("wrote {} key-step pictures and sheet.png to {}", frames.len(), dir.display());
     }
-    Ok(())
+    if a.json {
+        super::print(&format!("{json}\n"))
+    } else {
+        let mut text = Vec::new();
+        print_plan(&mut text, &plan).expect("writing to memory does not fail");
+        if !extra.is_empty() {
+            text.extend_from_slice(format!("{extra}\n").as_bytes());
+        }
+        super::print(&String::from_utf8(text).expect("the plan text is UTF-8"))
+    }
 }
 
-fn request(a: &Args, fingers: usize) -> PlanRequest {
+fn request(a: &Args, fingers: usize) -> PlanRequest<'static> {
     PlanRequest {
         rotate_deg: a.rotate,
         fingers,
@@ -132,54 +139,93 @@ fn request(a: &Args, fingers: usize) -> PlanRequest {
         seeds: a.seeds,
         heuristic: true,
         max_expansions: a.max_expansions,
+        max_memory: a.max_memory,
         weight: a.weight,
+        interrupt: Some(&super::INTERRUPTED),
     }
 }
 
-fn print_plan(p: &Plan) {
+/// A size in bytes: "1000000", "500M", "2G", "1.5GiB" (K, M, G, T are powers of 1024).
+fn parse_size(text: &str) -> std::result::Result<usize, String> {
+    let bad = || format!("'{text}' is not a size (give bytes, or e.g. 500M, 2G)");
+    let t = text.trim();
+    let t = t.strip_suffix("iB").or_else(|| t.strip_suffix('B')).unwrap_or(t);
+    let (number, unit) = match t.char_indices().last() {
+        Some((i, c)) if c.is_ascii_alphabetic() => {
+            let shift = match c.to_ascii_uppercase() {
+                'K' => 10,
+                'M' => 20,
+                'G' => 30,
+                'T' => 40,
+                _ => return Err(bad()),
+            };
+            (&t[..i], (1u64 << shift) as f64)
+        }
+        _ => (t, 1.0),
+    };
+    let bytes = number.trim().parse::<f64>().map_err(|_| bad())? * unit;
+    if !(bytes >= 1.0 && bytes < usize::MAX as f64) {
+        return Err(format!("'{text}' must be at least 1 byte and fit this machine's address space"));
+    }
+    Ok(bytes as usize)
+}
+
+/// `x` with `decimals` decimals, never "-0.00".
+fn fixed(x: f64, decimals: usize) -> String {
+    let s = format!("{x:.decimals$}");
+    match s.strip_prefix('-') {
+        Some(magnitude) if magnitude.bytes().all(|b| b == b'0' || b == b'.') => magnitude.to_string(),
+        _ => s,
+    }
+}
+
+fn print_plan(out: &mut dyn Write, p: &Plan) -> std::io::Result<()> {
     let start: Vec<String> = p.start.iter().map(|c| format!("finger {} at {}", c.finger, c.index)).collect();
-    println!(
-        "rotate {}° (reached {:.2}°) over N = {} with {} fingers; start: {}",
-        p.rotate_deg,
-        p.achieved_deg,
+    writeln!(
+        out,
+        "rotate {}° (reached {}°) over N = {} with {} fingers; start: {}",
+        format_deg(p.rotate_deg),
+        fixed(p.achieved_deg, 2),
         p.n,
         p.fingers,
         start.join(", ")
-    );
+    )?;
     let mut k = 0;
     while k < p.steps.len() {
         let st = &p.steps[k];
-        if st.action == "roll" {
+        if st.action == Action::Roll {
             let mut end = k;
-            while end + 1 < p.steps.len() && p.steps[end + 1].action == "roll" {
+            while end + 1 < p.steps.len() && p.steps[end + 1].action == Action::Roll {
                 end += 1;
             }
             let cost: f64 = p.steps[k..=end].iter().map(|s| s.cost).sum();
             let slip = p.steps[k..=end].iter().filter_map(|s| s.slip_deg).fold(0.0, f64::max);
             let at: Vec<String> = p.steps[end].contacts.iter().map(|c| format!("{}@{}", c.finger, c.index)).collect();
-            println!(
-                "  roll ×{:<3} to θ = {:>8.2}°  cost {:>8.2}  max slip {:.3}°  [{}]",
+            writeln!(
+                out,
+                "  roll ×{:<3} to θ = {:>8}°  cost {:>8}  max slip {}°  [{}]",
                 end - k + 1,
-                p.steps[end].theta_deg,
-                cost,
-                slip,
+                fixed(p.steps[end].theta_deg, 2),
+                fixed(cost, 2),
+                fixed(slip, 3),
                 at.join(" ")
-            );
+            )?;
             k = end + 1;
         } else {
             let at: Vec<String> = st.contacts.iter().map(|c| format!("{}@{}", c.finger, c.index)).collect();
-            println!(
-                "  {:<6} finger {}   θ = {:>8.2}°  cost {:>8.2}  [{}]",
+            writeln!(
+                out,
+                "  {:<6} finger {}   θ = {:>8}°  cost {:>8}  [{}]",
                 st.action,
                 st.finger.unwrap_or(0),
-                st.theta_deg,
-                st.cost,
+                fixed(st.theta_deg, 2),
+                fixed(st.cost, 2),
                 at.join(" ")
-            );
+            )?;
             k += 1;
         }
     }
-    println!("totals: {} re-grasps, {} rolls, cost {:.2}", p.totals.regrasps, p.totals.rolls, p.totals.cost);
+    writeln!(out, "totals: {} re-grasps, {} rolls, cost {}", p.totals.regrasps, p.totals.rolls, fixed(p.totals.cost, 2))
 }
 
 #[derive(clap::Args)]
@@ -206,14 +252,13 @@ pub(crate) fn validate(a: ValidateArgs) -> Result<()> {
     let maps = FileMaps::new(&file);
     let errs = plan::validate(&plan, &kin, &maps as &dyn MapSource);
     if errs.is_empty() {
-        println!(
-            "valid: {} steps, {} re-grasps, {:.2}° against {}",
+        super::print(&format!(
+            "valid: {} steps, {} re-grasps, {}° against {}\n",
             plan.steps.len(),
             plan.totals.regrasps,
-            plan.achieved_deg,
+            fixed(plan.achieved_deg, 2),
             a.file.display()
-        );
-        Ok(())
+        ))
     } else {
         for e in &errs {
             eprintln!("  {e}");

@@ -20,11 +20,54 @@ mod source;
 mod validate;
 
 pub use kinematics::{rot as rotate, Kinematics};
-pub use search::{plan, PlanRequest};
+pub use search::{plan, PlanRequest, DEFAULT_MAX_MEMORY, MAX_ROTATE_DEG};
 pub use source::{FileMaps, MapSource, OnDemandMaps};
 pub use validate::validate;
 
 use serde::{Deserialize, Serialize};
+
+/// What a step does; serialised as "roll", "place" or "remove".
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Action {
+    /// Every contacting finger moves one sample the same way.
+    Roll,
+    /// A free finger touches a contact.
+    Place,
+    /// A finger lifts off.
+    Remove,
+}
+
+impl std::fmt::Display for Action {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        // `pad` so that width and alignment flags apply.
+        f.pad(match self {
+            Action::Roll => "roll",
+            Action::Place => "place",
+            Action::Remove => "remove",
+        })
+    }
+}
+
+/// Degrees for messages: at most 6 significant digits, never "-0" (`--rotate 1e-300` must not
+/// print 300 digits).
+pub fn format_deg(deg: f64) -> String {
+    if deg == 0.0 || !deg.is_finite() {
+        return format!("{}", if deg == 0.0 { 0.0 } else { deg });
+    }
+    let magnitude = deg.abs().log10().floor();
+    if (-4.0..6.0).contains(&magnitude) {
+        let decimals = (5.0 - magnitude).max(0.0) as usize;
+        let s = format!("{deg:.decimals$}");
+        let s = if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.') } else { &s };
+        s.to_string()
+    } else {
+        let s = format!("{deg:.5e}");
+        let (mantissa, exp) = s.split_once('e').expect("{:e} has an exponent");
+        let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
+        format!("{mantissa}e{exp}")
+    }
+}
 
 /// A finger in contact: its label (1-based) and contact index.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -38,8 +81,8 @@ pub struct FingerContact {
 /// One action of a plan.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Step {
-    /// "roll", "place" or "remove".
-    pub action: String,
+    /// What the step does.
+    pub action: Action,
     /// The acting finger (place and remove).
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub finger: Option<usize>,

@@ -8,24 +8,41 @@
 //! paper, a finger is placed only when the grasp cannot roll further towards the goal, and only
 //! where the new grasp (or the grasp left after removing one finger) can roll on towards it;
 //! plans are optimal among plans that follow these rules (with `weight` 1).
+//!
+//! The search is bounded by expansions and by memory: before any of its tables grows, the bytes
+//! it would then hold (node table, open list, best-g table, memos, the map source's cache) are
+//! compared with `max_memory`. Running out of either budget is [`Error::Search`] with
+//! `exhausted: true` (a plan may exist; a larger `weight` finds one with less search); an empty
+//! open list is `exhausted: false` (no plan exists from these starts under these rules).
 
 use super::kinematics::{rot, Kinematics};
-use super::{FingerContact, MapSource, Plan, Step, Totals};
+use super::{format_deg, Action, FingerContact, MapSource, Plan, Step, Totals};
 use crate::model::Vec2;
 use crate::{Error, Result};
 use rstar::RTree;
 use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashMap};
+use std::mem::size_of;
+use std::sync::atomic::{AtomicBool, Ordering as AtomicOrdering};
 use std::time::Instant;
 
 /// Most fingers the planner handles.
 const MAX_FINGERS: usize = 4;
 
+/// Largest |rotation| accepted, degrees (100 turns): far beyond any plan the budgets allow, so
+/// a larger value is a typo (or radians mistaken for degrees: no bound can catch those).
+pub const MAX_ROTATE_DEG: f64 = 36_000.0;
+
+/// Default memory budget of the search, bytes (4 GiB: well under a 16–24 GB machine's RAM; the
+/// optimal search over an N = 1500 file uses about 1 KB per expansion).
+pub const DEFAULT_MAX_MEMORY: usize = 4 << 30;
+
 /// What to plan.
-pub struct PlanRequest {
-    /// Rotation to achieve, degrees (sign = direction, counter-clockwise positive).
+pub struct PlanRequest<'a> {
+    /// Rotation to achieve, degrees (sign = direction, counter-clockwise positive); finite,
+    /// non-zero, |rotate_deg| ≤ [`MAX_ROTATE_DEG`].
     pub rotate_deg: f64,
-    /// Number of fingers F.
+    /// Number of fingers F: 2..=4 and at most the maps' K.
     pub fingers: usize,
     /// The initial grasp (contacts of fingers 1, 2, ...); `None` lets the planner choose.
     pub start: Option<Vec<u32>>,
@@ -33,11 +50,69 @@ pub struct PlanRequest {
     pub seeds: usize,
     /// Use the heuristic (false: plain Dijkstra, for tests).
     pub heuristic: bool,
-    /// Give up after this many expansions.
+    /// Give up after this many expansions (≥ 1).
     pub max_expansions: usize,
+    /// Give up before the search's tables would hold more than this many bytes (≥ 1).
+    pub max_memory: usize,
     /// Heuristic weight w ≥ 1: f = g + w·h. 1 gives optimal plans; larger values search less
     /// and return plans at most w times costlier than optimal.
     pub weight: f64,
+    /// Polled once per expansion and per seed grasp: when set, planning stops with
+    /// [`Error::Interrupted`] (the CLI passes its Ctrl-C flag).
+    pub interrupt: Option<&'a AtomicBool>,
+}
+
+impl PlanRequest<'_> {
+    fn interrupted(&self) -> bool {
+        self.interrupt.is_some_and(|f| f.load(AtomicOrdering::Relaxed))
+    }
+
+    /// Every parameter in range, against maps of `n` contacts and up to `k` fingers.
+    fn check(&self, n: usize, k: usize) -> Result<()> {
+        let f = self.fingers;
+        if !(2..=MAX_FINGERS).contains(&f) {
+            return Err(Error::param("--fingers", format!("{f} (the planner handles 2..={MAX_FINGERS})")));
+        }
+        if f > k {
+            return Err(Error::param(
+                "--fingers",
+                format!("{f}, but the maps go up to K = {k} fingers (generate them with --fingers {f})"),
+            ));
+        }
+        let r = self.rotate_deg;
+        if !(r.is_finite() && r != 0.0 && r.abs() <= MAX_ROTATE_DEG) {
+            return Err(Error::param(
+                "--rotate",
+                format!("{} (give a non-zero number of degrees within ±{MAX_ROTATE_DEG})", format_deg(r)),
+            ));
+        }
+        if !(self.weight.is_finite() && self.weight >= 1.0) {
+            return Err(Error::param("--weight", format!("{} (must be a finite number ≥ 1)", self.weight)));
+        }
+        if self.max_expansions == 0 {
+            return Err(Error::param("--max-expansions", "0 (must be at least 1)"));
+        }
+        if self.max_memory == 0 {
+            return Err(Error::param("--max-memory", "0 (must be at least 1 byte)"));
+        }
+        if let Some(st) = &self.start {
+            let mut t = st.clone();
+            t.sort_unstable();
+            t.dedup();
+            if st.len() < 2 || st.len() > f || t.len() != st.len() || st.iter().any(|&i| i as usize >= n) {
+                return Err(Error::param(
+                    "--start",
+                    format!("{}: give 2..={f} distinct contact indices below {n}", list(st)),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Indices as the user types them: "3,17,40".
+fn list(indices: &[u32]) -> String {
+    indices.iter().map(u32::to_string).collect::<Vec<_>>().join(",")
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -101,15 +176,83 @@ struct Search<'a> {
     best: HashMap<Key, f64>,
     open: BinaryHeap<Entry>,
     useful_memo: std::cell::RefCell<HashMap<[u32; MAX_FINGERS], bool>>,
+    max_memory: usize,
+    /// Heap bytes of the steps' contact lists (the tables count only their inline parts).
+    step_bytes: usize,
+    /// Set when a table would have grown past `max_memory`; the search then stops.
+    out_of_memory: bool,
+    /// The furthest rotation towards the goal of any expanded state, radians.
+    furthest: f64,
 }
 
-impl Search<'_> {
+/// Bytes of a hash table of `capacity` entries of `entry` bytes: buckets at load ≤ 7/8, one
+/// control byte each.
+fn table_bytes(capacity: usize, entry: usize) -> usize {
+    capacity * 8 / 7 * (entry + 1)
+}
+
+/// The capacity a container of `len` items and `capacity` would have after one more insertion
+/// (`grow`), or now.
+fn grown(len: usize, capacity: usize, grow: bool) -> usize {
+    if grow && len >= capacity {
+        (2 * capacity).max(4)
+    } else {
+        capacity
+    }
+}
+
+impl<'a> Search<'a> {
+    fn new(kin: &'a Kinematics, maps: &'a dyn MapSource, req: &PlanRequest<'_>) -> Self {
+        let tree = RTree::bulk_load(
+            kin.q.iter().enumerate().map(|(i, q)| rstar::primitives::GeomWithData::new([q.x, q.y], i as u32)).collect(),
+        );
+        Search {
+            kin,
+            maps,
+            fingers: req.fingers,
+            goal: req.rotate_deg.abs().to_radians(),
+            sign: if req.rotate_deg < 0.0 { -1.0 } else { 1.0 },
+            lambda: if req.heuristic { kin.cost_per_radian() * req.weight } else { 0.0 },
+            quantum: kin.merge_turn().max(1e-9),
+            tree,
+            nodes: Vec::new(),
+            best: HashMap::new(),
+            open: BinaryHeap::new(),
+            useful_memo: Default::default(),
+            max_memory: req.max_memory,
+            step_bytes: 0,
+            out_of_memory: false,
+            furthest: 0.0,
+        }
+    }
+
     fn h(&self, theta: f64) -> f64 {
         self.lambda * (self.goal - self.sign * theta).max(0.0)
     }
 
     fn contacts(key: &Key, fingers: usize) -> Vec<(usize, u32)> {
         (0..fingers).filter_map(|f| if let Slot::Contact(i) = key.slots[f] { Some((f, i)) } else { None }).collect()
+    }
+
+    /// Bytes the search holds: every table by its capacity (what is allocated), as it would be
+    /// after one more insertion into each if `grow`.
+    fn memory(&self, grow: bool) -> usize {
+        let (nodes, open, best) = (&self.nodes, &self.open, &self.best);
+        let memo = self.useful_memo.borrow();
+        grown(nodes.len(), nodes.capacity(), grow) * size_of::<Node>()
+            + grown(open.len(), open.capacity(), grow) * size_of::<Entry>()
+            + table_bytes(grown(best.len(), best.capacity(), grow), size_of::<(Key, f64)>())
+            + table_bytes(memo.capacity(), size_of::<([u32; MAX_FINGERS], bool)>())
+            + self.step_bytes
+            + self.maps.memory_bytes()
+    }
+
+    /// Whether one more state fits the memory budget; once it does not, the search stops.
+    fn room(&mut self) -> bool {
+        if !self.out_of_memory && self.memory(true) > self.max_memory {
+            self.out_of_memory = true;
+        }
+        !self.out_of_memory
     }
 
     fn push(
@@ -122,10 +265,12 @@ impl Search<'_> {
         step: Option<Step>,
     ) {
         let key = Key { slots, theta: (theta / self.quantum).round() as i64 };
-        if self.best.get(&key).is_some_and(|&b| b <= g + 1e-12) {
+        if self.best.get(&key).is_some_and(|&b| b <= g + 1e-12) || !self.room() {
             return;
         }
         self.best.insert(key, g);
+        // Each contact list is its own allocation: its capacity plus the allocator's header.
+        self.step_bytes += step.as_ref().map_or(0, |s| s.contacts.capacity() * size_of::<FingerContact>() + 16);
         let node = self.nodes.len();
         self.nodes.push(Node { key, parks, theta, g, parent, step });
         self.open.push(Entry { f: g + self.h(theta), g, node, places: false });
@@ -143,71 +288,171 @@ impl Search<'_> {
             .collect()
     }
 
-    fn expand(&mut self, n: usize) {
-        let Node { key, parks, theta, g, .. } = self.nodes[n].clone();
-        let touching = Self::contacts(&key, self.fingers);
-        let idx: Vec<u32> = touching.iter().map(|c| c.1).collect();
-        let sorted = |mut v: Vec<u32>| {
-            v.sort_unstable();
-            v
+    /// One state for each start grasp, fingers 1, 2, ... on its contacts, the others at home.
+    fn seed(&mut self, starts: &[Vec<u32>]) {
+        let fingers = self.fingers;
+        for st in starts {
+            let mut slots = [Slot::Home; MAX_FINGERS];
+            for (f, &i) in st.iter().enumerate() {
+                slots[f] = Slot::Contact(i);
+            }
+            let parks = std::array::from_fn(|f| if f < fingers { self.kin.home(f, fingers) } else { Vec2::zeros() });
+            self.push(None, slots, parks, 0.0, 0.0, None);
+        }
+    }
+
+    /// The A* loop: the goal node and the number of expansions, or why there is none.
+    fn run(&mut self, req: &PlanRequest<'_>, start: &StartInfo) -> Result<(usize, usize)> {
+        let mut expansions = 0;
+        loop {
+            if self.out_of_memory {
+                let what = format!("--max-memory {}", format_bytes(self.max_memory));
+                return Err(self.exhausted(&what, expansions, req));
+            }
+            let Some(e) = self.open.pop() else {
+                return Err(self.impossible(req, start));
+            };
+            let node = &self.nodes[e.node];
+            if !e.places && self.best.get(&node.key).is_some_and(|&b| b < node.g - 1e-12) {
+                continue; // superseded
+            }
+            if !e.places && self.sign * node.theta >= self.goal - 1e-9 {
+                return Ok((e.node, expansions));
+            }
+            if req.interrupted() {
+                return Err(Error::Interrupted);
+            }
+            if expansions == req.max_expansions {
+                return Err(self.exhausted(&format!("--max-expansions {}", req.max_expansions), expansions, req));
+            }
+            expansions += 1;
+            self.furthest = self.furthest.max(self.sign * node.theta);
+            if e.places {
+                self.expand_places(e.node);
+            } else {
+                self.expand(e.node);
+            }
+        }
+    }
+
+    /// The search stopped at a budget: a plan may exist.
+    fn exhausted(&self, budget: &str, expansions: usize, req: &PlanRequest<'_>) -> Error {
+        Error::Search {
+            exhausted: true,
+            msg: format!(
+                "no plan found within {budget}: stopped after {expansions} expansions holding {} states \
+                 (~{}), having turned the object {}° of {}°; a plan may still exist: try --weight 1.5 \
+                 (or more: less search, plans at most that many times costlier), or raise \
+                 --max-expansions / --max-memory",
+                self.nodes.len(),
+                format_bytes(self.memory(false)),
+                format_deg(self.sign * self.furthest.to_degrees()),
+                format_deg(req.rotate_deg),
+            ),
+        }
+    }
+
+    /// The open list emptied: every state reachable from the starts was expanded.
+    fn impossible(&self, req: &PlanRequest<'_>, start: &StartInfo) -> Error {
+        let from = match &req.start {
+            Some(st) => format!("the start {}", list(st)),
+            None => format!("these {} start grasps", start.seeded),
         };
+        let more = if req.start.is_none() && start.seeded < start.candidates {
+            format!(" (--seeds 0 searches from all {} start grasps)", start.candidates)
+        } else {
+            String::new()
+        };
+        Error::Search {
+            exhausted: false,
+            msg: format!(
+                "no plan exists: a rotation of {}° is impossible from {from} under the search rules \
+                 (every reachable state was explored; the furthest the object turned is {}°){more}",
+                format_deg(req.rotate_deg),
+                format_deg(self.sign * self.furthest.to_degrees()),
+            ),
+        }
+    }
+
+    fn expand(&mut self, n: usize) {
+        let key = self.nodes[n].key;
+        let touching = Self::contacts(&key, self.fingers);
         // Can the grasp still roll towards the goal? Fingers are placed only when it cannot
         // (the paper's strategy: re-grasp when rolling reaches a limit of the map).
         let mut blocked = true;
         if touching.len() >= 2 {
-            for d in [1, -1] {
-                let (dt, slip, cost, next) = self.kin.roll(&idx, d, theta);
-                if self.maps.equilibrium(&sorted(next.clone())) {
-                    if self.sign * dt > 0.0 {
-                        blocked = false;
-                    }
-                    let mut slots = key.slots;
-                    for ((f, _), j) in touching.iter().zip(&next) {
-                        slots[*f] = Slot::Contact(*j);
-                    }
-                    let step = Step {
-                        action: "roll".into(),
-                        finger: None,
-                        contacts: self.listing(&slots),
-                        theta_deg: (theta + dt).to_degrees(),
-                        cost,
-                        slip_deg: Some(slip.to_degrees()),
-                    };
-                    self.push(Some(n), slots, parks, theta + dt, g + cost, Some(step));
-                }
-            }
-            for &(f, i) in &touching {
-                let rest = sorted(idx.iter().copied().filter(|&j| j != i).collect());
-                if self.maps.regrasp(&rest, i) {
-                    let mut slots = key.slots;
-                    slots[f] = Slot::Lifted(i, key.theta);
-                    let mut parks = parks;
-                    parks[f] = self.kin.lifted(i, theta);
-                    let step = Step {
-                        action: "remove".into(),
-                        finger: Some(f + 1),
-                        contacts: self.listing(&slots),
-                        theta_deg: theta.to_degrees(),
-                        cost: self.kin.radius,
-                        slip_deg: None,
-                    };
-                    self.push(Some(n), slots, parks, theta, g + self.kin.radius, Some(step));
-                }
-            }
+            blocked = !self.expand_rolls(n, &touching);
+            self.expand_removes(n, &touching);
         }
         if blocked && touching.len() < self.maps.fingers() && touching.len() < self.fingers {
-            let lb = (0..self.fingers)
-                .filter(|&f| !matches!(key.slots[f], Slot::Contact(_)))
-                .map(|f| {
-                    let p = rot(parks[f], -theta);
-                    self.tree
-                        .nearest_neighbor(&[p.x, p.y])
-                        .map_or(0.0, |q| ((q.geom()[0] - p.x).powi(2) + (q.geom()[1] - p.y).powi(2)).sqrt())
-                })
-                .fold(f64::INFINITY, f64::min);
-            if lb.is_finite() {
-                self.open.push(Entry { f: g + lb + self.h(theta), g, node: n, places: true });
+            self.push_place_cursor(n);
+        }
+    }
+
+    /// Push both rolls of node `n` that stay in M_k; whether one turns towards the goal.
+    fn expand_rolls(&mut self, n: usize, touching: &[(usize, u32)]) -> bool {
+        let Node { key, parks, theta, g, .. } = self.nodes[n];
+        let idx: Vec<u32> = touching.iter().map(|c| c.1).collect();
+        let mut onward = false;
+        for d in [1, -1] {
+            let (dt, slip, cost, next) = self.kin.roll(&idx, d, theta);
+            if self.maps.equilibrium(&sorted(next.clone())) {
+                onward |= self.sign * dt > 0.0;
+                let mut slots = key.slots;
+                for ((f, _), j) in touching.iter().zip(&next) {
+                    slots[*f] = Slot::Contact(*j);
+                }
+                let step = Step {
+                    action: Action::Roll,
+                    finger: None,
+                    contacts: self.listing(&slots),
+                    theta_deg: (theta + dt).to_degrees(),
+                    cost,
+                    slip_deg: Some(slip.to_degrees()),
+                };
+                self.push(Some(n), slots, parks, theta + dt, g + cost, Some(step));
             }
+        }
+        onward
+    }
+
+    /// Push every removal of node `n` that D_k allows.
+    fn expand_removes(&mut self, n: usize, touching: &[(usize, u32)]) {
+        let Node { key, parks, theta, g, .. } = self.nodes[n];
+        for &(f, i) in touching {
+            let rest = sorted(touching.iter().map(|c| c.1).filter(|&j| j != i).collect());
+            if self.maps.regrasp(&rest, i) {
+                let mut slots = key.slots;
+                slots[f] = Slot::Lifted(i, key.theta);
+                let mut parks = parks;
+                parks[f] = self.kin.lifted(i, theta);
+                let step = Step {
+                    action: Action::Remove,
+                    finger: Some(f + 1),
+                    contacts: self.listing(&slots),
+                    theta_deg: theta.to_degrees(),
+                    cost: self.kin.radius,
+                    slip_deg: None,
+                };
+                self.push(Some(n), slots, parks, theta, g + self.kin.radius, Some(step));
+            }
+        }
+    }
+
+    /// Defer node `n`'s placements behind a cursor keyed by a lower bound of the cheapest one.
+    fn push_place_cursor(&mut self, n: usize) {
+        let Node { key, parks, theta, g, .. } = self.nodes[n];
+        let lb = (0..self.fingers)
+            .filter(|&f| !matches!(key.slots[f], Slot::Contact(_)))
+            .map(|f| {
+                let p = rot(parks[f], -theta);
+                self.tree
+                    .nearest_neighbor(&[p.x, p.y])
+                    .map_or(0.0, |q| ((q.geom()[0] - p.x).powi(2) + (q.geom()[1] - p.y).powi(2)).sqrt())
+            })
+            .fold(f64::INFINITY, f64::min);
+        if lb.is_finite() && self.room() {
+            self.open.push(Entry { f: g + lb + self.h(theta), g, node: n, places: true });
         }
     }
 
@@ -243,7 +488,7 @@ impl Search<'_> {
     }
 
     fn expand_places(&mut self, n: usize) {
-        let Node { key, parks, theta, g, .. } = self.nodes[n].clone();
+        let Node { key, parks, theta, g, .. } = self.nodes[n];
         let idx: Vec<u32> = Self::contacts(&key, self.fingers).iter().map(|c| c.1).collect();
         for f in 0..self.fingers {
             if matches!(key.slots[f], Slot::Contact(_)) {
@@ -264,7 +509,7 @@ impl Search<'_> {
                 slots[f] = Slot::Contact(j);
                 let cost = (self.kin.centre(j, theta) - from).norm();
                 let step = Step {
-                    action: "place".into(),
+                    action: Action::Place,
                     finger: Some(f + 1),
                     contacts: self.listing(&slots),
                     theta_deg: theta.to_degrees(),
@@ -275,97 +520,103 @@ impl Search<'_> {
             }
         }
     }
+
+    /// The plan ending at `goal_node`, read back along the parent links.
+    fn assemble(&self, goal_node: usize, req: &PlanRequest<'_>, expansions: usize, t0: Instant) -> Plan {
+        let mut steps = Vec::new();
+        let mut n = goal_node;
+        while let Some(p) = self.nodes[n].parent {
+            steps.push(self.nodes[n].step.clone().expect("non-root nodes have a step"));
+            n = p;
+        }
+        steps.reverse();
+        let start = self.listing(&self.nodes[n].key.slots);
+        let totals = Totals {
+            regrasps: steps.iter().filter(|st| st.action == Action::Remove).count(),
+            rolls: steps.iter().filter(|st| st.action == Action::Roll).count(),
+            // From +0.0: `Iterator::sum` of no steps is −0.0.
+            cost: steps.iter().fold(0.0, |c, st| c + st.cost),
+        };
+        Plan {
+            n: self.kin.n(),
+            fingers: self.fingers,
+            rotate_deg: req.rotate_deg,
+            achieved_deg: self.nodes[goal_node].theta.to_degrees(),
+            start,
+            steps,
+            totals,
+            search: serde_json::json!({"expansions": expansions, "states": self.nodes.len(),
+                "seconds": t0.elapsed().as_secs_f64(), "cost_per_radian_bound": self.lambda,
+                "memory_bytes": self.memory(false)}),
+        }
+    }
+}
+
+fn sorted(mut v: Vec<u32>) -> Vec<u32> {
+    v.sort_unstable();
+    v
+}
+
+/// Bytes for messages: "512 MiB", "4 GiB", "1.5 GiB".
+fn format_bytes(b: usize) -> String {
+    let units = [("GiB", 1u64 << 30), ("MiB", 1 << 20), ("KiB", 1 << 10)];
+    match units.iter().find(|u| b as u64 >= u.1) {
+        Some(&(name, size)) => {
+            let v = b as f64 / size as f64;
+            let s = format!("{v:.1}");
+            format!("{} {name}", s.trim_end_matches(".0"))
+        }
+        None => format!("{b} B"),
+    }
+}
+
+/// How the search was seeded, for the message when no plan exists.
+struct StartInfo {
+    /// Start grasps seeded.
+    seeded: usize,
+    /// Start grasps there were to choose from.
+    candidates: usize,
 }
 
 /// Plan a rotation over `maps` with the geometry `kin`.
-pub fn plan(kin: &Kinematics, maps: &dyn MapSource, req: &PlanRequest) -> Result<Plan> {
+pub fn plan(kin: &Kinematics, maps: &dyn MapSource, req: &PlanRequest<'_>) -> Result<Plan> {
     let t0 = Instant::now();
-    let fingers = req.fingers;
-    if !(2..=MAX_FINGERS).contains(&fingers) {
-        return Err(Error::param("--fingers", format!("{fingers} (the planner handles 2..={MAX_FINGERS})")));
-    }
-    if !req.rotate_deg.is_finite() {
-        return Err(Error::param("--rotate", "must be a finite number of degrees"));
-    }
-    let goal = req.rotate_deg.abs().to_radians();
+    req.check(kin.n(), maps.fingers())?;
     let sign = if req.rotate_deg < 0.0 { -1.0 } else { 1.0 };
-    let min_turn = kin.merge_turn();
-    let tree = RTree::bulk_load(
-        kin.q.iter().enumerate().map(|(i, q)| rstar::primitives::GeomWithData::new([q.x, q.y], i as u32)).collect(),
-    );
-    let mut s = Search {
-        kin,
-        maps,
-        fingers,
-        goal,
-        sign,
-        lambda: if req.heuristic { kin.cost_per_radian() * req.weight.max(1.0) } else { 0.0 },
-        quantum: min_turn.max(1e-9),
-        tree,
-        nodes: Vec::new(),
-        best: HashMap::new(),
-        open: BinaryHeap::new(),
-        useful_memo: Default::default(),
-    };
-    let starts = match &req.start {
+    let (starts, candidates) = match &req.start {
         Some(st) => {
-            let mut t = st.clone();
-            t.sort_unstable();
-            t.dedup();
-            if st.len() < 2 || st.len() > fingers || t.len() != st.len() || st.iter().any(|&i| i as usize >= kin.n()) {
+            if !maps.equilibrium(&sorted(st.clone())) {
                 return Err(Error::param(
                     "--start",
-                    format!("{st:?}: give 2..={fingers} distinct contact indices below {}", kin.n()),
+                    format!("{} is not an equilibrium grasp (not in M{})", list(st), st.len()),
                 ));
             }
-            if !maps.equilibrium(&t) {
-                return Err(Error::param(
-                    "--start",
-                    format!("{st:?} is not an equilibrium grasp (not in M{})", st.len()),
-                ));
-            }
-            vec![st.clone()]
+            (vec![st.clone()], 1)
         }
-        None => seeds(kin, maps, fingers, sign, goal, req.seeds),
+        None => seeds(kin, maps, req.fingers, sign, req.rotate_deg.abs().to_radians(), req)?,
     };
     if starts.is_empty() {
-        return Err(Error::param("--rotate", "the maps hold no two- or three-finger grasp to start from"));
+        return Err(Error::Search {
+            exhausted: false,
+            msg: "no plan exists: the maps hold no two- or three-finger grasp to start from".into(),
+        });
     }
-    for st in &starts {
-        let mut slots = [Slot::Home; MAX_FINGERS];
-        for (f, &i) in st.iter().enumerate() {
-            slots[f] = Slot::Contact(i);
-        }
-        let parks = std::array::from_fn(|f| if f < fingers { kin.home(f, fingers) } else { Vec2::zeros() });
-        s.push(None, slots, parks, 0.0, 0.0, None);
-    }
-    let mut expansions = 0;
-    while let Some(e) = s.open.pop() {
-        let node = &s.nodes[e.node];
-        if !e.places && s.best.get(&node.key).is_some_and(|&b| b < node.g - 1e-12) {
-            continue; // superseded
-        }
-        if !e.places && s.sign * node.theta >= goal - 1e-9 {
-            return Ok(assemble(&s, e.node, req, expansions, t0));
-        }
-        expansions += 1;
-        if expansions > req.max_expansions {
-            return Err(Error::param("--rotate", format!("no plan found within {} expansions", req.max_expansions)));
-        }
-        if e.places {
-            s.expand_places(e.node);
-        } else {
-            s.expand(e.node);
-        }
-    }
-    Err(Error::param(
-        "--rotate",
-        format!("no plan reaches {}°: the maps allow no such rotation from these starts", req.rotate_deg),
-    ))
+    let mut s = Search::new(kin, maps, req);
+    s.seed(&starts);
+    let (goal, expansions) = s.run(req, &StartInfo { seeded: starts.len(), candidates })?;
+    Ok(s.assemble(goal, req, expansions, t0))
 }
 
-/// The `count` M2 (and M3) grasps that roll furthest in the goal direction without a re-grasp.
-fn seeds(kin: &Kinematics, maps: &dyn MapSource, fingers: usize, sign: f64, goal: f64, count: usize) -> Vec<Vec<u32>> {
+/// The `req.seeds` M2 (and M3) grasps that roll furthest in the goal direction without a
+/// re-grasp, and how many there were.
+fn seeds(
+    kin: &Kinematics,
+    maps: &dyn MapSource,
+    fingers: usize,
+    sign: f64,
+    goal: f64,
+    req: &PlanRequest<'_>,
+) -> Result<(Vec<Vec<u32>>, usize)> {
     let n = kin.n() as u32;
     let mut scored: Vec<(f64, Vec<u32>)> = Vec::new();
     let reach = |start: &[u32]| -> f64 {
@@ -374,9 +625,7 @@ fn seeds(kin: &Kinematics, maps: &dyn MapSource, fingers: usize, sign: f64, goal
             let (mut cur, mut theta) = (start.to_vec(), 0.0);
             for _ in 0..n {
                 let (dt, _, _, next) = kin.roll(&cur, d, 0.0);
-                let mut t = next.clone();
-                t.sort_unstable();
-                if !maps.equilibrium(&t) {
+                if !maps.equilibrium(&sorted(next.clone())) {
                     break;
                 }
                 theta += dt;
@@ -393,6 +642,9 @@ fn seeds(kin: &Kinematics, maps: &dyn MapSource, fingers: usize, sign: f64, goal
     let stride = (n as usize).div_ceil(1000).max(1);
     for j in (1..n).step_by(stride) {
         for i in (0..j).step_by(stride) {
+            if req.interrupted() {
+                return Err(Error::Interrupted);
+            }
             if maps.equilibrium(&[i, j]) {
                 scored.push((reach(&[i, j]), vec![i, j]));
             }
@@ -401,6 +653,9 @@ fn seeds(kin: &Kinematics, maps: &dyn MapSource, fingers: usize, sign: f64, goal
     if scored.is_empty() && fingers >= 3 && maps.fingers() >= 3 {
         for k in (2..n).step_by(stride) {
             for j in (1..k).step_by(stride) {
+                if req.interrupted() {
+                    return Err(Error::Interrupted);
+                }
                 for i in (0..j).step_by(stride) {
                     if maps.equilibrium(&[i, j, k]) {
                         scored.push((reach(&[i, j, k]), vec![i, j, k]));
@@ -410,33 +665,7 @@ fn seeds(kin: &Kinematics, maps: &dyn MapSource, fingers: usize, sign: f64, goal
         }
     }
     scored.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
-    let keep = if count == 0 { scored.len() } else { count };
-    scored.into_iter().take(keep).map(|s| s.1).collect()
-}
-
-fn assemble(s: &Search<'_>, goal_node: usize, req: &PlanRequest, expansions: usize, t0: Instant) -> Plan {
-    let mut steps = Vec::new();
-    let mut n = goal_node;
-    while let Some(p) = s.nodes[n].parent {
-        steps.push(s.nodes[n].step.clone().expect("non-root nodes have a step"));
-        n = p;
-    }
-    steps.reverse();
-    let start = s.listing(&s.nodes[n].key.slots);
-    let totals = Totals {
-        regrasps: steps.iter().filter(|st| st.action == "remove").count(),
-        rolls: steps.iter().filter(|st| st.action == "roll").count(),
-        cost: steps.iter().map(|st| st.cost).sum(),
-    };
-    Plan {
-        n: s.kin.n(),
-        fingers: s.fingers,
-        rotate_deg: req.rotate_deg,
-        achieved_deg: s.nodes[goal_node].theta.to_degrees(),
-        start,
-        steps,
-        totals,
-        search: serde_json::json!({"expansions": expansions, "states": s.nodes.len(), "seconds": t0.elapsed().as_secs_f64(),
-            "cost_per_radian_bound": s.lambda}),
-    }
+    let candidates = scored.len();
+    let keep = if req.seeds == 0 { candidates } else { req.seeds };
+    Ok((scored.into_iter().take(keep).map(|s| s.1).collect(), candidates))
 }

@@ -20,6 +20,10 @@ pub trait MapSource {
     fn equilibrium(&self, tuple: &[u32]) -> bool;
     /// Is (R, ρ) in D_k (k = |R| + 1)?
     fn regrasp(&self, rest: &[u32], removed: u32) -> bool;
+    /// Heap bytes the source holds (a cache), counted against the planner's memory budget.
+    fn memory_bytes(&self) -> usize {
+        0
+    }
 }
 
 /// Maps read from a file, zero-copy.
@@ -112,5 +116,9 @@ impl MapSource for OnDemandMaps<'_> {
     fn regrasp(&self, rest: &[u32], removed: u32) -> bool {
         let k = rest.len() + 1;
         (2..=self.fingers).contains(&k) && self.bit(MapId::d(k), self.binomials.regrasp_bit(rest, removed))
+    }
+    fn memory_bytes(&self) -> usize {
+        // Buckets at load ≤ 7/8, one control byte each.
+        self.cache.borrow().capacity() * 8 / 7 * (std::mem::size_of::<((MapId, u64), u32)>() + 1)
     }
 }
