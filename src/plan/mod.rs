@@ -125,7 +125,7 @@ pub struct Plan {
     pub steps: Vec<Step>,
     /// Totals.
     pub totals: Totals,
-    /// Search statistics (states expanded, seconds); not part of the plan proper.
+    /// Search statistics (expansions, states, seconds, memory_bytes); not part of the plan proper.
     #[serde(default)]
     pub search: serde_json::Value,
 }

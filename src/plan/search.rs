@@ -33,8 +33,8 @@ const MAX_FINGERS: usize = 4;
 /// a larger value is a typo (or radians mistaken for degrees: no bound can catch those).
 pub const MAX_ROTATE_DEG: f64 = 36_000.0;
 
-/// Default memory budget of the search, bytes (4 GiB: well under a 16–24 GB machine's RAM; the
-/// optimal search over an N = 1500 file uses about 1 KB per expansion).
+/// Default memory budget of the search, bytes: 4 GiB, well under a 16–24 GB machine's RAM and
+/// about 7 million states at ~550 bytes each.
 pub const DEFAULT_MAX_MEMORY: usize = 4 << 30;
 
 /// What to plan.
