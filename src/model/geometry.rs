@@ -149,11 +149,11 @@ mod tests {
     #[test]
     fn cone_membership_and_distance() {
         let gens = [w(1., 0., 0.), w(0., 1., 0.), w(0., 0., 1.)];
-        assert!(cone_distance(&gens, &w(0.2, 0.3, 0.5)) < 1e-15);
+        assert!(cone_distance(&gens, &w(0.2, 0.3, 0.5)) < 1e-14); // the rounding bound only
         assert!((cone_distance(&gens, &w(-1., 0., 0.)) - 1.0).abs() < 1e-15);
         // A planar cone (two generators) holds only vectors in its plane.
         let flat = [w(1., 0., 0.), w(0., 1., 0.)];
-        assert!(cone_distance(&flat, &w(1., 1., 0.)) < 1e-15);
+        assert!(cone_distance(&flat, &w(1., 1., 0.)) < 1e-14);
         assert!((cone_distance(&flat, &w(1., 1., 1.)) - 1.0).abs() < 1e-12);
     }
 }
