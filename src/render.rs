@@ -118,13 +118,12 @@ pub fn text(img: &mut RgbImage, x: u32, y: u32, s: &str) {
 /// every place and remove, and the end of every run of rolls).
 pub fn plan_frames(
     contacts: &crate::model::ContactSet,
+    kin: &crate::plan::Kinematics,
     plan: &crate::plan::Plan,
-    radius: f64,
 ) -> Vec<(String, RgbImage)> {
-    use crate::plan::{Action, Kinematics};
-    let kin = Kinematics::new(contacts, radius);
-    let o = contacts.centroid();
-    let outline: Vec<crate::model::Vec2> = contacts.contacts.iter().map(|c| c.p - o).collect();
+    use crate::plan::Action;
+    let radius = kin.radius;
+    let outline: Vec<crate::model::Vec2> = contacts.contacts.iter().map(|c| c.p - kin.origin).collect();
     let mut frames = Vec::new();
     let mut at: Vec<Option<u32>> = vec![None; plan.fingers + 1];
     for c in &plan.start {

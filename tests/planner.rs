@@ -85,7 +85,10 @@ fn plans_validate_and_on_demand_equals_file() {
         generate(&req, &Reference, &Output::new(&path, &[], false).unwrap(), &|_| {}, &AtomicBool::new(false)).unwrap();
         let file = MapFile::open(&path, true).unwrap();
         let maps = FileMaps::new(&file);
-        let kin = Kinematics::new(&file.meta().contacts.to_set(), p.radius);
+        // The file's stored o and L give the same kinematics as the contacts' own frame.
+        let kin = Kinematics::of_map(file.meta());
+        let own = Kinematics::new(&contacts, p.radius);
+        assert_eq!((kin.origin, kin.l, &kin.q), (own.origin, own.l, &own.q), "case {i}");
         let from_file = plan(&kin, &maps, &request(rot, true)).unwrap();
         let errs = validate(&from_file, &kin, &maps);
         assert!(errs.is_empty(), "case {i}: {errs:?}");

@@ -1,6 +1,6 @@
 //! `gaitmap plan` and `gaitmap validate-plan`.
 
-use gaitmap::model::{AdhesionModel, Params, Problem};
+use gaitmap::model::{domain, AdhesionModel, Params, Problem};
 use gaitmap::plan::{self, format_deg, Action, FileMaps, Kinematics, MapSource, OnDemandMaps, Plan, PlanRequest};
 use gaitmap::store::MapFile;
 use gaitmap::{Error, Result};
@@ -68,7 +68,7 @@ pub(crate) fn run(a: Args) -> Result<()> {
     let mut inputs = a.source.inputs();
     inputs.extend(a.file.as_deref());
     let output = a.output.as_deref().map(|p| super::output(p, &inputs)).transpose()?;
-    let (plan, contacts, radius, extra) = if a.on_demand {
+    let (plan, contacts, kin, extra) = if a.on_demand {
         let mu = a.mu.ok_or_else(|| Error::param("--mu", "required with --on-demand"))?;
         let radius = a.radius.ok_or_else(|| Error::param("--radius", "required with --on-demand"))?;
         let params = Params {
@@ -80,13 +80,15 @@ pub(crate) fn run(a: Args) -> Result<()> {
         };
         params.validate()?;
         let (contacts, _) = a.source.load(radius, None)?;
+        let (origin, l) = domain::frame(&contacts).map_err(|m| Error::param("contacts", m))?;
+        domain::check_params(&params, l)?;
         let fingers = a.fingers.unwrap_or(3);
         let problem = Problem::new(&contacts, params);
         let maps = OnDemandMaps::new(&problem, fingers)?;
-        let kin = Kinematics::new(&contacts, radius);
+        let kin = Kinematics::with_frame(&contacts, radius, origin, l);
         let plan = plan::plan(&kin, &maps, &request(&a, fingers))?;
         let words = maps.words_computed();
-        (plan, contacts, radius, format!("{words} map words computed on demand"))
+        (plan, contacts, kin, format!("{words} map words computed on demand"))
     } else {
         let path = a
             .file
@@ -94,12 +96,11 @@ pub(crate) fn run(a: Args) -> Result<()> {
             .ok_or_else(|| Error::param("FILE", "give a map file, or --on-demand with a contact set"))?;
         let file = MapFile::open(path, !a.no_verify)?;
         let meta = file.meta();
-        let contacts = meta.contacts.to_set();
-        let kin = Kinematics::new(&contacts, meta.params.radius);
+        let kin = Kinematics::of_map(meta);
         let maps = FileMaps::new(&file);
         let fingers = a.fingers.unwrap_or(meta.fingers);
         let plan = plan::plan(&kin, &maps, &request(&a, fingers))?;
-        (plan, contacts, meta.params.radius, String::new())
+        (plan, meta.contacts.to_set(), kin, String::new())
     };
     let json = serde_json::to_string_pretty(&plan).expect("serialises");
     if let Some(out) = &output {
@@ -108,7 +109,7 @@ pub(crate) fn run(a: Args) -> Result<()> {
     // Files first, so that a closed or full stdout leaves them complete.
     if let Some(dir) = &a.render {
         std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-        let frames = gaitmap::render::plan_frames(&contacts, &plan, radius);
+        let frames = gaitmap::render::plan_frames(&contacts, &kin, &plan);
         for (name, img) in
             frames.iter().chain(std::iter::once(&("sheet".to_string(), gaitmap::render::contact_sheet(&frames))))
         {
@@ -248,7 +249,7 @@ pub(crate) fn validate(a: ValidateArgs) -> Result<()> {
     })?;
     let file = MapFile::open(&a.file, !a.no_verify)?;
     let meta = file.meta();
-    let kin = Kinematics::new(&meta.contacts.to_set(), meta.params.radius);
+    let kin = Kinematics::of_map(meta);
     let maps = FileMaps::new(&file);
     let errs = plan::validate(&plan, &kin, &maps as &dyn MapSource);
     if errs.is_empty() {

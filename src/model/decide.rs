@@ -61,26 +61,44 @@ pub fn resists_pull_off(p: &Problem, rest: &[u32], removed: u32) -> bool {
 /// b_D and the scale of its zero test. The exact operation order is part of the definition:
 /// fast backends repeat it in f64 so that b = 0 is decided identically.
 pub fn regrasp_target(p: &Problem, rest: &[u32], removed: u32) -> (Wrench, f64) {
-    let f = p.params.pull_off;
-    let (own, own_scale) = match p.params.adhesion_model {
-        AdhesionModel::Exact => rest.iter().fold((Wrench::zeros(), 0.0), |(s, m), &i| {
-            let r = &p.records[i as usize];
-            (s + r.push, m + r.push_norm)
-        }),
-        AdhesionModel::Eq7 => (Wrench::zeros(), 0.0),
-    };
+    let (own, own_scale) = remaining_pulls(p, rest);
     let rho = &p.records[removed as usize];
-    (-p.wext + (rho.push + own) * f, p.wext_norm + f * (rho.push_norm + own_scale))
+    let pull = [0, 1, 2].map(|c| rho.push[c] + own[c]);
+    let (b, scale) = target(p, pull, rho.push_norm + own_scale);
+    (Wrench::from(b), scale)
+}
+
+/// What the fingers that stay pull in b_D: Σ_R G_i n_i and Σ_R |G_i n_i| under the exact
+/// model (in R's order), nothing under the paper's Eq. 7.
+pub fn remaining_pulls(p: &Problem, rest: &[u32]) -> ([f64; 3], f64) {
+    match p.params.adhesion_model {
+        AdhesionModel::Exact => rest.iter().fold(([0.0; 3], 0.0), |(s, m), &i| {
+            let r = &p.records[i as usize];
+            ([s[0] + r.push[0], s[1] + r.push[1], s[2] + r.push[2]], m + r.push_norm)
+        }),
+        AdhesionModel::Eq7 => ([0.0; 3], 0.0),
+    }
 }
 
 /// b_M = −w_ext + f_po Σ G_i n_i over the tuple (in tuple order), with its zero-test scale.
 pub fn equilibrium_target(p: &Problem, tuple: &[u32]) -> (Wrench, f64) {
-    let f = p.params.pull_off;
-    let (sum, mag) = tuple.iter().fold((Wrench::zeros(), 0.0), |(s, m), &i| {
+    let (sum, mag) = tuple.iter().fold(([0.0; 3], 0.0), |(s, m): ([f64; 3], f64), &i| {
         let r = &p.records[i as usize];
-        (s + r.push, m + r.push_norm)
+        ([s[0] + r.push[0], s[1] + r.push[1], s[2] + r.push[2]], m + r.push_norm)
     });
-    (-p.wext + sum * f, p.wext_norm + f * mag)
+    let (b, scale) = target(p, sum, mag);
+    (Wrench::from(b), scale)
+}
+
+/// The balance target b = −w_ext + f_po·s and its zero-test scale |w_ext| + f_po·m, from the
+/// sum s of the pulling fingers' push wrenches G_i n_i and the sum m of their norms: the one
+/// formula behind b_M and b_D. The CPU backend evaluates it lane by lane; `balance_target` in
+/// shaders/maps.wgsl is its f32 twin.
+#[inline(always)]
+pub fn target(p: &Problem, sum: [f64; 3], mag: f64) -> ([f64; 3], f64) {
+    let f = p.params.pull_off;
+    let w = &p.wext;
+    ([-w[0] + sum[0] * f, -w[1] + sum[1] * f, -w[2] + sum[2] * f], p.wext_norm + f * mag)
 }
 
 fn reachable_target(p: &Problem, tuple: &[u32], (b, scale): (Wrench, f64)) -> bool {
@@ -96,7 +114,13 @@ fn reachable_target(p: &Problem, tuple: &[u32], (b, scale): (Wrench, f64)) -> bo
 /// Whether a target counts as b = 0.
 #[inline]
 pub fn is_zero(b: &Wrench, scale: f64) -> bool {
-    scale == 0.0 || norm3(b) <= ZERO_TARGET_REL * scale
+    is_zero_norm(norm3(b), scale)
+}
+
+/// [`is_zero`] from |b| (by [`norm3`]'s operation order) and the scale.
+#[inline(always)]
+pub fn is_zero_norm(norm: f64, scale: f64) -> bool {
+    scale == 0.0 || norm <= ZERO_TARGET_REL * scale
 }
 
 fn generators(p: &Problem, tuple: &[u32]) -> Vec<Wrench> {

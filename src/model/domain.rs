@@ -46,8 +46,7 @@ pub fn frame(set: &ContactSet) -> Result<(super::Vec2, f64), String> {
         ));
     }
     let area = signed_area(set);
-    let origin = set.centroid();
-    let l = set.contacts.iter().map(|c| (c.p - origin).norm()).fold(0.0, f64::max);
+    let (origin, l) = set.frame();
     if !(l >= EXTENT.0 && l <= EXTENT.1) {
         return Err(format!(
             "the contour's extent L = {} is outside [{}, {}]; rescale the units",

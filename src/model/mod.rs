@@ -92,6 +92,15 @@ impl ContactSet {
         Vec2::new(cx / (3.0 * a2), cy / (3.0 * a2))
     }
 
+    /// The torque frame of SPEC §1: the area centroid o and L = max |p_i − o| (1 for a set
+    /// of coincident points, which the input domain rejects anyway). The one place both are
+    /// computed; map files store them and readers take them from there.
+    pub fn frame(&self) -> (Vec2, f64) {
+        let origin = self.centroid();
+        let l = self.contacts.iter().map(|c| (c.p - origin).norm()).fold(0.0, f64::max);
+        (origin, if l > 0.0 { l } else { 1.0 })
+    }
+
     /// Stable 64-bit content hash (xxh3) of the contact data, stored in map files so that a
     /// planner can tell which sampling a map belongs to.
     pub fn hash(&self) -> u64 {

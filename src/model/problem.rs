@@ -45,9 +45,8 @@ pub struct Problem {
 impl Problem {
     /// Build the records with o = area centroid and L = max |p_i − o| (SPEC §1).
     pub fn new(contacts: &ContactSet, params: Params) -> Self {
-        let origin = contacts.centroid();
-        let l = contacts.contacts.iter().map(|c| (c.p - origin).norm()).fold(0.0, f64::max);
-        Self::with_frame(contacts, params, origin, if l > 0.0 { l } else { 1.0 })
+        let (origin, l) = contacts.frame();
+        Self::with_frame(contacts, params, origin, l)
     }
 
     /// Build the records for an explicit torque reference `origin` and scale `l` (tests use

@@ -1,6 +1,7 @@
 //! Finger-centre kinematics and roll geometry (see the module docs of `plan`).
 
 use crate::model::{ContactSet, Vec2};
+use crate::store::Meta;
 
 /// Geometry the planner and the validator share: finger centres, roll rotations and costs.
 #[derive(Clone, Debug)]
@@ -15,6 +16,8 @@ pub struct Kinematics {
     pub perimeter: f64,
     /// Finger radius.
     pub radius: f64,
+    /// The object's rotation centre o (the area centroid), fixed in the world.
+    pub origin: Vec2,
     /// Torque scale L (max |p_i − o|).
     pub l: f64,
     /// Whether a finger can touch each contact.
@@ -28,17 +31,29 @@ pub fn rot(v: Vec2, theta: f64) -> Vec2 {
 }
 
 impl Kinematics {
-    /// Kinematics of `contacts` for fingers of radius `radius`, about the area centroid.
+    /// Kinematics of `contacts` for fingers of radius `radius`, about the contacts' own frame
+    /// (area centroid and L, [`ContactSet::frame`]).
     pub fn new(contacts: &ContactSet, radius: f64) -> Self {
-        let o = contacts.centroid();
-        let q = contacts.contacts.iter().map(|c| c.p + c.normal * radius - o).collect();
-        let l = contacts.contacts.iter().map(|c| (c.p - o).norm()).fold(0.0, f64::max);
+        let (origin, l) = contacts.frame();
+        Self::with_frame(contacts, radius, origin, l)
+    }
+
+    /// Kinematics of the contact set a map file embeds, about the o and L stored with it.
+    pub fn of_map(meta: &Meta) -> Self {
+        let [x, y] = meta.origin;
+        Self::with_frame(&meta.contacts.to_set(), meta.params.radius, Vec2::new(x, y), meta.torque_scale)
+    }
+
+    /// Kinematics about the given torque reference `origin` and scale `l`.
+    pub fn with_frame(contacts: &ContactSet, radius: f64, origin: Vec2, l: f64) -> Self {
+        let q = contacts.contacts.iter().map(|c| c.p + c.normal * radius - origin).collect();
         Kinematics {
             q,
             normal: contacts.contacts.iter().map(|c| c.normal).collect(),
             s: contacts.contacts.iter().map(|c| c.s).collect(),
             perimeter: contacts.perimeter,
             radius,
+            origin,
             l,
             reachable: contacts.contacts.iter().map(|c| c.reachable).collect(),
         }

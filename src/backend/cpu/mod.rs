@@ -243,9 +243,8 @@ impl<'a> CpuFiller<'a> {
     fn equilibrium_targets(&self, row: &[u32], b0: usize) -> (V3, u32) {
         let p = self.problem;
         let s = &self.soa;
-        let f = p.params.pull_off;
         let mut b = [[0.0f64; L]; 3];
-        let mut mag = [0.0f64; L];
+        let mut scale = [0.0f64; L];
         for l in 0..L {
             let i = b0 + l;
             let mut sum = [0.0 + s.push[0][i], 0.0 + s.push[1][i], 0.0 + s.push[2][i]];
@@ -257,12 +256,13 @@ impl<'a> CpuFiller<'a> {
                 }
                 m += rec.push_norm;
             }
+            let (bl, sl) = decide::target(p, sum, m);
             for c in 0..3 {
-                b[c][l] = -p.wext[c] + sum[c] * f;
+                b[c][l] = bl[c];
             }
-            mag[l] = m;
+            scale[l] = sl;
         }
-        finish_targets(&b, &mag, p.wext_norm, f)
+        finish_targets(&b, &scale)
     }
 
     /// Fill the chunk of D_k starting at bit `start`.
@@ -333,42 +333,32 @@ impl<'a> CpuFiller<'a> {
     fn regrasp_targets(&self, rest: &[u32], b0: usize) -> (V3, u32) {
         let p = self.problem;
         let s = &self.soa;
-        let f = p.params.pull_off;
-        let (own, own_scale) = match p.params.adhesion_model {
-            crate::model::AdhesionModel::Exact => rest.iter().fold(([0.0f64; 3], 0.0), |(mut acc, m), &i| {
-                let r = &p.records[i as usize];
-                for c in 0..3 {
-                    acc[c] += r.push[c];
-                }
-                (acc, m + r.push_norm)
-            }),
-            crate::model::AdhesionModel::Eq7 => ([0.0; 3], 0.0),
-        };
+        let (own, own_scale) = decide::remaining_pulls(p, rest);
         let mut b = [[0.0f64; L]; 3];
-        let mut mag = [0.0f64; L];
+        let mut scale = [0.0f64; L];
         for l in 0..L {
             let i = b0 + l;
+            let pull = [s.push[0][i] + own[0], s.push[1][i] + own[1], s.push[2][i] + own[2]];
+            let (bl, sl) = decide::target(p, pull, s.push_norm[i] + own_scale);
             for c in 0..3 {
-                b[c][l] = -p.wext[c] + (s.push[c][i] + own[c]) * f;
+                b[c][l] = bl[c];
             }
-            mag[l] = s.push_norm[i] + own_scale;
+            scale[l] = sl;
         }
-        finish_targets(&b, &mag, p.wext_norm, f)
+        finish_targets(&b, &scale)
     }
 }
 
 /// Normalise per-lane targets to f32 and flag the zero ones: `decide::is_zero` with `norm3`'s
 /// operation order, in straight lane loops.
-fn finish_targets(b: &[[f64; L]; 3], mag: &[f64; L], wext_norm: f64, f: f64) -> (V3, u32) {
+fn finish_targets(b: &[[f64; L]; 3], scale: &[f64; L]) -> (V3, u32) {
     let mut norm = [0.0f64; L];
-    let mut scale = [0.0f64; L];
     for l in 0..L {
         norm[l] = (b[0][l] * b[0][l] + b[1][l] * b[1][l] + b[2][l] * b[2][l]).sqrt();
-        scale[l] = wext_norm + f * mag[l];
     }
     let mut zero = 0u32;
     for l in 0..L {
-        zero |= (((scale[l] == 0.0) | (norm[l] <= decide::ZERO_TARGET_REL * scale[l])) as u32) << l;
+        zero |= (decide::is_zero_norm(norm[l], scale[l]) as u32) << l;
     }
     let mut bhat: V3 = [[0.0; L]; 3];
     for c in 0..3 {
