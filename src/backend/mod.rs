@@ -13,8 +13,8 @@ pub use gpu::{adapters, shader_source, Gpu};
 pub use reference::Reference;
 pub use walk::{walk_equilibrium, walk_regrasp};
 
-use crate::index::MapId;
-use crate::model::Problem;
+use crate::index::{ones, Binomials, MapId, MAX_K};
+use crate::model::{decide, Problem};
 use crate::{Error, Result};
 
 /// A way of computing maps. [`Backend::prepare`] does the per-problem work once (tables,
@@ -65,6 +65,34 @@ pub(crate) fn compat_matrix(problem: &Problem) -> (Vec<u32>, usize) {
 /// M_1 for the fast backends: N bits, where the reference is as fast as anything.
 pub(crate) fn fill_singles(problem: &Problem, first_word: u64, out: &mut [u32]) -> Result<()> {
     Reference.prepare(problem)?.fill(MapId::m(1), first_word, out)
+}
+
+/// Decide every bit flagged in `unsure` (words from bit `first_bit` of map `id`) with the
+/// reference, setting or clearing it in `out`; returns how many there were. The fast backends
+/// hand the reference whole tuples this way; the CPU's lane loops instead call the reference
+/// on the one remaining test of a tuple whose other tests they already decided.
+pub(crate) fn resolve_unsure(
+    problem: &Problem,
+    binomials: &Binomials,
+    id: MapId,
+    first_bit: u64,
+    unsure: &[u32],
+    out: &mut [u32],
+) -> u64 {
+    let mut count = 0;
+    let mut t = [0u32; MAX_K];
+    for (w, &word) in unsure.iter().enumerate() {
+        for l in ones(word) {
+            count += 1;
+            binomials.tuple_of(id, first_bit + w as u64 * 32 + l as u64, &mut t[..id.k]);
+            if decide::member(problem, id, &t[..id.k]) {
+                out[w] |= 1 << l;
+            } else {
+                out[w] &= !(1 << l);
+            }
+        }
+    }
+    count
 }
 
 /// The backends this build can offer, by `--backend` name.
