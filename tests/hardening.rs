@@ -341,10 +341,12 @@ fn oversized_outputs_and_inputs_are_refused_up_front() {
     assert!(start.elapsed() < Duration::from_secs(5), "the size check came after sampling");
     // Endless or binary input.
     let physics = ["--fingers", "3", "--mu", "0.3", "--radius", "7", "-o", s(&out)];
-    fails(&[&["generate", "--contacts", "/dev/zero"], &physics[..]].concat(), &["/dev/zero:1: line longer than"]);
+    fails(&[&["generate", "--contacts", "/dev/zero"], &physics[..]].concat(), &["/dev/zero:1: holds NUL bytes"]);
+    let long = dir.path().join("long.csv");
+    std::fs::write(&long, format!("x,y\n{}", "1".repeat(70_000))).unwrap();
     fails(
-        &["sample", "--shape", "polygon:/dev/zero", "--samples", "9", "--radius", "1", "-o", s(&out)],
-        &["longer than"],
+        &["sample", "--shape", s(&long), "--samples", "9", "--radius", "1", "-o", s(&out)],
+        &["long.csv:2: line longer than"],
     );
 }
 
@@ -471,8 +473,16 @@ fn no_verify_never_shows_impossible_counts_or_tuples() {
 fn stdout_errors_are_reported_and_closed_pipes_are_quiet() {
     let dir = tempfile::tempdir().unwrap();
     let gmap = part_map(dir.path());
-    let commands: [&[&str]; 4] =
-        [&["stats", s(&gmap)], &["stats", s(&gmap), "--json"], &["list", s(&gmap), "--map", "M2"], &["adapters"]];
+    let csv = dir.path().join("in.csv");
+    let bench = ["bench", "--contacts", s(&csv), "--fingers", "2", "--mu", "0.3", "--radius", "7", "--seconds", "0.1"];
+    let commands: [&[&str]; 6] = [
+        &["stats", s(&gmap)],
+        &["stats", s(&gmap), "--json"],
+        &["list", s(&gmap), "--map", "M2"],
+        &["adapters"],
+        &bench,
+        &[&bench[..], &["--json"]].concat(),
+    ];
     for args in commands {
         let full = std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
         let out = command(args).stdout(full).output().unwrap();
@@ -551,4 +561,132 @@ fn flags_that_would_be_ignored_are_rejected() {
         &["pairs"],
     );
     assert!(!png.exists() && !x.exists());
+}
+
+#[test]
+fn folders_written_as_a_whole_never_delete_inputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let gmap = part_map(dir.path());
+    // export --force onto the folder that holds the input, or onto the current folder.
+    let out = dir.path().join("out");
+    std::fs::create_dir(&out).unwrap();
+    let inside = out.join("m.gmap");
+    std::fs::copy(&gmap, &inside).unwrap();
+    fails(&["export", s(&inside), "--npy", s(&out), "--force"], &["holds", "would delete"]);
+    assert!(inside.exists());
+    let cwd = command(&["export", "m.gmap", "--npy", ".", "--force"]).current_dir(&out).output().unwrap();
+    assert_eq!(cwd.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&cwd.stderr).contains("current folder"));
+    assert!(temp_files(&out).is_empty() && temp_files(dir.path()).is_empty());
+    // plan --render: checked before the search, written as a whole, replaced only with --force.
+    let pics = dir.path().join("pics");
+    fails(&["plan", s(&gmap), "--rotate", "20", "-o", s(&pics.join("sheet.png")), "--render", s(&pics)], &[]);
+    std::fs::create_dir(&pics).unwrap();
+    std::fs::write(pics.join("step-099.png"), "stale").unwrap();
+    fails(&["plan", s(&gmap), "--rotate", "20", "--render", s(&pics)], &["already exists", "--force"]);
+    ok(&["plan", s(&gmap), "--rotate", "20", "--render", s(&pics), "--force"]);
+    assert!(pics.join("sheet.png").exists() && !pics.join("step-099.png").exists());
+    let holder = dir.path().join("holder");
+    std::fs::create_dir(&holder).unwrap();
+    std::fs::copy(&gmap, holder.join("sheet.png")).unwrap();
+    fails(&["plan", s(&holder.join("sheet.png")), "--rotate", "20", "--render", s(&holder), "--force"], &["holds"]);
+    assert_eq!(std::fs::read(holder.join("sheet.png")).unwrap(), std::fs::read(&gmap).unwrap());
+    // Two outputs of one command on one path.
+    let csv = dir.path().join("in.csv");
+    let same = dir.path().join("same.out");
+    fails(
+        &["sweep", "--contacts", s(&csv), "--radius", "7", "--mu", "0.3", "-o", s(&same), "--plot", s(&same)],
+        &["also the output"],
+    );
+    assert!(!same.exists());
+}
+
+#[cfg(unix)]
+#[test]
+fn odd_inputs_and_flags_get_clear_errors_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let gmap = part_map(dir.path());
+    let csv = dir.path().join("in.csv");
+    // Map "files" that are folders or FIFOs: no hang.
+    fails(&["stats", s(dir.path())], &["is a folder"]);
+    let fifo = dir.path().join("fifo.gmap");
+    assert!(std::process::Command::new("mkfifo").arg(&fifo).status().unwrap().success());
+    fails(&["stats", s(&fifo)], &["not a regular file"]);
+    // Binary plans and contact sets are refused at once, not read to the end.
+    fails(&["validate-plan", "/dev/zero", s(&gmap)], &["NUL bytes"]);
+    fails(
+        &["generate", "--contacts", "/dev/zero", "--fingers", "2", "--mu", "0.3", "--radius", "7", "-o", "/dev/null"],
+        &["NUL"],
+    );
+    // Sweep values: all checked before the first map, negative and infinite ones named.
+    let sweep =
+        |mu: &str| ["sweep", "--contacts", s(&csv), "--radius", "7", "--mu", mu, "-o", "/dev/null"].map(String::from);
+    let run =
+        |args: [String; 9], needles: &[&str]| fails(&args.iter().map(String::as_str).collect::<Vec<_>>(), needles);
+    run(sweep("0.1,0.2,-1"), &["--mu", "-1"]);
+    run(sweep("-1:1:3"), &["--mu", "-1"]);
+    run(sweep("0:inf:3"), &["'inf'", "not finite"]);
+    fails(
+        &["bench", "--contacts", s(&csv), "--fingers", "2", "--mu", "0.3", "--radius", "7", "--seconds", "nan"],
+        &["--seconds"],
+    );
+    fails(
+        &[
+            "generate",
+            "--contacts",
+            s(&csv),
+            "--fingers",
+            "2",
+            "--mu",
+            "0.3",
+            "--radius",
+            "7",
+            "--backend",
+            "cpu",
+            "--adapter",
+            "x",
+            "-o",
+            "/dev/null",
+        ],
+        &["--adapter"],
+    );
+    // A small polygon far from the origin gets the right reason; CSS transforms are refused.
+    let far = dir.path().join("far.csv");
+    std::fs::write(&far, "x,y\n100000000,100000000\n100000001,100000000\n100000001,100000001\n100000000,100000001\n")
+        .unwrap();
+    fails(
+        &["sample", "--shape", s(&far), "--samples", "12", "--radius", "0.01", "-o", "/dev/null"],
+        &["move it closer"],
+    );
+    for svg in [
+        r#"<svg><path style="transform: scale(2)" d="M0 0 L10 0 L10 10 L0 10 Z"/></svg>"#,
+        r#"<svg><svg x="1000" viewBox="0 0 1 1"><path d="M0 0 L10 0 L10 10 L0 10 Z"/></svg></svg>"#,
+    ] {
+        let p = dir.path().join("t.svg");
+        std::fs::write(&p, svg).unwrap();
+        fails(&["sample", "--shape", s(&p), "--samples", "12", "--radius", "0.5", "-o", "/dev/null"], &["transforms"]);
+    }
+    // Messages quote huge numbers briefly and point at the row that is out of order.
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut rows: Vec<String> = text.lines().map(String::from).collect();
+    let mut fields: Vec<String> = rows[2].split(',').map(String::from).collect();
+    fields[0] = "1e200".into();
+    rows[2] = fields.join(",");
+    let bad = dir.path().join("bad.csv");
+    std::fs::write(&bad, rows.join("\n")).unwrap();
+    let out = gaitmap(&[
+        "generate",
+        "--contacts",
+        s(&bad),
+        "--fingers",
+        "2",
+        "--mu",
+        "0.3",
+        "--radius",
+        "7",
+        "-o",
+        "/dev/null",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("previous row's s = 1e200") && err.len() < 300, "{err}");
 }

@@ -100,6 +100,9 @@ pub(crate) fn resolve_unsure(
 /// `adapter` picks a GPU adapter by name (`--adapter`); `auto` uses a hardware GPU when there
 /// is one and the SIMD CPU backend otherwise.
 pub fn select(name: &str, adapter: Option<&str>) -> Result<Box<dyn Backend>> {
+    if adapter.is_some() && !matches!(name, "gpu" | "auto") {
+        return Err(Error::param("--adapter", format!("applies to --backend gpu or auto, not {name}")));
+    }
     match name {
         "reference" => Ok(Box::new(Reference)),
         "cpu" => Ok(Box::new(Cpu::new())),

@@ -73,110 +73,135 @@ pub(crate) fn run(a: Args) -> Result<()> {
     if let Some(m) = maps.iter().find(|m| m.k > req.fingers) {
         return Err(Error::param("--maps", format!("{m} needs --fingers {}", m.k)));
     }
+    if !(a.seconds.is_finite() && a.seconds > 0.0) {
+        return Err(Error::param("--seconds", format!("{} (must be a finite number > 0)", a.seconds)));
+    }
     let backends: Vec<Box<dyn backend::Backend>> =
         a.backends.split(',').map(|b| backend::select(b.trim(), a.adapter.as_deref())).collect::<Result<_>>()?;
     let problem = Problem::new(&contacts, params);
     let mut report = serde_json::Map::new();
+    let mut text = String::new();
     for id in &maps {
-        let words = id.word_count(n).expect("validated");
-        let bit_count = id.bit_count(n).expect("validated");
-        let mut runs = Vec::new();
-        for b in &backends {
-            reset_peak_rss();
-            let start = Instant::now();
-            let filler = b.prepare(&problem)?;
-            let tiles: Vec<_> = TileIter::new(0..words, b.tile_words()).collect();
-            let mut hashes = HashMap::new();
-            let mut bits = 0;
-            drive(filler.as_ref(), *id, spread(tiles.len()).map(|i| tiles[i]), &super::INTERRUPTED, |t, buf| {
-                bits += t.bits(bit_count).end - t.bits(bit_count).start;
-                // Hash in fixed blocks so backends with different tile sizes can be compared.
-                for (j, block) in buf.chunks(COMPARE_WORDS).enumerate() {
-                    let key = t.first_word + (j * COMPARE_WORDS) as u64;
-                    hashes.insert(key, xxhash_rust::xxh3::xxh3_64(bytemuck::cast_slice(block)));
-                }
-                let out_of_time = start.elapsed().as_secs_f64() > a.seconds;
-                Ok(if out_of_time { ControlFlow::Break(()) } else { ControlFlow::Continue(()) })
-            })?;
-            let seconds = start.elapsed().as_secs_f64();
-            runs.push(Run {
-                backend: b.name().into(),
-                bits,
-                seconds,
-                coverage: bits as f64 / bit_count as f64,
-                peak_rss: peak_rss(),
-                hashes,
-                detail: filler.report(),
-            });
-        }
-        let base = runs.iter().find(|r| r.backend == "reference").map(|r| r.bits as f64 / r.seconds);
-        let identical =
-            |r: &Run| runs.iter().all(|o| o.hashes.iter().all(|(t, h)| r.hashes.get(t).is_none_or(|x| x == h)));
-        let rows: Vec<serde_json::Value> = runs
-            .iter()
-            .map(|r| {
-                let rate = r.bits as f64 / r.seconds;
-                json!({
-                    "backend": r.backend, "tuples": r.bits, "seconds": r.seconds, "tuples_per_s": rate,
-                    "coverage": r.coverage, "speedup_vs_reference": base.map(|b| rate / b),
-                    "peak_rss_mb": r.peak_rss.map(|p| p as f64 / 1048576.0), "identical_to_others": identical(r),
-                    "detail": r.detail,
-                })
-            })
-            .collect();
+        let runs: Vec<Run> =
+            backends.iter().map(|b| measure(b.as_ref(), &problem, *id, a.seconds)).collect::<Result<_>>()?;
+        let rows = rows(&runs);
         if !a.json {
-            println!("{id}: {bit_count} tuples (N = {n}, µ = {}, f_po = {})", params.mu, params.pull_off);
-            println!(
-                "  {:<10} {:>14} {:>10} {:>9} {:>10} {:>9}",
-                "backend", "tuples/s", "vs ref", "covered", "peak MB", "same"
+            text += &format!(
+                "{id}: {} tuples (N = {n}, µ = {}, f_po = {})\n",
+                id.bit_count(n).expect("validated"),
+                params.mu,
+                params.pull_off
             );
-            for (r, row) in runs.iter().zip(&rows) {
-                let vs = row["speedup_vs_reference"].as_f64().map_or("-".into(), |v| format!("{v:.1}×"));
-                let mb = r.peak_rss.map_or("-".into(), |p| format!("{:.0}", p as f64 / 1048576.0));
-                println!(
-                    "  {:<10} {:>14.3e} {:>10} {:>8.1}% {:>10} {:>9}",
-                    r.backend,
-                    r.bits as f64 / r.seconds,
-                    vs,
-                    100.0 * r.coverage,
-                    mb,
-                    if identical(r) { "yes" } else { "NO" }
-                );
-            }
-            for r in &runs {
-                if let Some(d) = &r.detail {
-                    let f = |k: &str| d[k].as_f64().unwrap_or(0.0);
-                    let kernel = if d["timestamps"] == true {
-                        format!("{:.3} s = {:.3e} tuples/s", f("kernel_s"), r.bits as f64 / f("kernel_s").max(1e-12))
-                    } else {
-                        "n/a (no timestamp queries)".into()
-                    };
-                    println!(
-                        "  {} on {}: kernel {kernel}; upload {:.3} s, readback {:.3} s, CPU resolve {:.3} s ({} unsure); total {:.3} s",
-                        r.backend,
-                        d["adapter"].as_str().unwrap_or("?"),
-                        f("upload_s"),
-                        f("readback_s"),
-                        f("resolve_s"),
-                        d["unsure"],
-                        r.seconds
-                    );
-                }
-            }
+            text += &table(&runs, &rows);
         }
         report.insert(id.to_string(), rows.into());
     }
     if a.json {
-        let p = &params;
         let out = json!({"n": n, "fingers": req.fingers, "threads": rayon::current_num_threads(),
-            "params": p, "maps": report});
-        println!("{out}");
+            "params": params, "maps": report});
+        text = format!("{out}\n");
     }
-    Ok(())
+    super::print(&text)
 }
 
-/// 0..n in an order that spreads early samples over the whole range (a stride coprime to n
-/// near n/φ), so a time-limited run still sees every part of the map.
+/// Fill tiles of map `id` with `backend` in a spread-out order for at most `seconds`.
+fn measure(backend: &dyn backend::Backend, problem: &Problem, id: MapId, seconds: f64) -> Result<Run> {
+    let n = problem.n();
+    let (words, bit_count) = (id.word_count(n).expect("validated"), id.bit_count(n).expect("validated"));
+    reset_peak_rss();
+    let start = Instant::now();
+    let filler = backend.prepare(problem)?;
+    let tiles: Vec<_> = TileIter::new(0..words, backend.tile_words()).collect();
+    let mut hashes = HashMap::new();
+    let mut bits = 0;
+    drive(filler.as_ref(), id, spread(tiles.len()).map(|i| tiles[i]), &super::INTERRUPTED, |t, buf| {
+        bits += t.bits(bit_count).end - t.bits(bit_count).start;
+        // Hash in fixed blocks so backends with different tile sizes can be compared.
+        for (j, block) in buf.chunks(COMPARE_WORDS).enumerate() {
+            let key = t.first_word + (j * COMPARE_WORDS) as u64;
+            hashes.insert(key, xxhash_rust::xxh3::xxh3_64(bytemuck::cast_slice(block)));
+        }
+        let out_of_time = start.elapsed().as_secs_f64() > seconds;
+        Ok(if out_of_time { ControlFlow::Break(()) } else { ControlFlow::Continue(()) })
+    })?;
+    Ok(Run {
+        backend: backend.name().into(),
+        bits,
+        seconds: start.elapsed().as_secs_f64(),
+        coverage: bits as f64 / bit_count as f64,
+        peak_rss: peak_rss(),
+        hashes,
+        detail: filler.report(),
+    })
+}
+
+/// One JSON row per run: rates, the speed-up over the reference and whether every tile two
+/// runs share hashed the same.
+fn rows(runs: &[Run]) -> Vec<serde_json::Value> {
+    let base = runs.iter().find(|r| r.backend == "reference").map(|r| r.bits as f64 / r.seconds);
+    let identical = |r: &Run| runs.iter().all(|o| o.hashes.iter().all(|(t, h)| r.hashes.get(t).is_none_or(|x| x == h)));
+    runs.iter()
+        .map(|r| {
+            let rate = r.bits as f64 / r.seconds;
+            json!({
+                "backend": r.backend, "tuples": r.bits, "seconds": r.seconds, "tuples_per_s": rate,
+                "coverage": r.coverage, "speedup_vs_reference": base.map(|b| rate / b),
+                "peak_rss_mb": r.peak_rss.map(|p| p as f64 / 1048576.0), "identical_to_others": identical(r),
+                "detail": r.detail,
+            })
+        })
+        .collect()
+}
+
+/// The human-readable table of one map's runs, with the GPU's time split and the number of
+/// tuples each fast backend left to the reference.
+fn table(runs: &[Run], rows: &[serde_json::Value]) -> String {
+    let mut text = format!(
+        "  {:<10} {:>14} {:>10} {:>9} {:>10} {:>9}\n",
+        "backend", "tuples/s", "vs ref", "covered", "peak MB", "same"
+    );
+    for (r, row) in runs.iter().zip(rows) {
+        let vs = row["speedup_vs_reference"].as_f64().map_or("-".into(), |v| format!("{v:.1}×"));
+        let mb = r.peak_rss.map_or("-".into(), |p| format!("{:.0}", p as f64 / 1048576.0));
+        let same = if row["identical_to_others"] == true { "yes" } else { "NO" };
+        text += &format!(
+            "  {:<10} {:>14.3e} {:>10} {:>8.1}% {:>10} {:>9}\n",
+            r.backend,
+            r.bits as f64 / r.seconds,
+            vs,
+            100.0 * r.coverage,
+            mb,
+            same
+        );
+    }
+    for r in runs {
+        let Some(d) = &r.detail else { continue };
+        let f = |k: &str| d[k].as_f64().unwrap_or(0.0);
+        if d.get("adapter").is_none() {
+            text += &format!("  {}: {} tuples left to the reference\n", r.backend, d["unsure"]);
+            continue;
+        }
+        let kernel = if d["timestamps"] == true {
+            format!("{:.3} s = {:.3e} tuples/s", f("kernel_s"), r.bits as f64 / f("kernel_s").max(1e-12))
+        } else {
+            "n/a (no timestamp queries)".into()
+        };
+        text += &format!(
+            "  {} on {}: kernel {kernel}; upload {:.3} s, readback {:.3} s, CPU resolve {:.3} s ({} unsure); \
+             fill {:.3} s (less than their sum when the two slots overlap); total {:.3} s\n",
+            r.backend,
+            d["adapter"].as_str().unwrap_or("?"),
+            f("upload_s"),
+            f("readback_s"),
+            f("resolve_s"),
+            d["unsure"],
+            f("fill_s"),
+            r.seconds
+        );
+    }
+    text
+}
+
 fn spread(n: usize) -> impl Iterator<Item = usize> {
     let mut stride = ((n as f64 / 1.618_033_988_75).round() as usize).max(1);
     while n > 1 && gcd(stride, n) != 1 {

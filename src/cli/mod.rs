@@ -58,6 +58,15 @@ pub(crate) fn forced() -> bool {
     FORCE.load(Ordering::Relaxed)
 }
 
+/// Stop with [`Error::Interrupted`] once a signal arrived (inside [`with_cleanup`]).
+pub(crate) fn check_interrupt() -> Result<()> {
+    if INTERRUPTED.load(Ordering::Relaxed) {
+        Err(Error::Interrupted)
+    } else {
+        Ok(())
+    }
+}
+
 /// Print to stdout, reporting a full disk as an error and a closed pipe as a quiet stop.
 pub(crate) fn print(text: &str) -> Result<()> {
     let mut out = std::io::stdout().lock();
@@ -119,7 +128,8 @@ pub(crate) fn run() -> i32 {
         Command::Render(a) => render::run(a),
         Command::Export(a) => inspect::export(a),
         Command::Bench(a) => bench::run(a),
-        Command::Plan(a) => plan::run(a),
+        // The search polls the interrupt flag; the picture folder is a temporary until done.
+        Command::Plan(a) => with_cleanup(|| plan::run(a)),
         Command::ValidatePlan(a) => plan::validate(a),
         Command::Sweep(a) => sweep::run(a),
         Command::Adapters => adapters(),

@@ -1,8 +1,9 @@
 //! `gaitmap plan` and `gaitmap validate-plan`.
 
+use gaitmap::model::ContactSet;
 use gaitmap::model::{domain, AdhesionModel, Params, Problem};
 use gaitmap::plan::{self, format_deg, Action, FileMaps, Kinematics, MapSource, OnDemandMaps, Plan, PlanRequest};
-use gaitmap::store::MapFile;
+use gaitmap::store::{MapFile, OutputDir};
 use gaitmap::{Error, Result};
 use std::io::Write;
 use std::path::PathBuf;
@@ -68,6 +69,11 @@ pub(crate) fn run(a: Args) -> Result<()> {
     let mut inputs = a.source.inputs();
     inputs.extend(a.file.as_deref());
     let output = a.output.as_deref().map(|p| super::output(p, &inputs)).transpose()?;
+    // The picture folder is written as a whole and checked before the search: it must not
+    // hold an input or the JSON plan.
+    let mut keep = inputs.clone();
+    keep.extend(a.output.as_deref());
+    let render = a.render.as_deref().map(|d| OutputDir::new(d, &keep, super::forced())).transpose()?;
     let (plan, contacts, kin, extra) = if a.on_demand {
         let mu = a.mu.ok_or_else(|| Error::param("--mu", "required with --on-demand"))?;
         let radius = a.radius.ok_or_else(|| Error::param("--radius", "required with --on-demand"))?;
@@ -107,18 +113,8 @@ pub(crate) fn run(a: Args) -> Result<()> {
         super::write(out, json.as_bytes())?;
     }
     // Files first, so that a closed or full stdout leaves them complete.
-    if let Some(dir) = &a.render {
-        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-        let frames = gaitmap::render::plan_frames(&contacts, &kin, &plan);
-        for (name, img) in
-            frames.iter().chain(std::iter::once(&("sheet".to_string(), gaitmap::render::contact_sheet(&frames))))
-        {
-            let mut png = Vec::new();
-            img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
-                .map_err(|e| Error::param("--render", format!("PNG encoding failed: {e}")))?;
-            super::write(&super::output(&dir.join(format!("{name}.png")), &inputs)?, &png)?;
-        }
-        eprintln!("wrote {} key-step pictures and sheet.png to {}", frames.len(), dir.display());
+    if let Some(dir) = render {
+        super::with_cleanup(|| write_pictures(dir, &contacts, &kin, &plan))?;
     }
     if a.json {
         super::print(&format!("{json}\n"))
@@ -131,6 +127,27 @@ pub(crate) fn run(a: Args) -> Result<()> {
         super::print(&String::from_utf8(text).expect("the plan text is UTF-8"))
     }
 }
+
+/// The key-step pictures and the contact sheet, into the folder `dir` as a whole.
+fn write_pictures(dir: OutputDir, contacts: &ContactSet, kin: &Kinematics, plan: &Plan) -> Result<()> {
+    let frames = gaitmap::render::plan_frames(contacts, kin, plan);
+    let sheet = ("sheet".to_string(), gaitmap::render::contact_sheet(&frames));
+    for (name, img) in frames.iter().chain(std::iter::once(&sheet)) {
+        super::check_interrupt()?;
+        let file = format!("{name}.png");
+        let mut png = Vec::new();
+        img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+            .map_err(|e| Error::param("--render", format!("PNG encoding failed: {e}")))?;
+        std::fs::write(dir.file(&file), &png).map_err(|e| Error::io(dir.final_path(&file), e))?;
+    }
+    let shown = dir.final_path("");
+    dir.publish()?;
+    eprintln!("wrote {} key-step pictures and sheet.png to {}", frames.len(), shown.display());
+    Ok(())
+}
+
+/// Largest plan file `validate-plan` reads (a plan of millions of steps).
+const MAX_PLAN_BYTES: u64 = 1 << 30;
 
 fn request(a: &Args, fingers: usize) -> PlanRequest<'static> {
     PlanRequest {
@@ -241,7 +258,7 @@ pub(crate) struct ValidateArgs {
 }
 
 pub(crate) fn validate(a: ValidateArgs) -> Result<()> {
-    let text = std::fs::read_to_string(&a.plan).map_err(|e| Error::io(&a.plan, e))?;
+    let text = gaitmap::model::textfile::read(&a.plan, MAX_PLAN_BYTES, MAX_PLAN_BYTES as usize)?;
     let plan: Plan = serde_json::from_str(&text).map_err(|e| Error::Parse {
         path: a.plan.clone(),
         line: e.line(),

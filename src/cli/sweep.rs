@@ -5,6 +5,7 @@ use gaitmap::backend;
 use gaitmap::generate::{drive, popcount};
 use gaitmap::index::{MapId, TileIter};
 use gaitmap::model::{AdhesionModel, Params, Problem};
+use gaitmap::store::Output;
 use gaitmap::{Error, Result};
 use std::ops::ControlFlow;
 use std::path::PathBuf;
@@ -20,10 +21,10 @@ pub(crate) struct Args {
     #[arg(long)]
     radius: f64,
     /// µ values: one value, a list A,B,C or a range A:B:COUNT.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     mu: String,
     /// f_po values, same forms.
-    #[arg(long, default_value = "0")]
+    #[arg(long, default_value = "0", allow_hyphen_values = true)]
     adhesion: String,
     /// exact or eq7.
     #[arg(long, default_value = "exact")]
@@ -44,7 +45,11 @@ const MAX_VALUES: usize = 10_000;
 
 fn values(name: &str, spec: &str) -> Result<Vec<f64>> {
     let bad = || Error::param(name, format!("'{spec}' (give V, A,B,C or A:B:COUNT)"));
-    let num = |s: &str| s.trim().parse::<f64>().map_err(|_| bad());
+    let num = |s: &str| match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        Ok(_) => Err(Error::param(name, format!("'{}' in '{spec}' is not finite", s.trim()))),
+        Err(_) => Err(bad()),
+    };
     if let Some((a, rest)) = spec.split_once(':') {
         let (b, n) = rest.split_once(':').ok_or_else(bad)?;
         let (a, b, n) = (num(a)?, num(b)?, n.trim().parse::<usize>().map_err(|_| bad())?);
@@ -69,7 +74,15 @@ pub(crate) fn run(a: Args) -> Result<()> {
     let inputs = a.source.inputs();
     let output = super::output(&a.output, &inputs)?;
     let plot = a.plot.as_deref().map(|p| super::output(p, &inputs)).transpose()?;
+    if let Some(plot) = &plot {
+        Output::check_distinct(&[&output, plot])?;
+    }
     let (contacts, _) = a.source.load(a.radius, Some(a.fingers))?;
+    // Every value is checked before any map is computed.
+    for (&mu, &fpo) in mus.iter().flat_map(|m| fpos.iter().map(move |f| (m, f))) {
+        let params = Params { mu, pull_off: fpo, adhesion_model: model, wext: [0.0; 3], radius: a.radius };
+        gaitmap::generate::Request { contacts: &contacts, params, fingers: a.fingers, shape: None }.validate()?;
+    }
     let (swept, xs) = if mus.len() > 1 { ("mu", mus.clone()) } else { ("adhesion", fpos.clone()) };
     let backend = backend::select(&a.backend, None)?;
     let maps = MapId::all_for(a.fingers);

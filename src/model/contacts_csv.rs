@@ -68,7 +68,12 @@ pub fn parse(text: &str, path: &Path) -> Result<ContactSet> {
         if (len - 1.0).abs() > NORMAL_TOL {
             return Err(at(
                 lineno,
-                format!("normal ({nx}, {ny}) has length {len:.6}, not 1 (give the outward unit normal)"),
+                format!(
+                    "normal ({}, {}) has length {}, not 1 (give the outward unit normal)",
+                    domain::show(nx),
+                    domain::show(ny),
+                    domain::show(len)
+                ),
             ));
         }
         let reachable = match reach_col {
@@ -82,12 +87,19 @@ pub fn parse(text: &str, path: &Path) -> Result<ContactSet> {
         let curvature = kappa_col.map_or(Ok(f64::NAN), num)?;
         if let Some(prev) = contacts.last() {
             if s <= prev.s {
-                return Err(at(lineno, format!("s = {s} does not increase (rows must be in arc-length order)")));
+                return Err(at(
+                    lineno,
+                    format!(
+                        "s = {} does not increase over the previous row's s = {} (rows must be in arc-length order)",
+                        domain::show(s),
+                        domain::show(prev.s)
+                    ),
+                ));
             }
         }
         let p = Vec2::new(x, y);
         if let Some(j) = seen.insert((x.to_bits(), y.to_bits()), contacts.len()) {
-            return Err(at(lineno, format!("point ({x}, {y}) repeats contact {j}")));
+            return Err(at(lineno, format!("point ({}, {}) repeats contact {j}", domain::show(x), domain::show(y))));
         }
         if contacts.len() == domain::MAX_CONTACTS {
             return Err(at(lineno, format!("more than {} contacts", domain::MAX_CONTACTS)));

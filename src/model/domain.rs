@@ -77,12 +77,13 @@ pub fn frame(set: &ContactSet) -> Result<(super::Vec2, f64), String> {
     Ok((origin, l))
 }
 
-/// Twice the signed area of the polygon through the contacts, halved.
+/// Signed area of the polygon through the contacts, relative to contact 0 so that a small
+/// contour far from the origin keeps its area.
 fn signed_area(set: &ContactSet) -> f64 {
     let p = &set.contacts;
-    (0..p.len())
+    (1..p.len().saturating_sub(1))
         .map(|i| {
-            let (a, b) = (p[i].p, p[(i + 1) % p.len()].p);
+            let (a, b) = (p[i].p - p[0].p, p[i + 1].p - p[0].p);
             a.x * b.y - b.x * a.y
         })
         .sum::<f64>()

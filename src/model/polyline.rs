@@ -117,8 +117,20 @@ impl Polygon {
                 )))
             }
         };
-        if node.ancestors().any(|a| a.attribute("transform").is_some()) {
-            return Err(input("transform attributes are not supported; apply them to the path first".into()));
+        // Anything that would move or scale the path is refused rather than half-applied: the
+        // transform attribute, a CSS transform, and nested <svg> viewports.
+        let transformed = node.ancestors().any(|a| {
+            a.attribute("transform").is_some()
+                || a.attribute("style").is_some_and(|s| s.contains("transform"))
+                || (a.has_tag_name("svg")
+                    && a.parent_element().is_some()
+                    && ["x", "y", "viewBox", "width", "height"].iter().any(|k| a.attribute(*k).is_some()))
+        });
+        if transformed {
+            return Err(input(
+                "transforms (attribute, CSS or nested <svg> viewports) are not supported; apply them to the path first"
+                    .into(),
+            ));
         }
         let d = node.attribute("d").unwrap_or_default();
         let bez = kurbo::BezPath::from_svg(d).map_err(|e| input(format!("bad path data: {e}")))?;
@@ -194,10 +206,12 @@ impl Polygon {
     }
 }
 
+/// Signed area, relative to vertex 0 so that a small polygon far from the origin does not
+/// lose its area to cancellation.
 fn signed_area(v: &[Vec2]) -> f64 {
-    (0..v.len())
+    (1..v.len().saturating_sub(1))
         .map(|i| {
-            let (p, q) = (v[i], v[(i + 1) % v.len()]);
+            let (p, q) = (v[i] - v[0], v[i + 1] - v[0]);
             p.x * q.y - q.x * p.y
         })
         .sum::<f64>()

@@ -75,10 +75,30 @@ impl Output {
         &self.given
     }
 
-    fn check_not_input(&self, inputs: &[&Path]) -> Result<()> {
-        let path = match &self.target {
+    /// Refuse two outputs of one command that name the same file (the second would silently
+    /// replace the first).
+    pub fn check_distinct(outputs: &[&Output]) -> Result<()> {
+        for (i, a) in outputs.iter().enumerate() {
+            for b in &outputs[..i] {
+                if absolute(a.target_path()).ok() == absolute(b.target_path()).ok() {
+                    return Err(Error::Input {
+                        path: a.given.clone(),
+                        msg: format!("is also the output {}; give each output its own path", b.given.display()),
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn target_path(&self) -> &Path {
+        match &self.target {
             Target::Replace { path, .. } | Target::Stream { path, .. } => path,
-        };
+        }
+    }
+
+    fn check_not_input(&self, inputs: &[&Path]) -> Result<()> {
+        let path = self.target_path();
         for input in inputs {
             if same_file::is_same_file(path, input).unwrap_or(false) {
                 return Err(Error::Input {
@@ -150,7 +170,9 @@ pub struct OutputDir {
 
 impl OutputDir {
     /// Check `dest` (a new path, or with `force` an existing folder) and start the folder.
-    pub fn new(dest: &Path, force: bool) -> Result<OutputDir> {
+    /// `keep` are the command's inputs and other outputs: a folder holding one of them is never
+    /// replaced (that would delete it), and neither is the current folder or one above it.
+    pub fn new(dest: &Path, keep: &[&Path], force: bool) -> Result<OutputDir> {
         let bad = |msg: String| Error::Input { path: dest.to_path_buf(), msg };
         match std::fs::symlink_metadata(dest) {
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
@@ -159,7 +181,20 @@ impl OutputDir {
             Ok(m) if m.is_dir() => return Err(bad("already exists; remove it or pass --force to replace it".into())),
             Ok(_) => return Err(bad("exists and is not a folder; give a new folder name".into())),
         }
-        let parent = parent_of(dest);
+        let dest = absolute(dest).map_err(|e| Error::io(dest, e))?;
+        let bad = |msg: String| Error::Input { path: dest.clone(), msg };
+        if std::env::current_dir().is_ok_and(|cwd| cwd.starts_with(&dest)) {
+            return Err(bad("is the current folder or holds it; give a new folder name".into()));
+        }
+        for path in keep {
+            if absolute(path).is_ok_and(|p| p.starts_with(&dest)) {
+                return Err(bad(format!(
+                    "holds {}, which replacing the folder would delete; give another folder",
+                    path.display()
+                )));
+            }
+        }
+        let parent = parent_of(&dest);
         if !parent.is_dir() {
             return Err(bad(format!("the folder {} does not exist", parent.display())));
         }
@@ -169,7 +204,7 @@ impl OutputDir {
             .suffix(".tmp")
             .tempdir_in(parent)
             .map_err(|e| Error::io(parent, e))?;
-        Ok(OutputDir { dest: dest.to_path_buf(), tmp })
+        Ok(OutputDir { dest, tmp })
     }
 
     /// Refuse, before any work, a folder of `bytes` that the file system cannot hold.
@@ -187,25 +222,49 @@ impl OutputDir {
         self.dest.join(name)
     }
 
-    /// Move the complete folder into place (replacing an old one only after the new one is
-    /// complete).
+    /// Move the complete folder into place, replacing an old one only once the new one is
+    /// complete; on failure the old folder stays and nothing temporary is left.
     pub fn publish(self) -> Result<()> {
-        let io = |e| Error::io(&self.dest, e);
         let staged = self.tmp.keep();
-        if self.dest.exists() {
-            let old = tempfile::Builder::new()
-                .prefix(&temp_prefix())
-                .suffix(".tmp")
-                .tempdir_in(parent_of(&self.dest))
-                .map_err(io)?
-                .keep();
-            std::fs::rename(&self.dest, old.join("old")).map_err(io)?;
-            std::fs::rename(&staged, &self.dest).map_err(io)?;
-            std::fs::remove_dir_all(&old).map_err(io)?;
-        } else {
-            std::fs::rename(&staged, &self.dest).map_err(io)?;
+        let swapped = swap_in(&staged, &self.dest);
+        if swapped.is_err() {
+            let _ = std::fs::remove_dir_all(&staged);
         }
-        Ok(())
+        swapped.map_err(|e| Error::io(&self.dest, e))
+    }
+}
+
+/// Rename `staged` to `dest`, moving an existing `dest` aside first and removing it after.
+fn swap_in(staged: &Path, dest: &Path) -> std::io::Result<()> {
+    if !dest.exists() {
+        return std::fs::rename(staged, dest);
+    }
+    let old = tempfile::Builder::new().prefix(&temp_prefix()).suffix(".tmp").tempdir_in(parent_of(dest))?;
+    std::fs::rename(dest, old.path().join("old"))?;
+    if let Err(e) = std::fs::rename(staged, dest) {
+        let _ = std::fs::rename(old.path().join("old"), dest);
+        return Err(e);
+    }
+    old.close() // removes the replaced folder
+}
+
+/// `path` made absolute and free of `.`, `..` and links as far as it exists (the rest is
+/// appended as given), so that containment can be compared.
+fn absolute(path: &Path) -> std::io::Result<PathBuf> {
+    let path = std::path::absolute(path)?;
+    let mut existing = path.as_path();
+    let mut rest = Vec::new();
+    loop {
+        if let Ok(real) = existing.canonicalize() {
+            return Ok(rest.iter().rev().fold(real, |acc, part| acc.join(part)));
+        }
+        match (existing.parent(), existing.file_name()) {
+            (Some(parent), Some(name)) => {
+                rest.push(name.to_os_string());
+                existing = parent;
+            }
+            _ => return Ok(path),
+        }
     }
 }
 

@@ -35,8 +35,16 @@ struct Header {
 impl MapFile {
     /// Open and validate `path`; with `verify`, also check every map's checksum.
     pub fn open(path: &Path, verify: bool) -> Result<MapFile> {
-        let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
         let bad = |msg: String| Error::Format { path: path.to_path_buf(), msg };
+        // Checked before opening: opening a FIFO would block, and only files can be mapped.
+        let kind = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
+        if kind.is_dir() {
+            return Err(bad("is a folder, not a map file".into()));
+        }
+        if !kind.is_file() {
+            return Err(bad("is not a regular file (map files are memory-mapped)".into()));
+        }
+        let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
         let len = file.metadata().map_err(|e| Error::io(path, e))?.len();
         if len < HEADER_LEN as u64 {
             return Err(bad(format!(
