@@ -5,8 +5,10 @@
 //! the equilibrium maps M_k (which k-finger grasps hold the object) and the re-grasping maps
 //! D_k (from which grasps a finger can be lifted off).
 //!
-//! Data flows one way: [`model`] (contacts → wrench records → single-tuple decisions) →
-//! [`index`] (ranks, tiles) → [`backend`] (fill tiles) → [`store`] (map files) → planners.
+//! Data flows one way: [`model`] (contacts, the input domain, wrench records, single-tuple
+//! decisions) → [`index`] (ranks, the D-bit layout, tiles) → [`backend`] (fill tiles) →
+//! [`generate`] (the one tile driver) → [`store`] (map files, safe outputs, numpy export) →
+//! [`plan`] (the A* planner over map files or maps computed on demand) and [`render`].
 //!
 //! ```
 //! use gaitmap::model::{shape::Shape, Params, Problem, decide};

@@ -122,72 +122,97 @@ pub fn plan_frames(
     plan: &crate::plan::Plan,
 ) -> Vec<(String, RgbImage)> {
     use crate::plan::Action;
-    let radius = kin.radius;
-    let outline: Vec<crate::model::Vec2> = contacts.contacts.iter().map(|c| c.p - kin.origin).collect();
-    let mut frames = Vec::new();
+    let canvas = PlanCanvas::new(contacts, kin);
     let mut at: Vec<Option<u32>> = vec![None; plan.fingers + 1];
     for c in &plan.start {
         at[c.finger] = Some(c.index);
     }
-    let draw = |title: &str, at: &[Option<u32>], theta: f64, acting: Option<usize>| {
+    let mut frames = vec![("start".to_string(), canvas.draw("start, theta = 0.0", &at, 0.0, None))];
+    for (k, st) in plan.steps.iter().enumerate() {
+        for (f, slot) in at.iter_mut().enumerate().skip(1) {
+            *slot = st.contacts.iter().find(|c| c.finger == f).map(|c| c.index);
+        }
+        if !key_step(plan, k) {
+            continue;
+        }
+        let theta = st.theta_deg.to_radians();
+        let what = match st.action {
+            Action::Roll => "rolled".to_string(),
+            a => format!("{a} finger {}", st.finger.unwrap_or(0)),
+        };
+        let title = format!("{}: {what}, theta = {:.1}", k + 1, st.theta_deg);
+        let acting = if st.action == Action::Place { st.finger } else { None };
+        let mut img = canvas.draw(&title, &at, theta, acting);
+        if st.action == Action::Remove {
+            // Show where the finger lifted off, hollow.
+            if let Some(i) = st.finger.and_then(|f| lifted_from(plan, k, f)) {
+                canvas.hollow_finger(&mut img, i, theta);
+            }
+        }
+        frames.push((format!("step-{:03}", k + 1), img));
+    }
+    frames
+}
+
+/// Whether step `k` gets a picture: every place and remove, and the last roll of a run.
+fn key_step(plan: &crate::plan::Plan, k: usize) -> bool {
+    use crate::plan::Action;
+    plan.steps[k].action != Action::Roll || plan.steps.get(k + 1).is_none_or(|n| n.action != Action::Roll)
+}
+
+/// The contact finger `f` touched before step `k` (which removes it).
+fn lifted_from(plan: &crate::plan::Plan, k: usize, f: usize) -> Option<u32> {
+    let before = plan.steps[..k].iter().rev().find_map(|s| s.contacts.iter().find(|c| c.finger == f));
+    before.or_else(|| plan.start.iter().find(|c| c.finger == f)).map(|c| c.index)
+}
+
+/// One plan picture's frame: the object about its centroid, fingers as discs, in pixels.
+struct PlanCanvas<'a> {
+    kin: &'a crate::plan::Kinematics,
+    outline: Vec<crate::model::Vec2>,
+    size: u32,
+    scale: f64,
+}
+
+impl<'a> PlanCanvas<'a> {
+    fn new(contacts: &crate::model::ContactSet, kin: &'a crate::plan::Kinematics) -> Self {
         let size = 420u32;
-        let mut img = RgbImage::from_pixel(size, size, WHITE);
-        let scale = 0.5 * (size as f64 - 40.0) / (kin.l + 3.0 * radius);
-        let to_px = |v: crate::model::Vec2| (size as f64 / 2.0 + v.x * scale, size as f64 / 2.0 + 10.0 - v.y * scale);
-        let pts: Vec<(f64, f64)> = outline.iter().map(|p| to_px(crate::plan::rotate(*p, theta))).collect();
+        let scale = 0.5 * (size as f64 - 40.0) / (kin.l + 3.0 * kin.radius);
+        let outline = contacts.contacts.iter().map(|c| c.p - kin.origin).collect();
+        PlanCanvas { kin, outline, size, scale }
+    }
+
+    fn to_px(&self, v: crate::model::Vec2) -> (f64, f64) {
+        let half = self.size as f64 / 2.0;
+        (half + v.x * self.scale, half + 10.0 - v.y * self.scale)
+    }
+
+    /// The object turned by `theta` with the fingers `at` (index = finger label), `acting`
+    /// highlighted.
+    fn draw(&self, title: &str, at: &[Option<u32>], theta: f64, acting: Option<usize>) -> RgbImage {
+        let mut img = RgbImage::from_pixel(self.size, self.size, WHITE);
+        let pts: Vec<(f64, f64)> = self.outline.iter().map(|p| self.to_px(crate::plan::rotate(*p, theta))).collect();
         fill_polygon(&mut img, &pts, Rgb([210, 215, 225]));
         for i in 0..pts.len() {
             line(&mut img, pts[i], pts[(i + 1) % pts.len()], BLACK);
         }
         for (f, c) in at.iter().enumerate().skip(1) {
             if let Some(i) = c {
-                let (x, y) = to_px(kin.centre(*i, theta));
+                let (x, y) = self.to_px(self.kin.centre(*i, theta));
                 let colour = if acting == Some(f) { MARK } else { MEMBER };
-                disc(&mut img, x, y, radius * scale, colour);
+                disc(&mut img, x, y, self.kin.radius * self.scale, colour);
                 text(&mut img, (x - 3.0).max(0.0) as u32, (y - 4.0).max(0.0) as u32, &f.to_string());
             }
         }
         text(&mut img, 6, 6, title);
         img
-    };
-    frames.push(("start".to_string(), draw("start, theta = 0.0", &at, 0.0, None)));
-    for (k, st) in plan.steps.iter().enumerate() {
-        for (f, slot) in at.iter_mut().enumerate().skip(1) {
-            *slot = st.contacts.iter().find(|c| c.finger == f).map(|c| c.index);
-        }
-        let theta = st.theta_deg.to_radians();
-        let last_of_run = st.action == Action::Roll && plan.steps.get(k + 1).is_none_or(|n| n.action != Action::Roll);
-        if st.action != Action::Roll || last_of_run {
-            let what = match st.action {
-                Action::Roll => "rolled".to_string(),
-                a => format!("{a} finger {}", st.finger.unwrap_or(0)),
-            };
-            let title = format!("{}: {what}, theta = {:.1}", k + 1, st.theta_deg);
-            let acting = if st.action == Action::Place { st.finger } else { None };
-            let mut img = draw(&title, &at, theta, acting);
-            if st.action == Action::Remove {
-                // Show where the finger lifted off, hollow.
-                if let Some(f) = st.finger {
-                    let before = plan.steps[..k].iter().rev().find_map(|s| s.contacts.iter().find(|c| c.finger == f));
-                    let lifted = before.or_else(|| plan.start.iter().find(|c| c.finger == f)).map(|c| c.index);
-                    if let Some(i) = lifted {
-                        let size = img.width() as f64;
-                        let scale = 0.5 * (size - 40.0) / (kin.l + 3.0 * radius);
-                        let c = kin.centre(i, theta);
-                        circle(
-                            &mut img,
-                            size / 2.0 + c.x * scale,
-                            size / 2.0 + 10.0 - c.y * scale,
-                            radius * scale,
-                            MARK,
-                        );
-                    }
-                }
-            }
-            frames.push((format!("step-{:03}", k + 1), img));
-        }
     }
-    frames
+
+    /// A hollow finger at contact `i`: where a removed finger was.
+    fn hollow_finger(&self, img: &mut RgbImage, i: u32, theta: f64) {
+        let (x, y) = self.to_px(self.kin.centre(i, theta));
+        circle(img, x, y, self.kin.radius * self.scale, MARK);
+    }
 }
 
 /// Tile frames into one contact sheet, four per row.

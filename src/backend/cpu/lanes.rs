@@ -176,7 +176,9 @@ fn to_mask(hit: &[u32; L]) -> u32 {
 
 /// (lanes certainly members, lanes certainly non-members) among `todo`, for the hull test
 /// (`cone` false, target b = 0) or the cone test. Non-member certificates are tried first
-/// (most tuples are not grasps); a phase stops as soon as every lane of `todo` is decided.
+/// (most tuples are not grasps), all of them: a lane may be proven outside by any one. The
+/// member phase runs only when lanes remain and stops, checked every four certificates, once
+/// every remaining lane is proven inside.
 #[multiversion(targets("x86_64+avx512f+avx512bw+avx512vl+avx2+fma", "x86_64+avx2+fma", "aarch64+neon"))]
 pub(super) fn certify(t: &Tables, vals: &[Lanes], dots: &[Lanes], cone: bool, band: f32, todo: u32) -> (u32, u32) {
     let mut outside = [0u32; L];
