@@ -200,15 +200,20 @@ fn signal(child: &std::process::Child, sig: &str) {
 #[cfg(unix)]
 #[test]
 fn sigint_and_sigterm_stop_generate_and_leave_nothing() {
-    for sig in ["-INT", "-TERM"] {
+    let mut backends = vec!["reference", "cpu"];
+    if !gaitmap::backend::adapters().is_empty() {
+        backends.push("gpu"); // lavapipe in CI: slow, so its tiles must be short too
+    }
+    for (sig, backend) in ["-INT", "-TERM"].iter().flat_map(|s| backends.iter().map(move |b| (*s, *b))) {
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("big.gmap");
+        let samples = if backend == "cpu" { "1200" } else { "600" };
         let mut child = command(&[
             "generate",
             "--shape",
             "circle:50",
             "--samples",
-            "600",
+            samples,
             "--fingers",
             "3",
             "--mu",
@@ -216,7 +221,7 @@ fn sigint_and_sigterm_stop_generate_and_leave_nothing() {
             "--radius",
             "2",
             "--backend",
-            "reference",
+            backend,
             "-o",
             s(&out),
         ])
@@ -228,8 +233,10 @@ fn sigint_and_sigterm_stop_generate_and_leave_nothing() {
             std::thread::sleep(Duration::from_millis(20));
         }
         assert!(!temp_files(dir.path()).is_empty(), "generate never started writing");
+        std::thread::sleep(Duration::from_millis(200));
+        assert!(child.try_wait().unwrap().is_none(), "{backend} finished too fast to test");
         signal(&child, sig);
-        assert_eq!(wait_for(&mut child, Duration::from_secs(5)), Some(130), "{sig}");
+        assert_eq!(wait_for(&mut child, Duration::from_secs(1)), Some(130), "{sig} {backend}: not stopped within 1 s");
         assert!(temp_files(dir.path()).is_empty(), "{sig} left {:?}", temp_files(dir.path()));
         assert!(!out.exists());
     }
@@ -689,4 +696,28 @@ fn odd_inputs_and_flags_get_clear_errors_before_any_work() {
     ]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("previous row's s = 1e200") && err.len() < 300, "{err}");
+}
+
+#[test]
+fn a_plan_that_overshoots_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let gmap = dir.path().join("n3.gmap");
+    ok(&[
+        "generate",
+        "--shape",
+        "circle:50",
+        "--samples",
+        "3",
+        "--fingers",
+        "3",
+        "--mu",
+        "0.3",
+        "--radius",
+        "2",
+        "-o",
+        s(&gmap),
+    ]);
+    let out = gaitmap(&["plan", s(&gmap), "--rotate", "30"]);
+    assert!(out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("warning: the plan turns"));
 }

@@ -108,6 +108,22 @@ pub(crate) fn run(a: Args) -> Result<()> {
         let plan = plan::plan(&kin, &maps, &request(&a, fingers))?;
         (plan, meta.contacts.to_set(), kin, String::new())
     };
+    let over = (plan.achieved_deg - plan.rotate_deg).abs();
+    if over > 1.0 && over > 0.1 * plan.rotate_deg.abs() {
+        let turn = plan
+            .steps
+            .iter()
+            .map(|s| s.theta_deg)
+            .zip(std::iter::once(0.0).chain(plan.steps.iter().map(|s| s.theta_deg)));
+        let largest = turn.map(|(after, before)| (after - before).abs()).fold(0.0, f64::max);
+        eprintln!(
+            "gaitmap: warning: the plan turns {}° for the {}° asked: one step turns the object by up to {}°; \
+             sample the contour more finely for finer rotations",
+            plan::format_deg(plan.achieved_deg),
+            plan::format_deg(plan.rotate_deg),
+            plan::format_deg(largest)
+        );
+    }
     let json = serde_json::to_string_pretty(&plan).expect("serialises");
     if let Some(out) = &output {
         super::write(out, json.as_bytes())?;

@@ -56,8 +56,10 @@ impl Backend for Cpu {
         "cpu"
     }
 
+    /// 8 Mbit: a fraction of a second even for adhesive M maps, so that Ctrl-C between tiles
+    /// is prompt, and still 64 chunks for the threads.
     fn tile_words(&self) -> u64 {
-        1 << 20
+        1 << 18
     }
 
     fn prepare<'a>(&self, problem: &'a Problem) -> Result<Box<dyn Filler + 'a>> {

@@ -6,6 +6,8 @@ use std::sync::{Arc, Mutex};
 
 /// Largest sub-tile in words (further capped by the adapter's limits).
 const SUB_TILE_WORDS: u64 = 1 << 20;
+/// The same on a software rasteriser such as lavapipe.
+const SOFTWARE_SUB_TILE_WORDS: u64 = 1 << 12;
 
 /// An open device with the map kernels compiled for it.
 pub(super) struct Engine {
@@ -82,7 +84,10 @@ impl Engine {
         };
         let (equilibrium, regrasp) = (pipeline("equilibrium"), pipeline("regrasp"));
         let binding = limits.max_storage_buffer_binding_size;
-        let max_words = SUB_TILE_WORDS
+        // A software device is ~100× slower: smaller sub-tiles keep a tile (and so the wait for
+        // Ctrl-C between tiles) well under a second there.
+        let sub_tile = if super::is_hardware(&info) { SUB_TILE_WORDS } else { SOFTWARE_SUB_TILE_WORDS };
+        let max_words = sub_tile
             .min(binding / 4)
             .min(limits.max_buffer_size / 8)
             .min(limits.max_compute_workgroups_per_dimension as u64 * WORKGROUP as u64 * 64);
