@@ -87,10 +87,10 @@ fn balance_target(sum: vec3<f32>, mag: f32) -> vec4<f32> {
     let b = -prm.wext.xyz + sum * prm.pull_off;
     let scale = prm.wext.w + prm.pull_off * mag;
     let nb = length(b);
-    if (scale == 0.0 || nb <= 1.0e-4 * scale) {
+    if (scale == 0.0 || nb <= GPU_ZERO_TARGET * scale) {
         return vec4<f32>(0.0);
     }
-    let err = 24.0 * 5.96e-8 * scale / nb + 16.0 * 5.96e-8;
+    let err = 24.0 * F32_UNIT * scale / nb + 16.0 * F32_UNIT;
     return vec4<f32>(b / nb, prm.band / (prm.band + err));
 }
 

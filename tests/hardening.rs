@@ -294,9 +294,13 @@ fn export_is_atomic_and_never_clobbers() {
     ok(&["export", s(&gmap), "--npy", s(&out)]);
     assert!(out.join("meta.json").exists() && out.join("D3.npy").exists());
     fails(&["export", s(&gmap), "--npy", s(&out)], &["already exists", "--force"]);
-    std::fs::write(out.join("stray.txt"), "x").unwrap();
+    std::fs::write(out.join("M9.npy"), "an old export's map").unwrap();
     ok(&["export", s(&gmap), "--npy", s(&out), "--force"]);
-    assert!(out.join("meta.json").exists() && !out.join("stray.txt").exists());
+    assert!(out.join("meta.json").exists() && !out.join("M9.npy").exists());
+    // --force replaces only a folder of export's own files: anything else stays.
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    fails(&["export", s(&gmap), "--npy", s(&out), "--force"], &["holds notes.txt", "does not write"]);
+    assert_eq!(std::fs::read_to_string(out.join("notes.txt")).unwrap(), "mine");
     fails(&["export", s(&gmap), "--npy", s(&gmap)], &["not a folder"]);
     assert!(temp_files(dir.path()).is_empty());
 }
@@ -587,8 +591,10 @@ fn folders_written_as_a_whole_never_delete_inputs() {
     assert!(temp_files(&out).is_empty() && temp_files(dir.path()).is_empty());
     // plan --render: checked before the search, written as a whole, replaced only with --force.
     let pics = dir.path().join("pics");
-    fails(&["plan", s(&gmap), "--rotate", "20", "-o", s(&pics.join("sheet.png")), "--render", s(&pics)], &[]);
     std::fs::create_dir(&pics).unwrap();
+    let json_inside = pics.join("plan.json");
+    fails(&["plan", s(&gmap), "--rotate", "20", "-o", s(&json_inside), "--render", s(&pics), "--force"], &["holds"]);
+    assert!(!json_inside.exists());
     std::fs::write(pics.join("step-099.png"), "stale").unwrap();
     fails(&["plan", s(&gmap), "--rotate", "20", "--render", s(&pics)], &["already exists", "--force"]);
     ok(&["plan", s(&gmap), "--rotate", "20", "--render", s(&pics), "--force"]);
@@ -720,4 +726,51 @@ fn a_plan_that_overshoots_says_so() {
     let out = gaitmap(&["plan", s(&gmap), "--rotate", "30"]);
     assert!(out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("warning: the plan turns"));
+}
+
+#[test]
+fn a_part_far_from_the_origin_keeps_its_centroid() {
+    let centred = Shape::parse("circle:1").unwrap().sample(1000, 0.1).unwrap();
+    let offset = gaitmap::model::Vec2::new(3e5, -2e5);
+    let mut far = centred.clone();
+    for c in &mut far.contacts {
+        c.p += offset;
+    }
+    let ((o0, l0), (o1, l1)) = (centred.frame(), far.frame());
+    assert!((o1 - offset - o0).norm() < 1e-9, "centroid off by {:e}", (o1 - offset - o0).norm());
+    assert!((l1 - l0).abs() < 1e-9);
+}
+
+#[test]
+fn samplings_too_dense_for_memory_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("dense.csv");
+    let n = 200_000;
+    let mut text = String::from("s,x,y,nx,ny\n");
+    for i in 0..n {
+        let phi = std::f64::consts::TAU * i as f64 / n as f64;
+        text += &format!("{},{},{},{},{}\n", phi, phi.cos(), phi.sin(), phi.cos(), phi.sin());
+    }
+    std::fs::write(&csv, text).unwrap();
+    fails(
+        &["plan", "--on-demand", "--contacts", s(&csv), "--mu", "0.3", "--radius", "0.001", "--rotate", "10"],
+        &["compatibility matrix", "GiB"],
+    );
+}
+
+#[cfg(unix)]
+#[test]
+fn new_outputs_follow_the_umask() {
+    let dir = tempfile::tempdir().unwrap();
+    let (csv, gmap, npy) = (dir.path().join("u.csv"), dir.path().join("u.gmap"), dir.path().join("u.npy"));
+    let bin = env!("CARGO_BIN_EXE_gaitmap");
+    let script = format!(
+        "umask 077 && {bin} sample --shape circle:9 --samples 12 --radius 1 -o {c} && \
+         {bin} generate --contacts {c} --fingers 2 --mu 0.3 --radius 1 -o {g} && {bin} export {g} --npy {n}",
+        c = s(&csv),
+        g = s(&gmap),
+        n = s(&npy)
+    );
+    assert!(std::process::Command::new("sh").args(["-c", &script]).status().unwrap().success());
+    assert_eq!((mode(&csv), mode(&gmap), mode(&npy)), (0o600, 0o600, 0o700));
 }

@@ -47,10 +47,22 @@ pub trait Filler: Sync {
 /// The compatibility bit matrix shared by the fast backends: bit j of row i (rows of
 /// `stride` = ⌈N/32⌉ words) is set when contacts i and j can be touched together, by the
 /// reference's own f64 test.
-pub(crate) fn compat_matrix(problem: &Problem) -> (Vec<u32>, usize) {
+pub(crate) fn compat_matrix(problem: &Problem) -> Result<(Vec<u32>, usize)> {
     use rayon::prelude::*;
     let n = problem.n();
     let stride = n.div_ceil(32);
+    let bytes = (n as u64) * (stride as u64) * 4;
+    if bytes > MAX_COMPAT_BYTES {
+        return Err(Error::param(
+            "--samples",
+            format!(
+                "{n} contacts need a {} compatibility matrix in memory; the fast backends allow {} (about {} contacts)",
+                indicatif::HumanBytes(bytes),
+                indicatif::HumanBytes(MAX_COMPAT_BYTES),
+                ((MAX_COMPAT_BYTES * 8) as f64).sqrt() as u64
+            ),
+        ));
+    }
     let mut compat = vec![0u32; n * stride];
     compat.par_chunks_mut(stride).enumerate().for_each(|(i, row)| {
         for j in 0..n {
@@ -59,8 +71,11 @@ pub(crate) fn compat_matrix(problem: &Problem) -> (Vec<u32>, usize) {
             }
         }
     });
-    (compat, stride)
+    Ok((compat, stride))
 }
+
+/// Largest compatibility matrix the fast backends build (N ≈ 185,000).
+const MAX_COMPAT_BYTES: u64 = 4 << 30;
 
 /// M_1 for the fast backends: N bits, where the reference is as fast as anything.
 pub(crate) fn fill_singles(problem: &Problem, first_word: u64, out: &mut [u32]) -> Result<()> {

@@ -19,6 +19,12 @@ pub(crate) const BAND: f32 = 1.0 / 131072.0;
 /// distance well above the reference's tolerance.
 pub(crate) const OPPOSITE: f32 = -0.9999;
 
+/// The GPU's b = 0 test: without f64 it cannot repeat the reference's, so every tuple with
+/// |b| at or below this fraction of its scale is left to the reference.
+pub(crate) const GPU_ZERO_TARGET: f32 = 1.0e-4;
+/// Unit roundoff of f32 (2⁻²⁴), for the GPU's error bound on b̂.
+pub(crate) const F32_UNIT: f32 = 5.96e-8;
+
 /// Most generators of one test: two friction-cone edges per finger.
 pub(crate) const MAX_GENS: usize = 2 * MAX_K;
 /// Pairs of generators: C(MAX_GENS, 2).
@@ -40,6 +46,8 @@ pub(crate) fn wgsl_prelude() -> String {
          const MAX_VALUES: u32 = {MAX_VALUES}u;\n\
          const CERT_WORDS: u32 = {CERT_WORDS}u;\n\
          const OPPOSITE: f32 = {OPPOSITE:?};\n\
+         const GPU_ZERO_TARGET: f32 = {GPU_ZERO_TARGET:?};\n\
+         const F32_UNIT: f32 = {F32_UNIT:?};\n\
          const WORKGROUP: u32 = {WORKGROUP}u;\n"
     )
 }

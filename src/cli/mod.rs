@@ -19,33 +19,43 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 /// Set by Ctrl-C, SIGTERM or SIGHUP; long jobs poll it and stop cleanly.
 pub(crate) static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
-/// Number of running sections that own temporary files (and poll [`INTERRUPTED`] to remove
-/// them); outside them a signal ends the process at once, as there is nothing to clean up.
+/// How many running sections own temporary files (and poll [`INTERRUPTED`] to remove them),
+/// plus [`EXITING`] once a signal ended the process. Outside such sections a signal ends the
+/// process at once, as there is nothing to clean up. One word, so that the handler and a
+/// section starting on another thread cannot both think they own the exit.
 static CLEANING: AtomicUsize = AtomicUsize::new(0);
+const EXITING: usize = 1 << (usize::BITS - 1);
 
 /// Run `f`, which owns temporary files and polls [`INTERRUPTED`], so that a signal lets it
 /// clean up instead of ending the process.
 pub(crate) fn with_cleanup<T>(f: impl FnOnce() -> Result<T>) -> Result<T> {
-    CLEANING.fetch_add(1, Ordering::SeqCst);
+    if CLEANING.fetch_add(1, Ordering::SeqCst) & EXITING != 0 {
+        return Err(Error::Interrupted);
+    }
     let r = f();
     CLEANING.fetch_sub(1, Ordering::SeqCst);
     r
 }
 
-/// Write a whole output, never leaving a temporary file behind on a signal.
+/// Write a whole output, never leaving a temporary file behind on a signal (FIFOs and
+/// devices have none, and a write blocked on them must stay interruptible).
 pub(crate) fn write(out: &Output, bytes: &[u8]) -> Result<()> {
-    with_cleanup(|| out.write(bytes))
+    if out.is_stream() {
+        out.write(bytes)
+    } else {
+        with_cleanup(|| out.write(bytes))
+    }
 }
 
 fn on_signal() {
     INTERRUPTED.store(true, Ordering::SeqCst);
-    if CLEANING.load(Ordering::SeqCst) == 0 {
-        eprintln!("gaitmap: interrupted; no output was written");
+    if CLEANING.compare_exchange(0, EXITING, Ordering::SeqCst, Ordering::SeqCst).is_ok() {
+        eprintln!("gaitmap: interrupted; nothing was left half-written");
         std::process::exit(130);
     }
 }
 
-/// `--force`: replace read-only outputs.
+/// `--force`: replace read-only outputs and folders of gaitmap's own output.
 static FORCE: AtomicBool = AtomicBool::new(false);
 
 /// Check an output path against the command's inputs before any work starts.
@@ -82,7 +92,8 @@ pub(crate) fn print(text: &str) -> Result<()> {
 struct Cli {
     #[command(subcommand)]
     command: Command,
-    /// Replace an output file even if it is read-only, or an existing export folder. Outputs
+    /// Replace an output file even if it is read-only, or a folder of gaitmap's own output
+    /// (`export --npy`, `plan --render`; a folder holding anything else is refused). Outputs
     /// are never the same file as an input; a symbolic link is followed and the file it
     /// points to is replaced; FIFOs and character devices are written through.
     #[arg(long, global = true)]
@@ -128,8 +139,7 @@ pub(crate) fn run() -> i32 {
         Command::Render(a) => render::run(a),
         Command::Export(a) => inspect::export(a),
         Command::Bench(a) => bench::run(a),
-        // The search polls the interrupt flag; the picture folder is a temporary until done.
-        Command::Plan(a) => with_cleanup(|| plan::run(a)),
+        Command::Plan(a) => plan::run(a),
         Command::ValidatePlan(a) => plan::validate(a),
         Command::Sweep(a) => sweep::run(a),
         Command::Adapters => adapters(),
@@ -137,10 +147,14 @@ pub(crate) fn run() -> i32 {
     match result {
         Ok(()) => 0,
         Err(Error::Interrupted) => {
-            eprintln!("gaitmap: interrupted; no output was written");
+            eprintln!("gaitmap: interrupted; nothing was left half-written");
             130
         }
-        Err(Error::Io { source, .. }) if source.kind() == std::io::ErrorKind::BrokenPipe => 0,
+        Err(Error::Io { path, source })
+            if source.kind() == std::io::ErrorKind::BrokenPipe && path.as_os_str() == "<stdout>" =>
+        {
+            0
+        }
         Err(e) => {
             eprintln!("gaitmap: error: {e}");
             1

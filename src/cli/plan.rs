@@ -73,7 +73,11 @@ pub(crate) fn run(a: Args) -> Result<()> {
     // hold an input or the JSON plan.
     let mut keep = inputs.clone();
     keep.extend(a.output.as_deref());
-    let render = a.render.as_deref().map(|d| OutputDir::new(d, &keep, super::forced())).transpose()?;
+    let render = a
+        .render
+        .as_deref()
+        .map(|d| OutputDir::new(d, &keep, super::forced(), |name| name.ends_with(".png")))
+        .transpose()?;
     let (plan, contacts, kin, extra) = if a.on_demand {
         let mu = a.mu.ok_or_else(|| Error::param("--mu", "required with --on-demand"))?;
         let radius = a.radius.ok_or_else(|| Error::param("--radius", "required with --on-demand"))?;
@@ -130,7 +134,7 @@ pub(crate) fn run(a: Args) -> Result<()> {
     }
     // Files first, so that a closed or full stdout leaves them complete.
     if let Some(dir) = render {
-        super::with_cleanup(|| write_pictures(dir, &contacts, &kin, &plan))?;
+        super::with_cleanup(|| write_pictures(&dir, &contacts, &kin, &plan))?;
     }
     if a.json {
         super::print(&format!("{json}\n"))
@@ -145,8 +149,9 @@ pub(crate) fn run(a: Args) -> Result<()> {
 }
 
 /// The key-step pictures and the contact sheet, into the folder `dir` as a whole.
-fn write_pictures(dir: OutputDir, contacts: &ContactSet, kin: &Kinematics, plan: &Plan) -> Result<()> {
+fn write_pictures(dir: &OutputDir, contacts: &ContactSet, kin: &Kinematics, plan: &Plan) -> Result<()> {
     let frames = gaitmap::render::plan_frames(contacts, kin, plan);
+    let dir = dir.begin()?;
     let sheet = ("sheet".to_string(), gaitmap::render::contact_sheet(&frames));
     for (name, img) in frames.iter().chain(std::iter::once(&sheet)) {
         super::check_interrupt()?;

@@ -47,8 +47,9 @@ impl Binomials {
         tuple.iter().enumerate().map(|(j, &i)| self.c(i as usize, j + 1)).sum()
     }
 
-    /// Bit of (R, ρ) in D_k: rank(R)·N + ρ — the one place the D layout is written
-    /// (the WGSL kernels take it from here through their parameters).
+    /// Bit of (R, ρ) in D_k: rank(R)·N + ρ — the one place the D layout is defined. The
+    /// WGSL `regrasp` kernel gets each tile's start split by [`Self::split_regrasp_bit`] and
+    /// walks on from there with the same formula; the parity tests hold the two together.
     #[inline]
     pub fn regrasp_bit(&self, rest: &[u32], removed: u32) -> u64 {
         self.rank(rest) * self.n as u64 + removed as u64

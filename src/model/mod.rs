@@ -72,13 +72,16 @@ impl ContactSet {
     }
 
     /// Area centroid o of the polygon through the contact points (shoelace formula): the
-    /// centre of mass of a uniform part, where w_ext acts.
+    /// centre of mass of a uniform part, where w_ext acts. Summed relative to contact 0, so
+    /// that a part far from the coordinate origin keeps its centroid (absolute coordinates
+    /// would cancel catastrophically).
     pub fn centroid(&self) -> Vec2 {
         let pts = &self.contacts;
+        let Some(base) = pts.first().map(|c| c.p) else { return Vec2::zeros() };
         let (mut a2, mut cx, mut cy) = (0.0, 0.0, 0.0);
         for i in 0..pts.len() {
-            let p = pts[i].p;
-            let q = pts[(i + 1) % pts.len()].p;
+            let p = pts[i].p - base;
+            let q = pts[(i + 1) % pts.len()].p - base;
             let cross = p.x * q.y - q.x * p.y;
             a2 += cross;
             cx += (p.x + q.x) * cross;
@@ -86,10 +89,10 @@ impl ContactSet {
         }
         if a2.abs() < f64::MIN_POSITIVE {
             // Degenerate polygon: fall back to the vertex mean.
-            let n = pts.len().max(1) as f64;
+            let n = pts.len() as f64;
             return pts.iter().fold(Vec2::zeros(), |acc, c| acc + c.p) / n;
         }
-        Vec2::new(cx / (3.0 * a2), cy / (3.0 * a2))
+        base + Vec2::new(cx / (3.0 * a2), cy / (3.0 * a2))
     }
 
     /// The torque frame of SPEC §1: the area centroid o and L = max |p_i − o| (1 for a set

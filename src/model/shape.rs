@@ -113,7 +113,7 @@ impl Shape {
         })?;
         let nums: Vec<f64> = args
             .split(',')
-            .map(|a| a.trim().parse::<f64>().map_err(|_| bad(format!("'{a}' is not a number"))))
+            .map(|a| a.trim().parse::<f64>().map_err(|_| bad(format!("'{}' is not a number", abbreviate(a.trim())))))
             .collect::<Result<_>>()?;
         if nums.iter().any(|v| !v.is_finite()) {
             return Err(bad("values must be finite".into()));

@@ -25,7 +25,7 @@ mod reader;
 mod writer;
 
 pub use meta::{ContactColumns, Meta};
-pub use output::{Output, OutputDir};
+pub use output::{Output, OutputDir, StagedDir};
 pub use reader::{MapFile, MapView};
 pub use writer::MapWriter;
 

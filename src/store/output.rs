@@ -40,6 +40,9 @@ impl Output {
     /// a read-only file.
     pub fn new(given: &Path, inputs: &[&Path], force: bool) -> Result<Output> {
         let bad = |msg: String| Error::Input { path: given.to_path_buf(), msg };
+        if given.as_os_str().to_string_lossy().ends_with('/') {
+            return Err(bad("names a folder; give a file name".into()));
+        }
         let path = resolve_links(given)?;
         let target = match std::fs::metadata(&path) {
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
@@ -57,7 +60,7 @@ impl Output {
                     Some(what) => return Err(bad(format!("is {what}; refusing to write to it"))),
                     None if m.is_dir() => return Err(bad("is a folder; give a file name".into())),
                     None => {
-                        if m.permissions().readonly() && !force {
+                        if !writable(&path, &m) && !force {
                             return Err(bad("is read-only; pass --force to replace it".into()));
                         }
                         Target::Replace { path, mode: Some(mode_of(&m)) }
@@ -76,11 +79,14 @@ impl Output {
     }
 
     /// Refuse two outputs of one command that name the same file (the second would silently
-    /// replace the first).
+    /// replace the first); FIFOs and devices may be shared.
     pub fn check_distinct(outputs: &[&Output]) -> Result<()> {
-        for (i, a) in outputs.iter().enumerate() {
-            for b in &outputs[..i] {
-                if absolute(a.target_path()).ok() == absolute(b.target_path()).ok() {
+        let files: Vec<&Output> = outputs.iter().copied().filter(|o| !o.is_stream()).collect();
+        for (i, a) in files.iter().enumerate() {
+            for b in &files[..i] {
+                let (pa, pb) = (a.target_path(), b.target_path());
+                let same = same_file::is_same_file(pa, pb).unwrap_or(false) || absolute(pa).ok() == absolute(pb).ok();
+                if same {
                     return Err(Error::Input {
                         path: a.given.clone(),
                         msg: format!("is also the output {}; give each output its own path", b.given.display()),
@@ -89,6 +95,11 @@ impl Output {
             }
         }
         Ok(())
+    }
+
+    /// Whether the output is a FIFO or device, written through without a temporary file.
+    pub fn is_stream(&self) -> bool {
+        matches!(self.target, Target::Stream { .. })
     }
 
     fn target_path(&self) -> &Path {
@@ -147,7 +158,7 @@ impl Output {
             unreachable!("temp_file refuses streams");
         };
         let io = |e| Error::io(tmp.path(), e);
-        set_mode(tmp.as_file(), mode.unwrap_or(NEW_MODE)).map_err(io)?;
+        set_mode(tmp.as_file(), mode.unwrap_or(0o666 & !umask())).map_err(io)?;
         tmp.as_file().sync_all().map_err(io)?;
         tmp.persist(path).map_err(|e| Error::io(path, e.error))?;
         Ok(())
@@ -161,26 +172,29 @@ impl Output {
     }
 }
 
-/// A folder written as a whole: files go into a temporary folder beside `dest`, which is
-/// renamed into place once complete. An existing `dest` is replaced only with `force`.
+/// A folder written as a whole: checked by [`OutputDir::new`] before any work, then
+/// [`OutputDir::begin`] stages files in a temporary folder beside `dest`, which
+/// [`StagedDir::publish`] swaps into place once complete.
 pub struct OutputDir {
     dest: PathBuf,
-    tmp: tempfile::TempDir,
+    /// Mode of the folder it replaces.
+    mode: Option<u32>,
 }
 
 impl OutputDir {
-    /// Check `dest` (a new path, or with `force` an existing folder) and start the folder.
+    /// Check `dest`: a new path, or with `force` an existing folder that holds nothing but
+    /// files `owned` says this command writes (so `--force` never deletes anything else).
     /// `keep` are the command's inputs and other outputs: a folder holding one of them is never
-    /// replaced (that would delete it), and neither is the current folder or one above it.
-    pub fn new(dest: &Path, keep: &[&Path], force: bool) -> Result<OutputDir> {
+    /// replaced, and neither is the current folder or one above it.
+    pub fn new(dest: &Path, keep: &[&Path], force: bool, owned: fn(&str) -> bool) -> Result<OutputDir> {
         let bad = |msg: String| Error::Input { path: dest.to_path_buf(), msg };
-        match std::fs::symlink_metadata(dest) {
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+        let mode = match std::fs::symlink_metadata(dest) {
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
             Err(e) => return Err(Error::io(dest, e)),
-            Ok(m) if m.is_dir() && force => {}
+            Ok(m) if m.is_dir() && force => Some(mode_of(&m)),
             Ok(m) if m.is_dir() => return Err(bad("already exists; remove it or pass --force to replace it".into())),
             Ok(_) => return Err(bad("exists and is not a folder; give a new folder name".into())),
-        }
+        };
         let dest = absolute(dest).map_err(|e| Error::io(dest, e))?;
         let bad = |msg: String| Error::Input { path: dest.clone(), msg };
         if std::env::current_dir().is_ok_and(|cwd| cwd.starts_with(&dest)) {
@@ -194,22 +208,52 @@ impl OutputDir {
                 )));
             }
         }
+        if mode.is_some() {
+            let entries = std::fs::read_dir(&dest).map_err(|e| Error::io(&dest, e))?;
+            for entry in entries {
+                let entry = entry.map_err(|e| Error::io(&dest, e))?;
+                let name = entry.file_name().to_string_lossy().into_owned();
+                let file = entry.file_type().is_ok_and(|t| t.is_file());
+                if !file || !owned(&name) {
+                    return Err(bad(format!(
+                        "holds {name}, which this command does not write; --force replaces only a folder of its own \
+                         output (remove it yourself)"
+                    )));
+                }
+            }
+        }
         let parent = parent_of(&dest);
         if !parent.is_dir() {
             return Err(bad(format!("the folder {} does not exist", parent.display())));
         }
+        Ok(OutputDir { dest, mode })
+    }
+
+    /// Start writing: a temporary folder beside the destination.
+    pub fn begin(&self) -> Result<StagedDir<'_>> {
+        let parent = parent_of(&self.dest);
         sweep_stale(parent);
         let tmp = tempfile::Builder::new()
             .prefix(&temp_prefix())
             .suffix(".tmp")
             .tempdir_in(parent)
             .map_err(|e| Error::io(parent, e))?;
-        Ok(OutputDir { dest, tmp })
+        let mode = self.mode.unwrap_or(0o777 & !umask());
+        set_dir_mode(tmp.path(), mode).map_err(|e| Error::io(tmp.path(), e))?;
+        Ok(StagedDir { out: self, tmp })
     }
+}
 
+/// The files of an [`OutputDir`] being written.
+pub struct StagedDir<'a> {
+    out: &'a OutputDir,
+    tmp: tempfile::TempDir,
+}
+
+impl StagedDir<'_> {
     /// Refuse, before any work, a folder of `bytes` that the file system cannot hold.
     pub fn ensure_space(&self, bytes: u64) -> Result<()> {
-        check_space(&self.dest, self.tmp.path(), bytes)
+        check_space(&self.out.dest, self.tmp.path(), bytes)
     }
 
     /// Where to write the file `name` of the folder (inside the temporary folder).
@@ -219,33 +263,71 @@ impl OutputDir {
 
     /// The final path of the file `name`, for messages.
     pub fn final_path(&self, name: &str) -> PathBuf {
-        self.dest.join(name)
+        self.out.dest.join(name)
     }
 
-    /// Move the complete folder into place, replacing an old one only once the new one is
-    /// complete; on failure the old folder stays and nothing temporary is left.
+    /// Swap the complete folder into place. An old folder is exchanged atomically where the
+    /// system can (Linux), so the destination never goes missing, and removed afterwards.
     pub fn publish(self) -> Result<()> {
+        let dest = &self.out.dest;
         let staged = self.tmp.keep();
-        let swapped = swap_in(&staged, &self.dest);
-        if swapped.is_err() {
-            let _ = std::fs::remove_dir_all(&staged);
+        match swap_in(&staged, dest) {
+            Ok(Some(old)) => {
+                if let Err(e) = std::fs::remove_dir_all(&old) {
+                    eprintln!("gaitmap: warning: could not remove the replaced folder {}: {e}", old.display());
+                }
+                Ok(())
+            }
+            Ok(None) => Ok(()),
+            Err(e) => {
+                let _ = std::fs::remove_dir_all(&staged);
+                Err(Error::io(dest, e))
+            }
         }
-        swapped.map_err(|e| Error::io(&self.dest, e))
     }
 }
 
-/// Rename `staged` to `dest`, moving an existing `dest` aside first and removing it after.
-fn swap_in(staged: &Path, dest: &Path) -> std::io::Result<()> {
+/// Put `staged` at `dest`; returns where the replaced folder now is, if there was one.
+fn swap_in(staged: &Path, dest: &Path) -> std::io::Result<Option<PathBuf>> {
     if !dest.exists() {
-        return std::fs::rename(staged, dest);
+        return std::fs::rename(staged, dest).map(|()| None);
     }
-    let old = tempfile::Builder::new().prefix(&temp_prefix()).suffix(".tmp").tempdir_in(parent_of(dest))?;
-    std::fs::rename(dest, old.path().join("old"))?;
-    if let Err(e) = std::fs::rename(staged, dest) {
-        let _ = std::fs::rename(old.path().join("old"), dest);
-        return Err(e);
+    #[cfg(target_os = "linux")]
+    {
+        use rustix::fs::{renameat_with, RenameFlags, CWD};
+        renameat_with(CWD, staged, CWD, dest, RenameFlags::EXCHANGE)?;
+        Ok(Some(staged.to_path_buf()))
     }
-    old.close() // removes the replaced folder
+    #[cfg(not(target_os = "linux"))]
+    {
+        let old = staged.with_extension("old.tmp");
+        std::fs::rename(dest, &old)?;
+        if let Err(e) = std::fs::rename(staged, dest) {
+            let _ = std::fs::rename(&old, dest);
+            return Err(e);
+        }
+        Ok(Some(old))
+    }
+}
+
+/// The process umask (from /proc on Linux; 022 where it cannot be read).
+fn umask() -> u32 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| s.lines().find_map(|l| l.strip_prefix("Umask:").map(|v| v.trim().to_string())))
+        .and_then(|v| u32::from_str_radix(&v, 8).ok())
+        .unwrap_or(0o022)
+}
+
+#[cfg(unix)]
+fn set_dir_mode(dir: &Path, mode: u32) -> std::io::Result<()> {
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(dir, std::fs::Permissions::from_mode(mode))
+}
+
+#[cfg(not(unix))]
+fn set_dir_mode(_: &Path, _: u32) -> std::io::Result<()> {
+    Ok(())
 }
 
 /// `path` made absolute and free of `.`, `..` and links as far as it exists (the rest is
@@ -329,6 +411,19 @@ fn special_kind(_: &std::fs::Metadata) -> Option<&'static str> {
     None
 }
 
+/// Whether the user may write `path`: by its mode bits (root included, who may write anything)
+/// and by the system's own check for this user.
+fn writable(path: &Path, m: &std::fs::Metadata) -> bool {
+    #[cfg(unix)]
+    let allowed = rustix::fs::access(path, rustix::fs::Access::WRITE_OK).is_ok();
+    #[cfg(not(unix))]
+    let allowed = {
+        let _ = path;
+        true
+    };
+    allowed && !m.permissions().readonly()
+}
+
 #[cfg(unix)]
 fn mode_of(m: &std::fs::Metadata) -> u32 {
     use std::os::unix::fs::PermissionsExt;
@@ -375,13 +470,11 @@ fn temp_file_in(dir: &Path, mode: Option<u32>) -> Result<tempfile::NamedTempFile
         .suffix(".tmp")
         .tempfile_in(dir)
         .map_err(|e| Error::io(dir, e))?;
-    // Writable by the owner until it is complete; [`Output::publish`] sets the final mode.
-    set_mode(tmp.as_file(), mode.unwrap_or(NEW_MODE) | 0o200).map_err(|e| Error::io(tmp.path(), e))?;
+    // Writable by the owner until it is complete; [`Output::publish`] sets the final mode: the
+    // replaced file's, or for a new file what the umask allows.
+    set_mode(tmp.as_file(), mode.unwrap_or(0o666 & !umask()) | 0o200).map_err(|e| Error::io(tmp.path(), e))?;
     Ok(tmp)
 }
-
-/// Mode of a new output file: readable like any file the user writes.
-const NEW_MODE: u32 = 0o644;
 
 #[cfg(unix)]
 fn set_mode(f: &File, mode: u32) -> std::io::Result<()> {

@@ -67,6 +67,7 @@ impl MapFile {
         {
             return Err(bad("inconsistent metadata".into()));
         }
+        check_frame(&meta).map_err(|m| bad(format!("metadata outside the input domain: {m}")))?;
         let entries = read_table(b, &header, meta.n).map_err(bad)?;
         if verify {
             for e in &entries {
@@ -106,6 +107,21 @@ impl MapFile {
         let words: &[u32] = bytemuck::cast_slice(bytes);
         Ok(MapView { entry, words, binomials: &self.binomials })
     }
+}
+
+/// The stored contacts, parameters, o and L must be what gaitmap writes: inside the input
+/// domain, with o and L those of the contacts (readers use them as stored).
+fn check_frame(meta: &Meta) -> std::result::Result<(), String> {
+    let set = meta.contacts.to_set();
+    let (o, l) = crate::model::domain::frame(&set)?;
+    meta.params.validate().map_err(|e| e.to_string())?;
+    crate::model::domain::check_params(&meta.params, l).map_err(|e| e.to_string())?;
+    let [x, y] = meta.origin;
+    let off = ((x - o.x).powi(2) + (y - o.y).powi(2)).sqrt();
+    if !(off <= 1e-9 * l && (meta.torque_scale - l).abs() <= 1e-9 * l) {
+        return Err(format!("stored o = ({x}, {y}), L = {} do not match the contacts' own", meta.torque_scale));
+    }
+    Ok(())
 }
 
 /// Check the magic, the section offsets and the header checksum — the checksum before the

@@ -63,7 +63,7 @@ impl Backend for Cpu {
     }
 
     fn prepare<'a>(&self, problem: &'a Problem) -> Result<Box<dyn Filler + 'a>> {
-        Ok(Box::new(CpuFiller::new(problem, self.band)))
+        Ok(Box::new(CpuFiller::new(problem, self.band)?))
     }
 }
 
@@ -103,7 +103,7 @@ struct CpuFiller<'a> {
 }
 
 impl<'a> CpuFiller<'a> {
-    fn new(problem: &'a Problem, band: f32) -> Self {
+    fn new(problem: &'a Problem, band: f32) -> Result<Self> {
         let n = problem.n();
         let padded = n.div_ceil(L) * L;
         let pick =
@@ -116,9 +116,9 @@ impl<'a> CpuFiller<'a> {
             |f: &dyn Fn(usize) -> f64| -> Vec<f64> { (0..padded).map(|i| if i < n { f(i) } else { 0.0 }).collect() };
         let push = [0, 1, 2].map(|c| pick64(&|i| rec[i].push[c]));
         let push_norm = pick64(&|i| rec[i].push_norm);
-        let (compat, stride) = super::compat_matrix(problem);
+        let (compat, stride) = super::compat_matrix(problem)?;
         let tables = (0..=2 * MAX_K).map(Tables::new).collect();
-        CpuFiller {
+        Ok(CpuFiller {
             problem,
             binomials: Binomials::new(n),
             soa: Soa { edge, cross, dot, push, push_norm },
@@ -127,7 +127,7 @@ impl<'a> CpuFiller<'a> {
             tables,
             band,
             unsure: AtomicU64::new(0),
-        }
+        })
     }
 
     fn compat_row(&self, i: u32) -> &[u32] {

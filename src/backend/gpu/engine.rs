@@ -91,6 +91,8 @@ impl Engine {
             .min(binding / 4)
             .min(limits.max_buffer_size / 8)
             .min(limits.max_compute_workgroups_per_dimension as u64 * WORKGROUP as u64 * 64);
+        // Whole blocks of 4096 words, the unit `gaitmap bench` compares backends in.
+        let max_words = (max_words / 4096).max(1) * 4096;
         let engine = Engine { device, queue, info, layout, equilibrium, regrasp, timestamps, max_words, errors };
         engine.check()?;
         Ok(engine)

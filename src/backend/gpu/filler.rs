@@ -86,7 +86,7 @@ impl<'a> GpuFiller<'a> {
                 [p.x, p.y, p.z, 0.0, m.x, m.y, m.z, 0.0, g.x, g.y, g.z, r.push_norm].map(|v| v as f32)
             })
             .collect();
-        let (compat, stride) = crate::backend::compat_matrix(problem);
+        let (compat, stride) = crate::backend::compat_matrix(problem)?;
         let binomials = Binomials::new(n);
         let binom: Vec<u32> =
             (0..=n).flat_map(|i| (0..=MAX_K).flat_map(|j| split(binomials.c(i, j))).collect::<Vec<_>>()).collect();
@@ -373,7 +373,9 @@ fn target_twin(@builtin(global_invocation_id) gid: vec3<u32>) {
                 let nb = (b[0] * b[0] + b[1] * b[1] + b[2] * b[2]).sqrt();
                 if got[3] == 0.0 {
                     gave_up += 1;
-                    assert!(nb <= 2e-4 * scale, "gave up on |b| = {nb:e} (scale {scale:e})");
+                    // The device's own |b| carries f32 rounding: allow twice its threshold.
+                    let limit = 2.0 * crate::backend::shared::GPU_ZERO_TARGET as f64 * scale;
+                    assert!(nb <= limit, "gave up on |b| = {nb:e} (scale {scale:e})");
                 } else {
                     decided += 1;
                     assert!(got[3] > 0.0 && got[3] <= 1.0, "band factor {}", got[3]);
