@@ -233,11 +233,7 @@ impl OutputDir {
     pub fn begin(&self) -> Result<StagedDir<'_>> {
         let parent = parent_of(&self.dest);
         sweep_stale(parent);
-        let tmp = tempfile::Builder::new()
-            .prefix(&temp_prefix())
-            .suffix(".tmp")
-            .tempdir_in(parent)
-            .map_err(|e| Error::io(parent, e))?;
+        let tmp = temp_builder(|b| b.tempdir_in(parent)).map_err(|e| Error::io(parent, e))?;
         let mode = self.mode.unwrap_or(0o777 & !umask());
         set_dir_mode(tmp.path(), mode).map_err(|e| Error::io(tmp.path(), e))?;
         Ok(StagedDir { out: self, tmp })
@@ -461,15 +457,19 @@ fn temp_prefix() -> String {
     format!(".gaitmap-{}@{}@", std::process::id(), host())
 }
 
-/// A new temporary file in `dir` with `mode` (0644 for a new file), after removing stale
-/// temporary files of dead processes there.
+/// Run `make` with a builder of this process's temporary names.
+fn temp_builder<T>(make: impl FnOnce(&tempfile::Builder) -> std::io::Result<T>) -> std::io::Result<T> {
+    let prefix = temp_prefix();
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(&prefix).suffix(".tmp");
+    make(&builder)
+}
+
+/// A new temporary file in `dir` (mode `mode`, or what the umask allows), after removing
+/// stale temporary files of dead processes there.
 fn temp_file_in(dir: &Path, mode: Option<u32>) -> Result<tempfile::NamedTempFile> {
     sweep_stale(dir);
-    let tmp = tempfile::Builder::new()
-        .prefix(&temp_prefix())
-        .suffix(".tmp")
-        .tempfile_in(dir)
-        .map_err(|e| Error::io(dir, e))?;
+    let tmp = temp_builder(|b| b.tempfile_in(dir)).map_err(|e| Error::io(dir, e))?;
     // Writable by the owner until it is complete; [`Output::publish`] sets the final mode: the
     // replaced file's, or for a new file what the umask allows.
     set_mode(tmp.as_file(), mode.unwrap_or(0o666 & !umask()) | 0o200).map_err(|e| Error::io(tmp.path(), e))?;
