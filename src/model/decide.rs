@@ -96,9 +96,52 @@ pub fn equilibrium_target(p: &Problem, tuple: &[u32]) -> (Wrench, f64) {
 /// shaders/maps.wgsl is its f32 twin.
 #[inline(always)]
 pub fn target(p: &Problem, sum: [f64; 3], mag: f64) -> ([f64; 3], f64) {
-    let f = p.params.pull_off;
-    let w = &p.wext;
-    ([-w[0] + sum[0] * f, -w[1] + sum[1] * f, -w[2] + sum[2] * f], p.wext_norm + f * mag)
+    Load::of(p).target(sum, mag)
+}
+
+/// What [`target`] needs of a problem, copied out so that lane loops keep it in registers.
+#[derive(Clone, Copy, Debug)]
+pub struct Load {
+    wext: [f64; 3],
+    wext_norm: f64,
+    pull_off: f64,
+}
+
+impl Load {
+    /// The external wrench (in wrench coordinates), its norm and f_po of `p`.
+    pub fn of(p: &Problem) -> Load {
+        Load { wext: [p.wext.x, p.wext.y, p.wext.z], wext_norm: p.wext_norm, pull_off: p.params.pull_off }
+    }
+
+    /// [`target`] for this load.
+    #[inline(always)]
+    pub fn target(&self, sum: [f64; 3], mag: f64) -> ([f64; 3], f64) {
+        let mut b = [[0.0]; 3];
+        let mut scale = [0.0];
+        self.targets(&sum.map(|v| [v]), &[mag], &mut b, &mut scale);
+        (b.map(|[v]| v), scale[0])
+    }
+
+    /// [`target`] for `N` tuples at once, component-major (`sum[c][l]`), as vectorised lane
+    /// loops want them; the one place the formula is written.
+    #[inline(always)]
+    pub fn targets<const N: usize>(
+        &self,
+        sum: &[[f64; N]; 3],
+        mag: &[f64; N],
+        b: &mut [[f64; N]; 3],
+        scale: &mut [f64; N],
+    ) {
+        let f = self.pull_off;
+        for c in 0..3 {
+            for l in 0..N {
+                b[c][l] = -self.wext[c] + sum[c][l] * f;
+            }
+        }
+        for l in 0..N {
+            scale[l] = self.wext_norm + f * mag[l];
+        }
+    }
 }
 
 fn reachable_target(p: &Problem, tuple: &[u32], (b, scale): (Wrench, f64)) -> bool {

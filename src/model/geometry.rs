@@ -92,8 +92,12 @@ pub fn cone_distance(gens: &[Wrench], q: &Wrench) -> f64 {
         };
         let Some(alpha) = alpha.filter(|a| a.iter().all(|x| x.is_finite() && *x >= -COEFF_EPS)) else { continue };
         let x = g.iter().zip(&alpha).fold(Wrench::zeros(), |acc, (v, a)| acc + v * *a);
-        let weight: f64 = g.iter().zip(&alpha).take(size).map(|(v, a)| a.abs() * v.norm()).sum();
-        best = best.min((x - q).norm() + ROUNDING * size as f64 * weight);
+        let d = (x - q).norm();
+        if d < best {
+            // |g| ≤ max(1, |g|²): no square root for the (unit) generators used here.
+            let weight: f64 = g.iter().zip(&alpha).take(size).map(|(v, a)| a.abs() * v.norm_squared().max(1.0)).sum();
+            best = best.min(d + ROUNDING * size as f64 * weight);
+        }
     }
     best
 }

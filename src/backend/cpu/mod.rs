@@ -245,25 +245,26 @@ impl<'a> CpuFiller<'a> {
     fn equilibrium_targets(&self, row: &[u32], b0: usize) -> (V3, u32) {
         let p = self.problem;
         let s = &self.soa;
-        let mut b = [[0.0f64; L]; 3];
-        let mut scale = [0.0f64; L];
+        let mut sum = [[0.0f64; L]; 3];
+        let mut mag = [0.0f64; L];
         for l in 0..L {
             let i = b0 + l;
-            let mut sum = [0.0 + s.push[0][i], 0.0 + s.push[1][i], 0.0 + s.push[2][i]];
+            let mut lane = [0.0 + s.push[0][i], 0.0 + s.push[1][i], 0.0 + s.push[2][i]];
             let mut m = 0.0 + s.push_norm[i];
             for &r in row {
                 let rec = &p.records[r as usize];
                 for c in 0..3 {
-                    sum[c] += rec.push[c];
+                    lane[c] += rec.push[c];
                 }
                 m += rec.push_norm;
             }
-            let (bl, sl) = decide::target(p, sum, m);
             for c in 0..3 {
-                b[c][l] = bl[c];
+                sum[c][l] = lane[c];
             }
-            scale[l] = sl;
+            mag[l] = m;
         }
+        let (mut b, mut scale) = ([[0.0f64; L]; 3], [0.0f64; L]);
+        decide::Load::of(p).targets(&sum, &mag, &mut b, &mut scale);
         finish_targets(&b, &scale)
     }
 
@@ -333,20 +334,20 @@ impl<'a> CpuFiller<'a> {
 
     /// b̂_D per lane and the zero lanes, in `decide::regrasp_target`'s operation order.
     fn regrasp_targets(&self, rest: &[u32], b0: usize) -> (V3, u32) {
-        let p = self.problem;
         let s = &self.soa;
-        let (own, own_scale) = decide::remaining_pulls(p, rest);
-        let mut b = [[0.0f64; L]; 3];
-        let mut scale = [0.0f64; L];
-        for l in 0..L {
-            let i = b0 + l;
-            let pull = [s.push[0][i] + own[0], s.push[1][i] + own[1], s.push[2][i] + own[2]];
-            let (bl, sl) = decide::target(p, pull, s.push_norm[i] + own_scale);
-            for c in 0..3 {
-                b[c][l] = bl[c];
+        let (own, own_scale) = decide::remaining_pulls(self.problem, rest);
+        let mut pull = [[0.0f64; L]; 3];
+        let mut mag = [0.0f64; L];
+        for c in 0..3 {
+            for l in 0..L {
+                pull[c][l] = s.push[c][b0 + l] + own[c];
             }
-            scale[l] = sl;
         }
+        for l in 0..L {
+            mag[l] = s.push_norm[b0 + l] + own_scale;
+        }
+        let (mut b, mut scale) = ([[0.0f64; L]; 3], [0.0f64; L]);
+        decide::Load::of(self.problem).targets(&pull, &mag, &mut b, &mut scale);
         finish_targets(&b, &scale)
     }
 }
