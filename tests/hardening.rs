@@ -376,6 +376,7 @@ fn degenerate_and_extreme_contours_are_rejected() {
             &["2 <path> elements"],
         ),
         ("bowtie.csv", "x,y\n0,0\n10,10\n10,0\n0,10\n", &["intersects itself"]),
+        ("arc.svg", r#"<svg><path d="M0 0 A 1e15 1e15 0 0 1 10 0 L 10 10 Z"/></svg>"#, &["1e15", "arc radii"]),
     ];
     for (name, text, needles) in cases {
         let path = dir.path().join(name);

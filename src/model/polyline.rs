@@ -133,6 +133,14 @@ impl Polygon {
             ));
         }
         let d = node.attribute("d").unwrap_or_default();
+        // Arc radii and coordinates past the input domain make the flattening itself unreliable.
+        if let Some(v) = path_numbers(d).find(|v| v.abs() > domain::MAX_COORD) {
+            return Err(input(format!(
+                "the path data holds {}, beyond ±{} (coordinates and arc radii)",
+                domain::show(v),
+                domain::show(domain::MAX_COORD)
+            )));
+        }
         let bez = kurbo::BezPath::from_svg(d).map_err(|e| input(format!("bad path data: {e}")))?;
         let bbox = kurbo::Shape::bounding_box(&bez);
         let tol = 1e-4 * bbox.width().max(bbox.height()).max(f64::MIN_POSITIVE);
@@ -206,6 +214,37 @@ impl Polygon {
     }
 }
 
+/// The numbers of SVG path data (commands, commas and spaces separate them; a sign or a
+/// second decimal point starts a new one, as the SVG grammar allows).
+fn path_numbers(d: &str) -> impl Iterator<Item = f64> + '_ {
+    let mut numbers = Vec::new();
+    let mut current = String::new();
+    let mut flush = |current: &mut String| {
+        if let Ok(v) = current.parse::<f64>() {
+            numbers.push(v);
+        }
+        current.clear();
+    };
+    for c in d.chars() {
+        let last = current.chars().last();
+        let starts_new = match c {
+            '+' | '-' => last.is_some_and(|l| l != 'e' && l != 'E'),
+            '.' => current.contains('.') && !current.contains(['e', 'E']),
+            _ => false,
+        };
+        if starts_new {
+            flush(&mut current);
+        }
+        if c.is_ascii_digit() || matches!(c, '.' | '+' | '-') || (matches!(c, 'e' | 'E') && !current.is_empty()) {
+            current.push(c);
+        } else {
+            flush(&mut current);
+        }
+    }
+    flush(&mut current);
+    numbers.into_iter()
+}
+
 /// Signed area, relative to vertex 0 so that a small polygon far from the origin does not
 /// lose its area to cancellation.
 fn signed_area(v: &[Vec2]) -> f64 {
@@ -257,4 +296,13 @@ fn segments_touch(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> bool {
         o == 0.0 && r.x >= p.x.min(q.x) && r.x <= p.x.max(q.x) && r.y >= p.y.min(q.y) && r.y <= p.y.max(q.y)
     };
     on(a, b, c, o1) || on(a, b, d, o2) || on(c, d, a, o3) || on(c, d, b, o4)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn path_numbers_follow_the_svg_grammar() {
+        let got: Vec<f64> = super::path_numbers("M1.5.5L-2-3e-2,4E+1 10a1 1 0 0 1 .5 .5z").collect();
+        assert_eq!(got, [1.5, 0.5, -2.0, -0.03, 40.0, 10.0, 1.0, 1.0, 0.0, 0.0, 1.0, 0.5, 0.5]);
+    }
 }
