@@ -775,3 +775,51 @@ fn new_outputs_follow_the_umask() {
     assert!(std::process::Command::new("sh").args(["-c", &script]).status().unwrap().success());
     assert_eq!((mode(&csv), mode(&gmap), mode(&npy)), (0o600, 0o600, 0o700));
 }
+
+#[test]
+fn folder_outputs_handle_links_read_only_modes_and_shared_paths() {
+    let dir = tempfile::tempdir().unwrap();
+    let gmap = part_map(dir.path());
+    let real = dir.path().join("real");
+    ok(&["export", s(&gmap), "--npy", s(&real)]);
+    let link = dir.path().join("link");
+    std::os::unix::fs::symlink(&real, &link).unwrap();
+    for spelling in [s(&link).to_string(), format!("{}/", s(&link))] {
+        fails(&["export", s(&gmap), "--npy", &spelling, "--force"], &["symbolic link"]);
+    }
+    let pics = dir.path().join("pics");
+    fails(&["plan", s(&gmap), "--rotate", "20", "--render", s(&pics), "-o", s(&pics)], &["is also the output"]);
+    let svg = dir.path().join("inf.svg");
+    std::fs::write(&svg, r#"<svg><path d="M0 0 L 1e400 0 L 0 10 Z"/></svg>"#).unwrap();
+    fails(&["sample", "--shape", s(&svg), "--samples", "9", "--radius", "1", "-o", "/dev/null"], &["holds 1e400"]);
+}
+
+/// A read-only folder of gaitmap's own output is replaced with --force by a user who is not
+/// root (root may write anything, so the test drops to `nobody` where it can).
+#[cfg(target_os = "linux")]
+#[test]
+fn force_replaces_a_read_only_output_folder() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::set_permissions(dir.path(), std::fs::Permissions::from_mode(0o777)).unwrap();
+    let gmap = part_map(dir.path());
+    std::fs::set_permissions(&gmap, std::fs::Permissions::from_mode(0o644)).unwrap();
+    let is_root = std::fs::read_to_string("/proc/self/status").unwrap().lines().any(|l| l.starts_with("Uid:\t0\t"));
+    let drop = is_root && std::process::Command::new("setpriv").arg("--version").output().is_ok();
+    let run = |args: &[&str]| {
+        let mut c = if drop {
+            let mut c = std::process::Command::new("setpriv");
+            c.args(["--reuid=65534", "--regid=65534", "--clear-groups", env!("CARGO_BIN_EXE_gaitmap")]);
+            c
+        } else {
+            std::process::Command::new(env!("CARGO_BIN_EXE_gaitmap"))
+        };
+        c.args(args).current_dir(dir.path()).output().unwrap()
+    };
+    assert!(run(&["export", "m.gmap", "--npy", "out"]).status.success());
+    std::fs::set_permissions(dir.path().join("out"), std::fs::Permissions::from_mode(0o555)).unwrap();
+    let again = run(&["export", "m.gmap", "--npy", "out", "--force"]);
+    assert!(again.status.success(), "{}", String::from_utf8_lossy(&again.stderr));
+    assert_eq!(mode(&dir.path().join("out")), 0o555);
+    assert!(temp_files(dir.path()).is_empty());
+}

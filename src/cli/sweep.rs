@@ -56,7 +56,8 @@ fn values(name: &str, spec: &str) -> Result<Vec<f64>> {
         if !(2..=MAX_VALUES).contains(&n) {
             return Err(Error::param(name, format!("'{spec}': COUNT must be 2..={MAX_VALUES}")));
         }
-        return Ok((0..n).map(|i| a + (b - a) * i as f64 / (n - 1) as f64).collect());
+        // Both ends exactly as given, in either direction.
+        return Ok((0..n).map(|i| if i + 1 == n { b } else { a + (b - a) * i as f64 / (n - 1) as f64 }).collect());
     }
     spec.split(',').map(num).collect()
 }
@@ -144,6 +145,12 @@ fn plot_series(maps: &[MapId], rows: &[Vec<u64>], mus: usize, fpos: &[f64]) -> V
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn ranges_end_exactly_on_both_ends() {
+        assert_eq!(values("--mu", "0.5:0.1:3").unwrap(), [0.5, 0.3, 0.1]);
+        assert_eq!(*values("--mu", "0.1:0.7:7").unwrap().last().unwrap(), 0.7);
+    }
 
     #[test]
     fn both_swept_gives_one_line_per_adhesion_value() {

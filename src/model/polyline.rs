@@ -134,10 +134,9 @@ impl Polygon {
         }
         let d = node.attribute("d").unwrap_or_default();
         // Arc radii and coordinates past the input domain make the flattening itself unreliable.
-        if let Some(v) = path_numbers(d).find(|v| v.abs() > domain::MAX_COORD) {
+        if let Some((_, text)) = path_numbers(d).find(|(v, _)| v.abs() > domain::MAX_COORD) {
             return Err(input(format!(
-                "the path data holds {}, beyond ±{} (coordinates and arc radii)",
-                domain::show(v),
+                "the path data holds {text}, beyond ±{} (coordinates and arc radii)",
                 domain::show(domain::MAX_COORD)
             )));
         }
@@ -216,12 +215,12 @@ impl Polygon {
 
 /// The numbers of SVG path data (commands, commas and spaces separate them; a sign or a
 /// second decimal point starts a new one, as the SVG grammar allows).
-fn path_numbers(d: &str) -> impl Iterator<Item = f64> + '_ {
+fn path_numbers(d: &str) -> impl Iterator<Item = (f64, String)> {
     let mut numbers = Vec::new();
     let mut current = String::new();
     let mut flush = |current: &mut String| {
         if let Ok(v) = current.parse::<f64>() {
-            numbers.push(v);
+            numbers.push((v, std::mem::take(current)));
         }
         current.clear();
     };
@@ -302,7 +301,7 @@ fn segments_touch(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> bool {
 mod tests {
     #[test]
     fn path_numbers_follow_the_svg_grammar() {
-        let got: Vec<f64> = super::path_numbers("M1.5.5L-2-3e-2,4E+1 10a1 1 0 0 1 .5 .5z").collect();
+        let got: Vec<f64> = super::path_numbers("M1.5.5L-2-3e-2,4E+1 10a1 1 0 0 1 .5 .5z").map(|(v, _)| v).collect();
         assert_eq!(got, [1.5, 0.5, -2.0, -0.03, 40.0, 10.0, 1.0, 1.0, 0.0, 0.0, 1.0, 0.5, 0.5]);
     }
 }

@@ -188,9 +188,14 @@ impl OutputDir {
     /// replaced, and neither is the current folder or one above it.
     pub fn new(dest: &Path, keep: &[&Path], force: bool, owned: fn(&str) -> bool) -> Result<OutputDir> {
         let bad = |msg: String| Error::Input { path: dest.to_path_buf(), msg };
+        // Without trailing slashes, so that `link/` and `link` mean the same.
+        let dest = &dest.components().collect::<PathBuf>();
         let mode = match std::fs::symlink_metadata(dest) {
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
             Err(e) => return Err(Error::io(dest, e)),
+            Ok(m) if m.file_type().is_symlink() => {
+                return Err(bad("is a symbolic link; give the folder's own path".into()));
+            }
             Ok(m) if m.is_dir() && force => Some(mode_of(&m)),
             Ok(m) if m.is_dir() => return Err(bad("already exists; remove it or pass --force to replace it".into())),
             Ok(_) => return Err(bad("exists and is not a folder; give a new folder name".into())),
@@ -201,6 +206,9 @@ impl OutputDir {
             return Err(bad("is the current folder or holds it; give a new folder name".into()));
         }
         for path in keep {
+            if absolute(path).is_ok_and(|p| p == dest) {
+                return Err(bad(format!("is also the output {}; give each output its own path", path.display())));
+            }
             if absolute(path).is_ok_and(|p| p.starts_with(&dest)) {
                 return Err(bad(format!(
                     "holds {}, which replacing the folder would delete; give another folder",
@@ -234,8 +242,6 @@ impl OutputDir {
         let parent = parent_of(&self.dest);
         sweep_stale(parent);
         let tmp = temp_builder(|b| b.tempdir_in(parent)).map_err(|e| Error::io(parent, e))?;
-        let mode = self.mode.unwrap_or(0o777 & !umask());
-        set_dir_mode(tmp.path(), mode).map_err(|e| Error::io(tmp.path(), e))?;
         Ok(StagedDir { out: self, tmp })
     }
 }
@@ -266,9 +272,15 @@ impl StagedDir<'_> {
     /// system can (Linux), so the destination never goes missing, and removed afterwards.
     pub fn publish(self) -> Result<()> {
         let dest = &self.out.dest;
+        // The final mode (the replaced folder's, or what the umask allows) only now: a
+        // read-only folder can be staged and still be replaced.
+        let mode = self.out.mode.unwrap_or(0o777 & !umask());
+        set_dir_mode(self.tmp.path(), mode).map_err(|e| Error::io(dest, e))?;
         let staged = self.tmp.keep();
         match swap_in(&staged, dest) {
             Ok(Some(old)) => {
+                // The replaced folder may be read-only; its owner may still empty it.
+                let _ = set_dir_mode(&old, 0o700);
                 if let Err(e) = std::fs::remove_dir_all(&old) {
                     eprintln!("gaitmap: warning: could not remove the replaced folder {}: {e}", old.display());
                 }
