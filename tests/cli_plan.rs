@@ -1,7 +1,7 @@
 //! `gaitmap plan` and `validate-plan` as a hostile user meets them: bad arguments, budgets,
 //! Ctrl-C, a closed or full stdout, forged plans.
 
-use crate::cli_util::{command, gaitmap as run, ok, s};
+use crate::cli_util::{closed_stdout, command, full_stdout, gaitmap as run, ok, s};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -9,13 +9,7 @@ use std::time::{Duration, Instant};
 /// Fails with exit status 1, no panic, and a message containing every one of `needles` and
 /// none of `not`.
 fn fails(args: &[&str], needles: &[&str], not: &[&str]) -> String {
-    let out = run(args);
-    let err = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert_eq!(out.status.code(), Some(1), "gaitmap {args:?}: {err}");
-    assert!(!err.contains("panicked"), "gaitmap {args:?} panicked: {err}");
-    for n in needles {
-        assert!(err.contains(n), "gaitmap {args:?}: stderr lacks '{n}': {err}");
-    }
+    let err = crate::cli_util::fails(args, needles);
     for n in not {
         assert!(!err.contains(n), "gaitmap {args:?}: stderr has '{n}': {err}");
     }
@@ -150,27 +144,6 @@ fn plan_stops_on_ctrl_c() {
     assert!(err.contains("interrupted"), "{err}");
 }
 
-/// Run with stdout a pipe whose read end is closed before the command writes (as `| head -1`
-/// does once it has its line): exit 0, quietly.
-fn closed_stdout(args: &[&str]) {
-    let mut child = command(&[]).args(args).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
-    drop(child.stdout.take());
-    let out = child.wait_with_output().unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(0), "gaitmap {args:?}: {err}");
-    assert!(err.is_empty(), "gaitmap {args:?}: {err}");
-}
-
-/// Run with stdout on /dev/full: exit 1 naming stdout and the cause.
-fn full_stdout(args: &[&str]) {
-    let full = std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
-    let out = command(&[]).args(args).stdout(full).output().unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "gaitmap {args:?}: {err}");
-    assert!(err.contains("<stdout>") && err.contains("No space left"), "gaitmap {args:?}: {err}");
-    assert!(!err.contains("panicked"), "gaitmap {args:?}: {err}");
-}
-
 #[test]
 fn closed_or_full_stdout_is_handled() {
     let dir = tempfile::tempdir().unwrap();
@@ -182,7 +155,9 @@ fn closed_or_full_stdout_is_handled() {
         &["plan", s(&gmap), "--rotate", "400"],
         &["validate-plan", s(&plan), s(&gmap)],
     ] {
-        closed_stdout(args);
+        // Quietly: nothing at all on stderr.
+        let err = closed_stdout(args);
+        assert!(err.is_empty(), "gaitmap {args:?}: {err}");
         full_stdout(args);
     }
 }

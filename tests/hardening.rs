@@ -1,7 +1,7 @@
 //! Hostile use through the command line: outputs that must never destroy a user's file,
 //! signals, unbounded inputs, degenerate contours and out-of-range numbers (issue 8).
 
-use crate::cli_util::{command, fails, gaitmap, ok, s};
+use crate::cli_util::{closed_stdout, command, fails, full_stdout, gaitmap, generate_args, ok, s};
 use gaitmap::backend::Cpu;
 use gaitmap::generate::{generate, Request};
 use gaitmap::model::{shape::Shape, Params};
@@ -86,21 +86,7 @@ fn special_read_only_and_linked_outputs_are_handled() {
     run(&sample(Path::new("/dev/null")));
     assert!(std::fs::metadata("/dev/null").unwrap().file_type().is_char_device());
     fails(
-        &[
-            "generate",
-            "--shape",
-            "circle:50",
-            "--samples",
-            "12",
-            "--fingers",
-            "2",
-            "--mu",
-            "0.3",
-            "--radius",
-            "5",
-            "-o",
-            "/dev/null",
-        ],
+        &generate_args(&["--shape", "circle:50", "--samples", "12"], "2", "0.3", "5", &["-o", "/dev/null"]),
         &["character device", "regular file"],
     );
     let fifo = dir.path().join("fifo");
@@ -208,23 +194,13 @@ fn sigint_and_sigterm_stop_generate_and_leave_nothing() {
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("big.gmap");
         let samples = if backend == "cpu" { "1200" } else { "600" };
-        let mut child = command(&[
-            "generate",
-            "--shape",
-            "circle:50",
-            "--samples",
-            samples,
-            "--fingers",
+        let mut child = command(&generate_args(
+            &["--shape", "circle:50", "--samples", samples],
             "3",
-            "--mu",
             "0.3",
-            "--radius",
             "2",
-            "--backend",
-            backend,
-            "-o",
-            s(&out),
-        ])
+            &["--backend", backend, "-o", s(&out)],
+        ))
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
@@ -260,23 +236,13 @@ fn interrupts_stop_sample_and_list_promptly() {
     assert!(!csv.exists() && temp_files(dir.path()).is_empty());
     // `list` blocked on a full pipe that nobody reads stops on SIGTERM.
     let gmap = dir.path().join("dense.gmap");
-    ok(&[
-        "generate",
-        "--shape",
-        "data/part.csv",
-        "--samples",
-        "150",
-        "--fingers",
+    ok(&generate_args(
+        &["--shape", "data/part.csv", "--samples", "150"],
         "3",
-        "--mu",
         "0.5",
-        "--radius",
         "7",
-        "--backend",
-        "cpu",
-        "-o",
-        s(&gmap),
-    ]);
+        &["--backend", "cpu", "-o", s(&gmap)],
+    ));
     let mut child = command(&["list", s(&gmap), "--map", "D3"]).stdout(Stdio::piped()).spawn().unwrap();
     std::thread::sleep(Duration::from_millis(300));
     signal(&child, "-TERM");
@@ -311,42 +277,14 @@ fn oversized_outputs_and_inputs_are_refused_up_front() {
     let out = dir.path().join("huge.gmap");
     // About 6.7 TB of maps: more than any test machine's disk.
     fails(
-        &[
-            "generate",
-            "--shape",
-            "circle:50",
-            "--samples",
-            "4000",
-            "--fingers",
-            "4",
-            "--mu",
-            "0.3",
-            "--radius",
-            "1",
-            "-o",
-            s(&out),
-        ],
+        &generate_args(&["--shape", "circle:50", "--samples", "4000"], "4", "0.3", "1", &["-o", s(&out)]),
         &["needs", "TiB", "free"],
     );
     assert!(!out.exists() && temp_files(dir.path()).is_empty());
     // Too large to store at all: refused before sampling ten million contacts.
     let start = Instant::now();
     fails(
-        &[
-            "generate",
-            "--shape",
-            "circle:50",
-            "--samples",
-            "10000000",
-            "--fingers",
-            "4",
-            "--mu",
-            "0.3",
-            "--radius",
-            "1",
-            "-o",
-            s(&out),
-        ],
+        &generate_args(&["--shape", "circle:50", "--samples", "10000000"], "4", "0.3", "1", &["-o", s(&out)]),
         &["over 10000000 contacts would take", "at most"],
     );
     assert!(start.elapsed() < Duration::from_secs(5), "the size check came after sampling");
@@ -496,17 +434,8 @@ fn stdout_errors_are_reported_and_closed_pipes_are_quiet() {
         &[&bench[..], &["--json"]].concat(),
     ];
     for args in commands {
-        let full = std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
-        let out = command(args).stdout(full).output().unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(1), "{args:?} on a full disk: {err}");
-        assert!(err.contains("No space left") && !err.contains("panicked"), "{args:?}: {err}");
-        let mut child = command(args).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
-        drop(child.stdout.take());
-        let out = child.wait_with_output().unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(0), "{args:?} into a closed pipe: {err}");
-        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        full_stdout(args);
+        closed_stdout(args);
     }
 }
 
@@ -539,21 +468,7 @@ fn flags_that_would_be_ignored_are_rejected() {
     fails(&["render", s(&gmap), "--map", "M3", "--fixed", "3", "--removed", "4", "-o", s(&png)], &["--removed"]);
     let csv = dir.path().join("in.csv");
     let x = dir.path().join("x.gmap");
-    let out = gaitmap(&[
-        "generate",
-        "--contacts",
-        s(&csv),
-        "--samples",
-        "9",
-        "--fingers",
-        "2",
-        "--mu",
-        "0.3",
-        "--radius",
-        "7",
-        "-o",
-        s(&x),
-    ]);
+    let out = gaitmap(&generate_args(&["--contacts", s(&csv), "--samples", "9"], "2", "0.3", "7", &["-o", s(&x)]));
     assert_eq!(out.status.code(), Some(2), "--samples with --contacts: {}", String::from_utf8_lossy(&out.stderr));
     fails(&["sweep", "--contacts", s(&csv), "--radius", "7", "--mu", "0:1:100000000", "-o", "/dev/null"], &["COUNT"]);
     fails(
@@ -645,23 +560,13 @@ fn odd_inputs_and_flags_get_clear_errors_before_any_work() {
         &["--seconds"],
     );
     fails(
-        &[
-            "generate",
-            "--contacts",
-            s(&csv),
-            "--fingers",
+        &generate_args(
+            &["--contacts", s(&csv)],
             "2",
-            "--mu",
             "0.3",
-            "--radius",
             "7",
-            "--backend",
-            "cpu",
-            "--adapter",
-            "x",
-            "-o",
-            "/dev/null",
-        ],
+            &["--backend", "cpu", "--adapter", "x", "-o", "/dev/null"],
+        ),
         &["--adapter"],
     );
     // A small polygon far from the origin gets the right reason; CSS transforms are refused.
@@ -688,19 +593,7 @@ fn odd_inputs_and_flags_get_clear_errors_before_any_work() {
     rows[2] = fields.join(",");
     let bad = dir.path().join("bad.csv");
     std::fs::write(&bad, rows.join("\n")).unwrap();
-    let out = gaitmap(&[
-        "generate",
-        "--contacts",
-        s(&bad),
-        "--fingers",
-        "2",
-        "--mu",
-        "0.3",
-        "--radius",
-        "7",
-        "-o",
-        "/dev/null",
-    ]);
+    let out = gaitmap(&generate_args(&["--contacts", s(&bad)], "2", "0.3", "7", &["-o", "/dev/null"]));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("previous row's s = 1e200") && err.len() < 300, "{err}");
 }
@@ -709,21 +602,7 @@ fn odd_inputs_and_flags_get_clear_errors_before_any_work() {
 fn a_plan_that_overshoots_says_so() {
     let dir = tempfile::tempdir().unwrap();
     let gmap = dir.path().join("n3.gmap");
-    ok(&[
-        "generate",
-        "--shape",
-        "circle:50",
-        "--samples",
-        "3",
-        "--fingers",
-        "3",
-        "--mu",
-        "0.3",
-        "--radius",
-        "2",
-        "-o",
-        s(&gmap),
-    ]);
+    ok(&generate_args(&["--shape", "circle:50", "--samples", "3"], "3", "0.3", "2", &["-o", s(&gmap)]));
     let out = gaitmap(&["plan", s(&gmap), "--rotate", "30"]);
     assert!(out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("warning: the plan turns"));
@@ -806,6 +685,9 @@ fn force_replaces_a_read_only_output_folder() {
     std::fs::set_permissions(&gmap, std::fs::Permissions::from_mode(0o644)).unwrap();
     let is_root = std::fs::read_to_string("/proc/self/status").unwrap().lines().any(|l| l.starts_with("Uid:\t0\t"));
     let drop = is_root && std::process::Command::new("setpriv").arg("--version").output().is_ok();
+    if is_root && !drop {
+        eprintln!("\n*** root without setpriv: the read-only check below cannot bite (root may write anything) ***\n");
+    }
     let run = |args: &[&str]| {
         let mut c = if drop {
             let mut c = std::process::Command::new("setpriv");

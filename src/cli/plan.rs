@@ -89,13 +89,13 @@ pub(crate) fn run(a: Args) -> Result<()> {
             radius,
         };
         params.validate()?;
+        // Loading checks the contacts against the input domain; the parameters need its L.
         let (contacts, _) = a.source.load(radius, None)?;
-        let (origin, l) = domain::frame(&contacts).map_err(|m| Error::param("contacts", m))?;
-        domain::check_params(&params, l)?;
-        let fingers = a.fingers.unwrap_or(3);
         let problem = Problem::new(&contacts, params);
+        domain::check_params(&params, problem.torque_scale)?;
+        let fingers = a.fingers.unwrap_or(3);
         let maps = OnDemandMaps::new(&problem, fingers)?;
-        let kin = Kinematics::with_frame(&contacts, radius, origin, l);
+        let kin = Kinematics::with_frame(&contacts, radius, problem.origin, problem.torque_scale);
         let plan = plan::plan(&kin, &maps, &request(&a, fingers))?;
         let words = maps.words_computed();
         (plan, contacts, kin, format!("{words} map words computed on demand"))
@@ -112,22 +112,7 @@ pub(crate) fn run(a: Args) -> Result<()> {
         let plan = plan::plan(&kin, &maps, &request(&a, fingers))?;
         (plan, meta.contacts.to_set(), kin, String::new())
     };
-    let over = (plan.achieved_deg - plan.rotate_deg).abs();
-    if over > 1.0 && over > 0.1 * plan.rotate_deg.abs() {
-        let turn = plan
-            .steps
-            .iter()
-            .map(|s| s.theta_deg)
-            .zip(std::iter::once(0.0).chain(plan.steps.iter().map(|s| s.theta_deg)));
-        let largest = turn.map(|(after, before)| (after - before).abs()).fold(0.0, f64::max);
-        eprintln!(
-            "gaitmap: warning: the plan turns {}° for the {}° asked: one step turns the object by up to {}°; \
-             sample the contour more finely for finer rotations",
-            plan::format_deg(plan.achieved_deg),
-            plan::format_deg(plan.rotate_deg),
-            plan::format_deg(largest)
-        );
-    }
+    warn_overshoot(&plan);
     let json = serde_json::to_string_pretty(&plan).expect("serialises");
     if let Some(out) = &output {
         super::write(out, json.as_bytes())?;
@@ -145,6 +130,23 @@ pub(crate) fn run(a: Args) -> Result<()> {
             text.extend_from_slice(format!("{extra}\n").as_bytes());
         }
         super::print(&String::from_utf8(text).expect("the plan text is UTF-8"))
+    }
+}
+
+/// A plan that turns far past the rotation asked for is valid but likely not what was meant:
+/// its steps are too coarse. Say so, with the largest turn of one step.
+fn warn_overshoot(plan: &Plan) {
+    let over = (plan.achieved_deg - plan.rotate_deg).abs();
+    if over > 1.0 && over > 0.1 * plan.rotate_deg.abs() {
+        let thetas: Vec<f64> = std::iter::once(0.0).chain(plan.steps.iter().map(|s| s.theta_deg)).collect();
+        let largest = thetas.windows(2).map(|w| (w[1] - w[0]).abs()).fold(0.0, f64::max);
+        eprintln!(
+            "gaitmap: warning: the plan turns {}° for the {}° asked: one step turns the object by up to {}°; \
+             sample the contour more finely for finer rotations",
+            format_deg(plan.achieved_deg),
+            format_deg(plan.rotate_deg),
+            format_deg(largest)
+        );
     }
 }
 

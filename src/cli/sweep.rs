@@ -4,7 +4,7 @@
 use gaitmap::backend;
 use gaitmap::generate::{drive, popcount};
 use gaitmap::index::{MapId, TileIter};
-use gaitmap::model::{AdhesionModel, Params, Problem};
+use gaitmap::model::{domain, AdhesionModel, Params, Problem};
 use gaitmap::store::Output;
 use gaitmap::{Error, Result};
 use std::ops::ControlFlow;
@@ -79,10 +79,13 @@ pub(crate) fn run(a: Args) -> Result<()> {
         Output::check_distinct(&[&output, plot])?;
     }
     let (contacts, _) = a.source.load(a.radius, Some(a.fingers))?;
-    // Every value is checked before any map is computed.
+    // Every value is checked before any map is computed (loading checked the contacts).
+    gaitmap::generate::check_size(contacts.len(), a.fingers)?;
+    let (_, l) = contacts.frame();
     for (&mu, &fpo) in mus.iter().flat_map(|m| fpos.iter().map(move |f| (m, f))) {
         let params = Params { mu, pull_off: fpo, adhesion_model: model, wext: [0.0; 3], radius: a.radius };
-        gaitmap::generate::Request { contacts: &contacts, params, fingers: a.fingers, shape: None }.validate()?;
+        params.validate()?;
+        domain::check_params(&params, l)?;
     }
     let (swept, xs) = if mus.len() > 1 { ("mu", mus.clone()) } else { ("adhesion", fpos.clone()) };
     let backend = backend::select(&a.backend, None)?;
@@ -92,8 +95,6 @@ pub(crate) fn run(a: Args) -> Result<()> {
     for &mu in &mus {
         for &fpo in &fpos {
             let params = Params { mu, pull_off: fpo, adhesion_model: model, wext: [0.0; 3], radius: a.radius };
-            let req = gaitmap::generate::Request { contacts: &contacts, params, fingers: a.fingers, shape: None };
-            req.validate()?;
             let problem = Problem::new(&contacts, params);
             let filler = backend.prepare(&problem)?;
             let mut counts = Vec::new();

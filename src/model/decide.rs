@@ -64,7 +64,7 @@ pub fn regrasp_target(p: &Problem, rest: &[u32], removed: u32) -> (Wrench, f64) 
     let (own, own_scale) = remaining_pulls(p, rest);
     let rho = &p.records[removed as usize];
     let pull = [0, 1, 2].map(|c| rho.push[c] + own[c]);
-    let (b, scale) = target(p, pull, rho.push_norm + own_scale);
+    let (b, scale) = Load::of(p).target(pull, rho.push_norm + own_scale);
     (Wrench::from(b), scale)
 }
 
@@ -72,34 +72,31 @@ pub fn regrasp_target(p: &Problem, rest: &[u32], removed: u32) -> (Wrench, f64) 
 /// model (in R's order), nothing under the paper's Eq. 7.
 pub fn remaining_pulls(p: &Problem, rest: &[u32]) -> ([f64; 3], f64) {
     match p.params.adhesion_model {
-        AdhesionModel::Exact => rest.iter().fold(([0.0; 3], 0.0), |(s, m), &i| {
-            let r = &p.records[i as usize];
-            ([s[0] + r.push[0], s[1] + r.push[1], s[2] + r.push[2]], m + r.push_norm)
-        }),
+        AdhesionModel::Exact => pulls(p, rest),
         AdhesionModel::Eq7 => ([0.0; 3], 0.0),
     }
 }
 
-/// b_M = −w_ext + f_po Σ G_i n_i over the tuple (in tuple order), with its zero-test scale.
-pub fn equilibrium_target(p: &Problem, tuple: &[u32]) -> (Wrench, f64) {
-    let (sum, mag) = tuple.iter().fold(([0.0; 3], 0.0), |(s, m): ([f64; 3], f64), &i| {
+/// Σ G_i n_i and Σ |G_i n_i| over `tuple`, in its order.
+fn pulls(p: &Problem, tuple: &[u32]) -> ([f64; 3], f64) {
+    tuple.iter().fold(([0.0; 3], 0.0), |(s, m), &i| {
         let r = &p.records[i as usize];
         ([s[0] + r.push[0], s[1] + r.push[1], s[2] + r.push[2]], m + r.push_norm)
-    });
-    let (b, scale) = target(p, sum, mag);
+    })
+}
+
+/// b_M = −w_ext + f_po Σ G_i n_i over the tuple (in tuple order), with its zero-test scale.
+pub fn equilibrium_target(p: &Problem, tuple: &[u32]) -> (Wrench, f64) {
+    let (sum, mag) = pulls(p, tuple);
+    let (b, scale) = Load::of(p).target(sum, mag);
     (Wrench::from(b), scale)
 }
 
-/// The balance target b = −w_ext + f_po·s and its zero-test scale |w_ext| + f_po·m, from the
-/// sum s of the pulling fingers' push wrenches G_i n_i and the sum m of their norms: the one
-/// formula behind b_M and b_D. The CPU backend evaluates it lane by lane; `balance_target` in
-/// shaders/maps.wgsl is its f32 twin.
-#[inline(always)]
-pub fn target(p: &Problem, sum: [f64; 3], mag: f64) -> ([f64; 3], f64) {
-    Load::of(p).target(sum, mag)
-}
-
-/// What [`target`] needs of a problem, copied out so that lane loops keep it in registers.
+/// The load of a problem for its balance target b = −w_ext + f_po·s with zero-test scale
+/// |w_ext| + f_po·m, where s is the sum of the pulling fingers' push wrenches G_i n_i and m the
+/// sum of their norms: the one formula behind b_M and b_D ([`Load::targets`]). The CPU backend
+/// evaluates it lane by lane; `balance_target` in shaders/maps.wgsl is its f32 twin. The
+/// fields are copied out of the problem so that lane loops keep them in registers.
 #[derive(Clone, Copy, Debug)]
 pub struct Load {
     wext: [f64; 3],
@@ -113,7 +110,7 @@ impl Load {
         Load { wext: [p.wext.x, p.wext.y, p.wext.z], wext_norm: p.wext_norm, pull_off: p.params.pull_off }
     }
 
-    /// [`target`] for this load.
+    /// The target of one tuple.
     #[inline(always)]
     pub fn target(&self, sum: [f64; 3], mag: f64) -> ([f64; 3], f64) {
         let mut b = [[0.0]; 3];
@@ -122,7 +119,7 @@ impl Load {
         (b.map(|[v]| v), scale[0])
     }
 
-    /// [`target`] for `N` tuples at once, component-major (`sum[c][l]`), as vectorised lane
+    /// The targets of `N` tuples at once, component-major (`sum[c][l]`), as vectorised lane
     /// loops want them; the one place the formula is written.
     #[inline(always)]
     pub fn targets<const N: usize>(

@@ -4,7 +4,7 @@
 //! underflow, a contour far from the origin loses its shape to rounding, a flat contour has
 //! no centroid and inward normals describe a different part.
 
-use super::{ContactSet, Params};
+use super::{ContactSet, Params, Vec2};
 
 /// Most contacts in one set (indices are u32 and ranks are u64).
 pub const MAX_CONTACTS: usize = 1 << 24;
@@ -20,10 +20,12 @@ pub const MIN_AREA: f64 = 1e-6;
 pub const RADIUS: (f64, f64) = (1e-6, 1e3);
 /// Non-zero forces (f_po, F_x, F_y, T_z / L) lie in this range of magnitudes.
 pub const FORCE: (f64, f64) = (1e-15, 1e15);
+/// Largest friction coefficient (the cone is a half-plane long before).
+pub const MAX_MU: f64 = 1e6;
 
-/// Area centroid o, extent L and signed area of the polygon through the contacts, or why the
-/// set is outside the domain.
-pub fn frame(set: &ContactSet) -> Result<(super::Vec2, f64), String> {
+/// Area centroid o and extent L of the polygon through the contacts, or why the set is
+/// outside the domain.
+pub fn frame(set: &ContactSet) -> Result<(Vec2, f64), String> {
     let n = set.len();
     if n < 3 {
         return Err(format!("need at least 3 contacts, found {n}"));
@@ -45,7 +47,8 @@ pub fn frame(set: &ContactSet) -> Result<(super::Vec2, f64), String> {
             show(MAX_COORD)
         ));
     }
-    let area = signed_area(set);
+    let points: Vec<Vec2> = set.contacts.iter().map(|c| c.p).collect();
+    let area = signed_area(&points);
     let (origin, l) = set.frame();
     if !(l >= EXTENT.0 && l <= EXTENT.1) {
         return Err(format!(
@@ -77,13 +80,12 @@ pub fn frame(set: &ContactSet) -> Result<(super::Vec2, f64), String> {
     Ok((origin, l))
 }
 
-/// Signed area of the polygon through the contacts, relative to contact 0 so that a small
-/// contour far from the origin keeps its area.
-fn signed_area(set: &ContactSet) -> f64 {
-    let p = &set.contacts;
-    (1..p.len().saturating_sub(1))
+/// Signed area of the closed polygon through `points` (positive counter-clockwise), summed
+/// relative to point 0 so that a small contour far from the origin keeps its area.
+pub fn signed_area(points: &[Vec2]) -> f64 {
+    (1..points.len().saturating_sub(1))
         .map(|i| {
-            let (a, b) = (p[i].p - p[0].p, p[i + 1].p - p[0].p);
+            let (a, b) = (points[i] - points[0], points[i + 1] - points[0]);
             a.x * b.y - b.x * a.y
         })
         .sum::<f64>()
@@ -99,7 +101,7 @@ fn inward_normals(set: &ContactSet, area: f64) -> Result<(), String> {
     let inward = (0..n)
         .filter(|&i| {
             let chord = c[(i + 1) % n].p - c[(i + n - 1) % n].p;
-            let outward = super::Vec2::new(chord.y, -chord.x) * orientation;
+            let outward = Vec2::new(chord.y, -chord.x) * orientation;
             outward.dot(&c[i].normal) < 0.0
         })
         .count();
@@ -112,26 +114,36 @@ fn inward_normals(set: &ContactSet, area: f64) -> Result<(), String> {
     Ok(())
 }
 
+/// A finger radius `r` against a part of extent `l`.
+pub fn check_radius(r: f64, l: f64) -> crate::Result<()> {
+    if r >= RADIUS.0 * l && r <= RADIUS.1 * l {
+        return Ok(());
+    }
+    Err(crate::Error::param(
+        "--radius",
+        format!(
+            "{} is outside [{}, {}] times the part's extent L = {}",
+            show(r),
+            show(RADIUS.0),
+            show(RADIUS.1),
+            show(l)
+        ),
+    ))
+}
+
 /// Check parameters against a contact set of extent `l`.
 pub fn check_params(params: &Params, l: f64) -> crate::Result<()> {
     let param = crate::Error::param;
-    let r = params.radius;
-    if !(r >= RADIUS.0 * l && r <= RADIUS.1 * l) {
-        return Err(param(
-            "--radius",
-            format!(
-                "{} is outside [{}, {}] times the part's extent L = {}",
-                show(r),
-                show(RADIUS.0),
-                show(RADIUS.1),
-                show(l)
-            ),
-        ));
-    }
+    check_radius(params.radius, l)?;
     let [fx, fy, tz] = params.wext;
-    for (name, v) in [("--adhesion", params.pull_off), ("--wext", fx), ("--wext", fy), ("--wext", tz / l)] {
+    let forces = [
+        ("--adhesion", "", params.pull_off),
+        ("--wext", "", fx),
+        ("--wext", "", fy),
+        ("--wext", " (torque / L)", tz / l),
+    ];
+    for (name, what, v) in forces {
         if v != 0.0 && !(v.abs() >= FORCE.0 && v.abs() <= FORCE.1) {
-            let what = if name == "--wext" && v == tz / l { " (torque / L)" } else { "" };
             return Err(param(
                 name,
                 format!(
@@ -143,8 +155,9 @@ pub fn check_params(params: &Params, l: f64) -> crate::Result<()> {
             ));
         }
     }
-    if params.mu > 1e6 {
-        return Err(param("--mu", format!("{} (at most 1e6; the cone is a half-plane long before)", show(params.mu))));
+    if params.mu > MAX_MU {
+        let msg = format!("{} (at most {}; the cone is a half-plane long before)", show(params.mu), show(MAX_MU));
+        return Err(param("--mu", msg));
     }
     Ok(())
 }

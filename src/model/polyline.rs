@@ -57,10 +57,11 @@ impl Polygon {
                 domain::show(domain::EXTENT.0)
             )));
         }
-        if signed_area(&vertices).abs() < domain::MIN_AREA * extent * extent {
+        let area = domain::signed_area(&vertices);
+        if area.abs() < domain::MIN_AREA * extent * extent {
             return Err(input("the polygon encloses no area (collinear or repeated vertices)".into()));
         }
-        if signed_area(&vertices) < 0.0 {
+        if area < 0.0 {
             vertices.reverse();
             // Keep vertex 0 as the start point after reversing.
             vertices.rotate_right(1);
@@ -242,18 +243,6 @@ fn path_numbers(d: &str) -> impl Iterator<Item = (f64, String)> {
     }
     flush(&mut current);
     numbers.into_iter()
-}
-
-/// Signed area, relative to vertex 0 so that a small polygon far from the origin does not
-/// lose its area to cancellation.
-fn signed_area(v: &[Vec2]) -> f64 {
-    (1..v.len().saturating_sub(1))
-        .map(|i| {
-            let (p, q) = (v[i] - v[0], v[i + 1] - v[0]);
-            p.x * q.y - q.x * p.y
-        })
-        .sum::<f64>()
-        / 2.0
 }
 
 /// First pair of non-adjacent edges that touch or cross, by R-tree candidate search.

@@ -206,18 +206,7 @@ impl Shape {
         };
         let mut set = ContactSet { contacts, perimeter };
         let (_, l) = super::domain::frame(&set).map_err(|m| Error::param("--shape", m))?;
-        if !(radius >= super::domain::RADIUS.0 * l && radius <= super::domain::RADIUS.1 * l) {
-            return Err(Error::param(
-                "--radius",
-                format!(
-                    "{} is outside [{}, {}] times the part's extent L = {}",
-                    super::domain::show(radius),
-                    super::domain::show(super::domain::RADIUS.0),
-                    super::domain::show(super::domain::RADIUS.1),
-                    super::domain::show(l)
-                ),
-            ));
-        }
+        super::domain::check_radius(radius, l)?;
         mark_reachable(&mut set, &outline, radius);
         Ok(set)
     }

@@ -26,6 +26,12 @@ pub use validate::validate;
 
 use serde::{Deserialize, Serialize};
 
+/// Bytes of a hash table of `capacity` entries of `entry` bytes (buckets at load ≤ 7/8, one
+/// control byte each), for the search's memory budget.
+fn table_bytes(capacity: usize, entry: usize) -> usize {
+    capacity * 8 / 7 * (entry + 1)
+}
+
 /// What a step does; serialised as "roll", "place" or "remove".
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]

@@ -16,7 +16,7 @@
 //! open list is `exhausted: false` (no plan exists from these starts under these rules).
 
 use super::kinematics::{rot, Kinematics};
-use super::{format_deg, Action, FingerContact, MapSource, Plan, Step, Totals};
+use super::{format_deg, table_bytes, Action, FingerContact, MapSource, Plan, Step, Totals};
 use crate::model::Vec2;
 use crate::{Error, Result};
 use rstar::RTree;
@@ -183,12 +183,6 @@ struct Search<'a> {
     out_of_memory: bool,
     /// The furthest rotation towards the goal of any expanded state, radians.
     furthest: f64,
-}
-
-/// Bytes of a hash table of `capacity` entries of `entry` bytes: buckets at load ≤ 7/8, one
-/// control byte each.
-fn table_bytes(capacity: usize, entry: usize) -> usize {
-    capacity * 8 / 7 * (entry + 1)
 }
 
 /// The capacity a container of `len` items and `capacity` would have after one more insertion

@@ -118,7 +118,6 @@ impl MapSource for OnDemandMaps<'_> {
         (2..=self.fingers).contains(&k) && self.bit(MapId::d(k), self.binomials.regrasp_bit(rest, removed))
     }
     fn memory_bytes(&self) -> usize {
-        // Buckets at load ≤ 7/8, one control byte each.
-        self.cache.borrow().capacity() * 8 / 7 * (std::mem::size_of::<((MapId, u64), u32)>() + 1)
+        super::table_bytes(self.cache.borrow().capacity(), std::mem::size_of::<((MapId, u64), u32)>())
     }
 }

@@ -16,7 +16,7 @@
 //! (a shared cluster file system) are left alone.
 
 use crate::{Error, Result};
-use std::fs::{File, OpenOptions};
+use std::fs::OpenOptions;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -29,8 +29,9 @@ pub struct Output {
 
 #[derive(Debug)]
 enum Target {
-    /// A regular file (or a new path) replaced by rename; `mode` of the file it replaces.
-    Replace { path: PathBuf, mode: Option<u32> },
+    /// A regular file (or a new path) replaced by rename; `mode` is the file's once written:
+    /// that of the file it replaces, or for a new file what the umask allows.
+    Replace { path: PathBuf, mode: u32 },
     /// A FIFO or character device, written through.
     Stream { path: PathBuf, what: &'static str },
 }
@@ -50,7 +51,7 @@ impl Output {
                 if !dir.is_dir() {
                     return Err(bad(format!("the folder {} does not exist", dir.display())));
                 }
-                Target::Replace { path, mode: None }
+                Target::Replace { path, mode: 0o666 & !umask() }
             }
             Err(e) => return Err(Error::io(given, e)),
             Ok(m) => {
@@ -63,7 +64,7 @@ impl Output {
                         if !writable(&path, &m) && !force {
                             return Err(bad("is read-only; pass --force to replace it".into()));
                         }
-                        Target::Replace { path, mode: Some(mode_of(&m)) }
+                        Target::Replace { path, mode: mode_of(&m) }
                     }
                 }
             }
@@ -71,11 +72,6 @@ impl Output {
         let out = Output { given: given.to_path_buf(), target };
         out.check_not_input(inputs)?;
         Ok(out)
-    }
-
-    /// The path as the user gave it.
-    pub fn path(&self) -> &Path {
-        &self.given
     }
 
     /// Refuse two outputs of one command that name the same file (the second would silently
@@ -158,7 +154,7 @@ impl Output {
             unreachable!("temp_file refuses streams");
         };
         let io = |e| Error::io(tmp.path(), e);
-        set_mode(tmp.as_file(), mode.unwrap_or(0o666 & !umask())).map_err(io)?;
+        set_mode(tmp.path(), *mode).map_err(io)?;
         tmp.as_file().sync_all().map_err(io)?;
         tmp.persist(path).map_err(|e| Error::io(path, e.error))?;
         Ok(())
@@ -206,10 +202,11 @@ impl OutputDir {
             return Err(bad("is the current folder or holds it; give a new folder name".into()));
         }
         for path in keep {
-            if absolute(path).is_ok_and(|p| p == dest) {
+            let Ok(kept) = absolute(path) else { continue };
+            if kept == dest {
                 return Err(bad(format!("is also the output {}; give each output its own path", path.display())));
             }
-            if absolute(path).is_ok_and(|p| p.starts_with(&dest)) {
+            if kept.starts_with(&dest) {
                 return Err(bad(format!(
                     "holds {}, which replacing the folder would delete; give another folder",
                     path.display()
@@ -275,12 +272,12 @@ impl StagedDir<'_> {
         // The final mode (the replaced folder's, or what the umask allows) only now: a
         // read-only folder can be staged and still be replaced.
         let mode = self.out.mode.unwrap_or(0o777 & !umask());
-        set_dir_mode(self.tmp.path(), mode).map_err(|e| Error::io(dest, e))?;
+        set_mode(self.tmp.path(), mode).map_err(|e| Error::io(dest, e))?;
         let staged = self.tmp.keep();
         match swap_in(&staged, dest) {
             Ok(Some(old)) => {
                 // The replaced folder may be read-only; its owner may still empty it.
-                let _ = set_dir_mode(&old, 0o700);
+                let _ = set_mode(&old, 0o700);
                 if let Err(e) = std::fs::remove_dir_all(&old) {
                     eprintln!("gaitmap: warning: could not remove the replaced folder {}: {e}", old.display());
                 }
@@ -327,14 +324,15 @@ fn umask() -> u32 {
         .unwrap_or(0o022)
 }
 
+/// Set the permission bits of a file or folder.
 #[cfg(unix)]
-fn set_dir_mode(dir: &Path, mode: u32) -> std::io::Result<()> {
+fn set_mode(path: &Path, mode: u32) -> std::io::Result<()> {
     use std::os::unix::fs::PermissionsExt;
-    std::fs::set_permissions(dir, std::fs::Permissions::from_mode(mode))
+    std::fs::set_permissions(path, std::fs::Permissions::from_mode(mode))
 }
 
 #[cfg(not(unix))]
-fn set_dir_mode(_: &Path, _: u32) -> std::io::Result<()> {
+fn set_mode(_: &Path, _: u32) -> std::io::Result<()> {
     Ok(())
 }
 
@@ -477,26 +475,14 @@ fn temp_builder<T>(make: impl FnOnce(&tempfile::Builder) -> std::io::Result<T>) 
     make(&builder)
 }
 
-/// A new temporary file in `dir` (mode `mode`, or what the umask allows), after removing
-/// stale temporary files of dead processes there.
-fn temp_file_in(dir: &Path, mode: Option<u32>) -> Result<tempfile::NamedTempFile> {
+/// A new temporary file in `dir` for an output of final mode `mode`, after removing stale
+/// temporary files of dead processes there.
+fn temp_file_in(dir: &Path, mode: u32) -> Result<tempfile::NamedTempFile> {
     sweep_stale(dir);
     let tmp = temp_builder(|b| b.tempfile_in(dir)).map_err(|e| Error::io(dir, e))?;
-    // Writable by the owner until it is complete; [`Output::publish`] sets the final mode: the
-    // replaced file's, or for a new file what the umask allows.
-    set_mode(tmp.as_file(), mode.unwrap_or(0o666 & !umask()) | 0o200).map_err(|e| Error::io(tmp.path(), e))?;
+    // Writable by the owner until it is complete; [`Output::publish`] sets `mode`.
+    set_mode(tmp.path(), mode | 0o200).map_err(|e| Error::io(tmp.path(), e))?;
     Ok(tmp)
-}
-
-#[cfg(unix)]
-fn set_mode(f: &File, mode: u32) -> std::io::Result<()> {
-    use std::os::unix::fs::PermissionsExt;
-    f.set_permissions(std::fs::Permissions::from_mode(mode))
-}
-
-#[cfg(not(unix))]
-fn set_mode(_: &File, _: u32) -> std::io::Result<()> {
-    Ok(())
 }
 
 /// The pid of a temporary file or folder this host's gaitmap left, from its name.

@@ -117,7 +117,7 @@ fn check_frame(meta: &Meta) -> std::result::Result<(), String> {
     meta.params.validate().map_err(|e| e.to_string())?;
     crate::model::domain::check_params(&meta.params, l).map_err(|e| e.to_string())?;
     let [x, y] = meta.origin;
-    let off = ((x - o.x).powi(2) + (y - o.y).powi(2)).sqrt();
+    let off = (crate::model::Vec2::new(x, y) - o).norm();
     if !(off <= 1e-9 * l && (meta.torque_scale - l).abs() <= 1e-9 * l) {
         return Err(format!("stored o = ({x}, {y}), L = {} do not match the contacts' own", meta.torque_scale));
     }

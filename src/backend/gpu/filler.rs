@@ -252,7 +252,7 @@ mod tests {
     }
 }
 
-/// `balance_target` in shaders/maps.wgsl is the f32 twin of [`crate::model::decide::target`]:
+/// `balance_target` in shaders/maps.wgsl is the f32 twin of [`crate::model::decide::Load`]:
 /// run on the device for random pulls and loads, it returns b/|b| of the f64 target within f32
 /// rounding, and gives up as "too close to zero" only where |b| is within its band of zero.
 #[cfg(test)]
@@ -369,7 +369,7 @@ fn target_twin(@builtin(global_invocation_id) gid: vec3<u32>) {
                 }
             }
             for ((sum, mag), got) in inputs.iter().zip(on_device(&gpu, &p, &inputs)) {
-                let (b, scale) = decide::target(&p, *sum, *mag);
+                let (b, scale) = decide::Load::of(&p).target(*sum, *mag);
                 let nb = (b[0] * b[0] + b[1] * b[1] + b[2] * b[2]).sqrt();
                 if got[3] == 0.0 {
                     gave_up += 1;
