@@ -4,7 +4,7 @@ use gaitmap::backend::Reference;
 use gaitmap::generate::{generate, Request};
 use gaitmap::model::{shape::Shape, AdhesionModel, ContactSet, Params, Problem};
 use gaitmap::plan::{
-    plan, validate, Action, FileMaps, Kinematics, OnDemandMaps, Plan, PlanRequest, DEFAULT_MAX_MEMORY,
+    plan, validate, Action, FileMaps, Kinematics, MapSource, OnDemandMaps, Plan, PlanRequest, DEFAULT_MAX_MEMORY,
 };
 use gaitmap::store::{MapFile, Output};
 use gaitmap::Error;
@@ -34,6 +34,7 @@ fn cases() -> Vec<(ContactSet, Params, f64)> {
     let ellipse = Shape::parse("ellipse:45,30").unwrap().sample(60, 7.0).unwrap();
     vec![
         (part.clone(), params(0.3, 0.0), 400.0),
+        (part.clone(), params(0.3, 0.0), -720.0),
         (part.clone(), params(0.3, 1.5), -300.0),
         (ellipse.clone(), params(0.2, 0.0), 400.0),
         (ellipse.clone(), params(0.4, 0.0), 250.0),
@@ -43,13 +44,13 @@ fn cases() -> Vec<(ContactSet, Params, f64)> {
 
 fn solve(contacts: &ContactSet, p: Params, req: &PlanRequest) -> Plan {
     let problem = Problem::new(contacts, p);
-    let maps = OnDemandMaps::new(&problem, 3).unwrap();
+    let maps = OnDemandMaps::new(&problem, 3, None).unwrap();
     plan(&Kinematics::new(contacts, p.radius), &maps, req).unwrap()
 }
 
 #[test]
 fn a_star_is_optimal_and_its_heuristic_admissible() {
-    let mut regrasping = 0;
+    let (mut regrasping, mut most) = (0, 0);
     for (i, (contacts, p, rot)) in cases().into_iter().enumerate() {
         let astar = solve(&contacts, p, &request(rot, true));
         let dijkstra = solve(&contacts, p, &request(rot, false));
@@ -60,6 +61,7 @@ fn a_star_is_optimal_and_its_heuristic_admissible() {
             dijkstra.totals.cost
         );
         regrasping += (astar.totals.regrasps > 0) as usize;
+        most = most.max(astar.totals.regrasps);
         // h ≤ the cost still to pay, at every state of the optimal plan.
         let lambda = astar.search["cost_per_radian_bound"].as_f64().unwrap();
         assert!(lambda > 0.0);
@@ -74,6 +76,43 @@ fn a_star_is_optimal_and_its_heuristic_admissible() {
         }
     }
     assert!(regrasping >= 2, "too few cases need a re-grasp for the comparison to mean much");
+    assert!(most >= 2, "no case needs two re-grasps");
+}
+
+/// λ (the heuristic's cost per radian) is at most cost / |Δθ| of every roll the planner may
+/// take: every two- and three-finger roll edge of the maps, enumerated.
+#[test]
+fn the_cost_per_radian_bound_holds_for_every_roll() {
+    for (i, (contacts, p, rot)) in cases().into_iter().enumerate() {
+        let problem = Problem::new(&contacts, p);
+        let maps = OnDemandMaps::new(&problem, 3, None).unwrap();
+        let kin = Kinematics::new(&contacts, p.radius);
+        let lambda = plan(&kin, &maps, &request(rot, true)).unwrap().search["cost_per_radian_bound"].as_f64().unwrap();
+        assert!(lambda > 0.0, "case {i}: no bound");
+        let n = contacts.len() as u32;
+        let (mut least, mut edges) = (f64::INFINITY, 0);
+        for k in 1..n {
+            for j in 0..k {
+                for t in std::iter::once(vec![j, k]).chain((0..j).map(|h| vec![h, j, k])) {
+                    if !maps.equilibrium(&t) {
+                        continue;
+                    }
+                    for d in [1, -1] {
+                        if !t.iter().all(|&c| kin.turns_forward(c, d)) {
+                            continue;
+                        }
+                        let (dt, _, cost, mut next) = kin.roll(&t, d, 0.0);
+                        next.sort_unstable();
+                        if dt != 0.0 && maps.equilibrium(&next) {
+                            least = least.min(cost / dt.abs());
+                            edges += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert!(edges > 0 && lambda <= least * (1.0 + 1e-12), "case {i}: λ = {lambda} > {least} over {edges} rolls");
+    }
 }
 
 #[test]
@@ -92,6 +131,16 @@ fn plans_validate_and_on_demand_equals_file() {
         let from_file = plan(&kin, &maps, &request(rot, true)).unwrap();
         let errs = validate(&from_file, &kin, &maps);
         assert!(errs.is_empty(), "case {i}: {errs:?}");
+        // No roll has a finger that alone would turn the object the other way.
+        let mut at: Vec<u32> = from_file.start.iter().map(|c| c.index).collect();
+        for st in &from_file.steps {
+            let now: Vec<u32> = st.contacts.iter().map(|c| c.index).collect();
+            if st.action == Action::Roll {
+                let d = if kin.step(at[0], 1) == now[0] { 1 } else { -1 };
+                assert!(at.iter().all(|&c| kin.turns_forward(c, d)), "case {i}: a counter-turning roll");
+            }
+            at = now;
+        }
         let on_demand = solve(&contacts, p, &request(rot, true));
         assert_eq!(
             (&from_file.start, &from_file.steps, &from_file.totals),
@@ -132,7 +181,7 @@ fn part_problem() -> (ContactSet, Params) {
 fn plan_part(req: &PlanRequest) -> gaitmap::Result<Plan> {
     let (contacts, p) = part_problem();
     let problem = Problem::new(&contacts, p);
-    let maps = OnDemandMaps::new(&problem, 3).unwrap();
+    let maps = OnDemandMaps::new(&problem, 3, None).unwrap();
     plan(&Kinematics::new(&contacts, p.radius), &maps, req)
 }
 
@@ -170,7 +219,7 @@ fn an_impossible_rotation_says_no_plan_exists() {
     let contacts = Shape::parse("ellipse:45,30").unwrap().sample(60, 7.0).unwrap();
     let p = params(0.0, 0.0);
     let problem = Problem::new(&contacts, p);
-    let maps = OnDemandMaps::new(&problem, 2).unwrap();
+    let maps = OnDemandMaps::new(&problem, 2, None).unwrap();
     let req = PlanRequest { fingers: 2, ..request(90.0, true) };
     let (exhausted, msg) = search_error(plan(&Kinematics::new(&contacts, p.radius), &maps, &req));
     assert!(!exhausted && msg.contains("no plan exists") && msg.contains("impossible"), "{msg}");

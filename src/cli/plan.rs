@@ -94,7 +94,7 @@ pub(crate) fn run(a: Args) -> Result<()> {
         let problem = Problem::new(&contacts, params);
         domain::check_params(&params, problem.torque_scale)?;
         let fingers = a.fingers.unwrap_or(3);
-        let maps = OnDemandMaps::new(&problem, fingers)?;
+        let maps = OnDemandMaps::new(&problem, fingers, Some(&super::INTERRUPTED))?;
         let kin = Kinematics::with_frame(&contacts, radius, problem.origin, problem.torque_scale);
         let plan = plan::plan(&kin, &maps, &request(&a, fingers))?;
         let words = maps.words_computed();

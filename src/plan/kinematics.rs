@@ -70,6 +70,16 @@ impl Kinematics {
         ((i as i64 + d as i64).rem_euclid(n)) as u32
     }
 
+    /// Whether finger `i` rolling one sample in direction `d` alone would turn the object the
+    /// usual way for `d` (by −d·(Δs/r + δφ) with Δs/r + δφ > 0). Not so only where the contour
+    /// bends inwards more tightly than the finger between two samples; the planner does not
+    /// take a roll with such a finger in it (the fingers would disagree on the direction of
+    /// rotation: not a roll without sliding), so every roll turns the object by the mean of
+    /// turns of one sign.
+    pub fn turns_forward(&self, i: u32, d: i32) -> bool {
+        -(d as f64) * self.roll_turn(i, d) > 0.0
+    }
+
     /// The rotation one finger at `i` rolling one sample in direction `d` would give.
     pub fn roll_turn(&self, i: u32, d: i32) -> f64 {
         let j = self.step(i, d);
@@ -124,26 +134,5 @@ impl Kinematics {
         let mut t: Vec<f64> = self.roll_moves().map(|(i, d)| self.roll_turn(i, d).abs()).collect();
         t.sort_by(f64::total_cmp);
         t.get(t.len() / 2).map_or(1e-3, |m| m / 2.0)
-    }
-
-    /// A lower bound on roll cost per radian of rotation, for rolls with at least two fingers:
-    /// 2 × the least |Δc| / |Δθ| of one finger over every possible roll move, each move taken
-    /// with its own turn, less 20% for the difference between a finger's own turn and the roll's
-    /// mean turn (the slip, which the search reports and which stays small on smooth parts).
-    /// `tests/planner.rs` checks h against the true remaining cost along optimal plans.
-    pub fn cost_per_radian(&self) -> f64 {
-        let best = self
-            .roll_moves()
-            .map(|(i, d)| {
-                let t = self.roll_turn(i, d);
-                (self.centre(self.step(i, d), t) - self.centre(i, 0.0)).norm() / t.abs()
-            })
-            .filter(|r| r.is_finite())
-            .fold(f64::INFINITY, f64::min);
-        if best.is_finite() {
-            2.0 * best * 0.8
-        } else {
-            0.0
-        }
     }
 }

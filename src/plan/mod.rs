@@ -14,6 +14,7 @@
 //! costs the straight distance from the parked position to the new finger centre. Fingers start
 //! parked on a circle of radius L + 3r around o.
 
+mod bound;
 mod kinematics;
 mod search;
 mod source;
@@ -21,7 +22,7 @@ mod validate;
 
 pub use kinematics::{rot as rotate, Kinematics};
 pub use search::{plan, PlanRequest, DEFAULT_MAX_MEMORY, MAX_ROTATE_DEG};
-pub use source::{FileMaps, MapSource, OnDemandMaps};
+pub use source::{FileMaps, MapSource, OnDemandMaps, DENSE_PAIRS_N};
 pub use validate::validate;
 
 use serde::{Deserialize, Serialize};

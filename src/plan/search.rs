@@ -196,7 +196,7 @@ fn grown(len: usize, capacity: usize, grow: bool) -> usize {
 }
 
 impl<'a> Search<'a> {
-    fn new(kin: &'a Kinematics, maps: &'a dyn MapSource, req: &PlanRequest<'_>) -> Self {
+    fn new(kin: &'a Kinematics, maps: &'a dyn MapSource, req: &PlanRequest<'_>, lambda: f64) -> Self {
         let tree = RTree::bulk_load(
             kin.q.iter().enumerate().map(|(i, q)| rstar::primitives::GeomWithData::new([q.x, q.y], i as u32)).collect(),
         );
@@ -206,7 +206,7 @@ impl<'a> Search<'a> {
             fingers: req.fingers,
             goal: req.rotate_deg.abs().to_radians(),
             sign: if req.rotate_deg < 0.0 { -1.0 } else { 1.0 },
-            lambda: if req.heuristic { kin.cost_per_radian() * req.weight } else { 0.0 },
+            lambda: if req.heuristic { lambda * req.weight } else { 0.0 },
             quantum: kin.merge_turn().max(1e-9),
             tree,
             nodes: Vec::new(),
@@ -389,6 +389,9 @@ impl<'a> Search<'a> {
         let idx: Vec<u32> = touching.iter().map(|c| c.1).collect();
         let mut onward = false;
         for d in [1, -1] {
+            if !idx.iter().all(|&i| self.kin.turns_forward(i, d)) {
+                continue;
+            }
             let (dt, slip, cost, next) = self.kin.roll(&idx, d, theta);
             if self.maps.equilibrium(&sorted(next.clone())) {
                 onward |= self.sign * dt > 0.0;
@@ -454,6 +457,9 @@ impl<'a> Search<'a> {
     fn rolls_on(&self, grasp: &[u32]) -> bool {
         grasp.len() >= 2
             && [1, -1].into_iter().any(|d| {
+                if !grasp.iter().all(|&i| self.kin.turns_forward(i, d)) {
+                    return false;
+                }
                 let (dt, _, _, mut next) = self.kin.roll(grasp, d, 0.0);
                 next.sort_unstable();
                 self.sign * dt > 0.0 && self.maps.equilibrium(&next)
@@ -595,7 +601,12 @@ pub fn plan(kin: &Kinematics, maps: &dyn MapSource, req: &PlanRequest<'_>) -> Re
             msg: "no plan exists: the maps hold no two- or three-finger grasp to start from".into(),
         });
     }
-    let mut s = Search::new(kin, maps, req);
+    let lambda = if req.heuristic {
+        super::bound::cost_per_radian(kin, maps, req.fingers, &|| req.interrupted()).ok_or(Error::Interrupted)?
+    } else {
+        0.0
+    };
+    let mut s = Search::new(kin, maps, req, lambda);
     s.seed(&starts);
     let (goal, expansions) = s.run(req, &StartInfo { seeded: starts.len(), candidates })?;
     Ok(s.assemble(goal, req, expansions, t0))
@@ -618,6 +629,9 @@ fn seeds(
         for d in [1, -1] {
             let (mut cur, mut theta) = (start.to_vec(), 0.0);
             for _ in 0..n {
+                if !cur.iter().all(|&i| kin.turns_forward(i, d)) {
+                    break;
+                }
                 let (dt, _, _, next) = kin.roll(&cur, d, 0.0);
                 if !maps.equilibrium(&sorted(next.clone())) {
                     break;

@@ -9,6 +9,7 @@ use crate::store::{MapFile, MapView};
 use crate::Result;
 use std::cell::RefCell;
 use std::collections::HashMap;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Membership tests the planner needs.
 pub trait MapSource {
@@ -72,17 +73,39 @@ pub struct OnDemandMaps<'a> {
     n: usize,
     fingers: usize,
     cache: RefCell<HashMap<(MapId, u64), u32>>,
+    /// M2 in full when N ≤ [`DENSE_PAIRS_N`]: the planner's bound tests every pair, so it is
+    /// computed up front in large tiles (C(N,2)/8 bytes: 25 MB at N = 20,000).
+    pairs: Vec<u32>,
 }
 
+/// Largest N whose M2 is computed up front (C(N,2)/8 = 67 MB).
+pub const DENSE_PAIRS_N: usize = 1 << 15;
+
+/// Words of M2 filled per call, so that Ctrl-C stops the fill promptly.
+const PAIR_TILE: usize = 1 << 18;
+
 impl<'a> OnDemandMaps<'a> {
-    /// Maps of `problem` for up to `fingers` fingers, computed by the CPU backend as needed.
-    pub fn new(problem: &'a Problem, fingers: usize) -> Result<Self> {
+    /// Maps of `problem` for up to `fingers` fingers, computed by the CPU backend as needed
+    /// (M2 up front for N ≤ [`DENSE_PAIRS_N`]); `interrupt` stops that fill with
+    /// [`crate::Error::Interrupted`].
+    pub fn new(problem: &'a Problem, fingers: usize, interrupt: Option<&AtomicBool>) -> Result<Self> {
+        let filler = Cpu::new().prepare(problem)?;
+        let binomials = Binomials::new(problem.n());
+        let dense = problem.n() <= DENSE_PAIRS_N;
+        let mut pairs = vec![0u32; if dense { binomials.c(problem.n(), 2).div_ceil(32) as usize } else { 0 }];
+        for (t, chunk) in pairs.chunks_mut(PAIR_TILE).enumerate() {
+            if interrupt.is_some_and(|f| f.load(Ordering::Relaxed)) {
+                return Err(crate::Error::Interrupted);
+            }
+            filler.fill(MapId::m(2), (t * PAIR_TILE) as u64, chunk)?;
+        }
         Ok(OnDemandMaps {
-            filler: Cpu::new().prepare(problem)?,
-            binomials: Binomials::new(problem.n()),
+            filler,
+            binomials,
             n: problem.n(),
             fingers: fingers.min(MAX_K),
             cache: RefCell::new(HashMap::new()),
+            pairs,
         })
     }
 
@@ -93,6 +116,9 @@ impl<'a> OnDemandMaps<'a> {
 
     fn bit(&self, id: MapId, bit: u64) -> bool {
         let word = bit / 32;
+        if id == MapId::m(2) && !self.pairs.is_empty() {
+            return self.pairs[word as usize] >> (bit % 32) & 1 == 1;
+        }
         let mut cache = self.cache.borrow_mut();
         let w = *cache.entry((id, word)).or_insert_with(|| {
             let mut out = [0u32];
@@ -119,5 +145,6 @@ impl MapSource for OnDemandMaps<'_> {
     }
     fn memory_bytes(&self) -> usize {
         super::table_bytes(self.cache.borrow().capacity(), std::mem::size_of::<((MapId, u64), u32)>())
+            + 4 * self.pairs.capacity()
     }
 }
