@@ -109,9 +109,9 @@ impl<'a> OnDemandMaps<'a> {
         })
     }
 
-    /// Number of words computed so far.
+    /// Number of words computed so far (M2's up front included).
     pub fn words_computed(&self) -> usize {
-        self.cache.borrow().len()
+        self.cache.borrow().len() + self.pairs.len()
     }
 
     fn bit(&self, id: MapId, bit: u64) -> bool {
