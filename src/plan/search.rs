@@ -2,9 +2,10 @@
 //!
 //! θ is continuous; states are merged on θ rounded to half the median roll turn.
 //! Placing a finger can go to any of N contacts, so place moves are generated lazily: expanding
-//! a state pushes a single *place cursor* whose key is a lower bound of the cheapest placement
-//! (the distance from the parked finger to the nearest finger-centre position, by an R-tree);
-//! only when that cursor reaches the front of the queue are the N placements tested. As in the
+//! a state pushes a single *place cursor* keyed by its cheapest placement. The contacts a
+//! placement may use from a grasp (the new grasp in M_{k+1} and useful) depend only on the
+//! grasp, so they are found once per grasp and kept; only the costs are per state. Only when
+//! the cursor reaches the front of the queue are its placements pushed. As in the
 //! paper, a finger is placed only when the grasp cannot roll further towards the goal, and only
 //! where the new grasp (or the grasp left after removing one finger) can roll on towards it;
 //! plans are optimal among plans that follow these rules (with `weight` 1).
@@ -15,11 +16,10 @@
 //! `exhausted: true` (a plan may exist; a larger `weight` finds one with less search); an empty
 //! open list is `exhausted: false` (no plan exists from these starts under these rules).
 
-use super::kinematics::{rot, Kinematics};
+use super::kinematics::Kinematics;
 use super::{format_deg, table_bytes, Action, FingerContact, MapSource, Plan, Step, Totals};
 use crate::model::Vec2;
 use crate::{Error, Result};
-use rstar::RTree;
 use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashMap};
 use std::mem::size_of;
@@ -171,7 +171,11 @@ struct Search<'a> {
     sign: f64,
     lambda: f64,
     quantum: f64,
-    tree: RTree<rstar::primitives::GeomWithData<[f64; 2], u32>>,
+    /// The contacts a finger may be placed on from each grasp (in M_{k+1} and useful), by the
+    /// grasp's sorted contacts: they do not depend on the state, only the costs do.
+    placements: HashMap<[u32; MAX_FINGERS], Vec<u32>>,
+    /// Heap bytes of those lists.
+    placement_bytes: usize,
     nodes: Vec<Node>,
     best: HashMap<Key, f64>,
     open: BinaryHeap<Entry>,
@@ -197,9 +201,6 @@ fn grown(len: usize, capacity: usize, grow: bool) -> usize {
 
 impl<'a> Search<'a> {
     fn new(kin: &'a Kinematics, maps: &'a dyn MapSource, req: &PlanRequest<'_>, lambda: f64) -> Self {
-        let tree = RTree::bulk_load(
-            kin.q.iter().enumerate().map(|(i, q)| rstar::primitives::GeomWithData::new([q.x, q.y], i as u32)).collect(),
-        );
         Search {
             kin,
             maps,
@@ -208,7 +209,8 @@ impl<'a> Search<'a> {
             sign: if req.rotate_deg < 0.0 { -1.0 } else { 1.0 },
             lambda: if req.heuristic { lambda * req.weight } else { 0.0 },
             quantum: kin.merge_turn().max(1e-9),
-            tree,
+            placements: HashMap::new(),
+            placement_bytes: 0,
             nodes: Vec::new(),
             best: HashMap::new(),
             open: BinaryHeap::new(),
@@ -237,6 +239,8 @@ impl<'a> Search<'a> {
             + grown(open.len(), open.capacity(), grow) * size_of::<Entry>()
             + table_bytes(grown(best.len(), best.capacity(), grow), size_of::<(Key, f64)>())
             + table_bytes(memo.capacity(), size_of::<([u32; MAX_FINGERS], bool)>())
+            + table_bytes(self.placements.capacity(), size_of::<([u32; MAX_FINGERS], Vec<u32>)>())
+            + self.placement_bytes
             + self.step_bytes
             + self.maps.memory_bytes()
     }
@@ -436,20 +440,43 @@ impl<'a> Search<'a> {
         }
     }
 
-    /// Defer node `n`'s placements behind a cursor keyed by a lower bound of the cheapest one.
+    /// The contacts a finger may be placed on from the grasp `idx` (sorted).
+    fn allowed_placements(&mut self, idx: &[u32]) -> Vec<u32> {
+        let mut key = [u32::MAX; MAX_FINGERS];
+        key[..idx.len()].copy_from_slice(idx);
+        if let Some(list) = self.placements.get(&key) {
+            return list.clone();
+        }
+        let list: Vec<u32> = (0..self.kin.n() as u32)
+            .filter(|j| !idx.contains(j))
+            .filter(|&j| {
+                let mut t = idx.to_vec();
+                t.push(j);
+                t.sort_unstable();
+                self.maps.equilibrium(&t) && self.useful(&t)
+            })
+            .collect();
+        if self.room() {
+            self.placement_bytes += 4 * list.capacity();
+            self.placements.insert(key, list.clone());
+        }
+        list
+    }
+
+    /// Defer node `n`'s placements behind a cursor keyed by the cheapest one (the costs of the
+    /// placements allowed from this grasp, from where its free fingers wait); a state with no
+    /// placement allowed gets none.
     fn push_place_cursor(&mut self, n: usize) {
         let Node { key, parks, theta, g, .. } = self.nodes[n];
-        let lb = (0..self.fingers)
+        let idx = sorted(Self::contacts(&key, self.fingers).iter().map(|c| c.1).collect());
+        let allowed = self.allowed_placements(&idx);
+        let cheapest = (0..self.fingers)
             .filter(|&f| !matches!(key.slots[f], Slot::Contact(_)))
-            .map(|f| {
-                let p = rot(parks[f], -theta);
-                self.tree
-                    .nearest_neighbor(&[p.x, p.y])
-                    .map_or(0.0, |q| ((q.geom()[0] - p.x).powi(2) + (q.geom()[1] - p.y).powi(2)).sqrt())
-            })
+            .flat_map(|f| allowed.iter().map(move |&j| (f, j)))
+            .map(|(f, j)| (self.kin.centre(j, theta) - parks[f]).norm())
             .fold(f64::INFINITY, f64::min);
-        if lb.is_finite() && self.room() {
-            self.open.push(Entry { f: g + lb + self.h(theta), g, node: n, places: true });
+        if cheapest.is_finite() && self.room() {
+            self.open.push(Entry { f: g + cheapest + self.h(theta), g, node: n, places: true });
         }
     }
 
@@ -489,22 +516,13 @@ impl<'a> Search<'a> {
 
     fn expand_places(&mut self, n: usize) {
         let Node { key, parks, theta, g, .. } = self.nodes[n];
-        let idx: Vec<u32> = Self::contacts(&key, self.fingers).iter().map(|c| c.1).collect();
+        let idx = sorted(Self::contacts(&key, self.fingers).iter().map(|c| c.1).collect());
         for f in 0..self.fingers {
             if matches!(key.slots[f], Slot::Contact(_)) {
                 continue;
             }
             let from = parks[f];
-            for j in 0..self.kin.n() as u32 {
-                if idx.contains(&j) {
-                    continue;
-                }
-                let mut t = idx.clone();
-                t.push(j);
-                t.sort_unstable();
-                if !self.maps.equilibrium(&t) || !self.useful(&t) {
-                    continue;
-                }
+            for j in self.allowed_placements(&idx) {
                 let mut slots = key.slots;
                 slots[f] = Slot::Contact(j);
                 let cost = (self.kin.centre(j, theta) - from).norm();
