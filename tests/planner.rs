@@ -98,10 +98,9 @@ fn the_cost_per_radian_bound_holds_for_every_roll() {
                         continue;
                     }
                     for d in [1, -1] {
-                        if !t.iter().all(|&c| kin.turns_forward(c, d)) {
+                        let Some((dt, _, cost, mut next)) = kin.forward_roll(&t, d, 0.0) else {
                             continue;
-                        }
-                        let (dt, _, cost, mut next) = kin.roll(&t, d, 0.0);
+                        };
                         next.sort_unstable();
                         if dt != 0.0 && maps.equilibrium(&next) {
                             least = least.min(cost / dt.abs());

@@ -14,11 +14,11 @@
 //!   |q_j|-Lipschitz in t), and a k-roll whose mean lies in B costs at least |t| times the
 //!   least sum of ψ_B over k moves whose own-turn bins can average into B.
 
-use super::kinematics::Kinematics;
+use super::kinematics::{forward, Kinematics};
 use super::MapSource;
 
-/// Own-turn and mean-turn bins of the binned bound, half on each side of zero (accuracy
-/// against time: about 33³/6 bin triples per mean bin).
+/// Own-turn and mean-turn bins of the binned bound (accuracy against time: about 32³/6 bin
+/// triples per mean bin).
 const BINS: usize = 32;
 /// Sub-intervals of a mean bin over which D_f(t)/|t| is bounded by Lipschitz continuity.
 const SUB: usize = 8;
@@ -47,8 +47,10 @@ fn two_finger(kin: &Kinematics, maps: &dyn MapSource, interrupt: &dyn Fn() -> bo
             return None;
         }
         for i in (0..j).filter(|&i| maps.equilibrium(&[i, j])) {
-            for d in [1, -1].into_iter().filter(|&d| kin.turns_forward(i, d) && kin.turns_forward(j, d)) {
-                let (dt, _, cost, mut next) = kin.roll(&[i, j], d, 0.0);
+            for d in [1, -1] {
+                let Some((dt, _, cost, mut next)) = kin.forward_roll(&[i, j], d, 0.0) else {
+                    continue;
+                };
                 next.sort_unstable();
                 if dt != 0.0 && maps.equilibrium(&next) {
                     best = best.min(cost / dt.abs());
@@ -74,58 +76,39 @@ fn multi_finger(kin: &Kinematics, k: usize) -> f64 {
 
 fn multi_finger_dir(kin: &Kinematics, k: usize, d: i32) -> f64 {
     let moves: Vec<Move> = (0..kin.n() as u32)
-        .filter(|&i| kin.reachable[i as usize] && kin.reachable[kin.step(i, d) as usize] && kin.turns_forward(i, d))
+        .filter(|&i| kin.reachable[i as usize] && kin.reachable[kin.step(i, d) as usize])
         .map(|i| Move { i, j: kin.step(i, d), turn: kin.roll_turn(i, d) })
+        .filter(|m| forward(m.turn, d))
         .collect();
     if moves.len() < k {
         return f64::INFINITY;
     }
-    let lo = moves.iter().map(|m| m.turn).fold(f64::INFINITY, f64::min);
-    let hi = moves.iter().map(|m| m.turn).fold(f64::NEG_INFINITY, f64::max);
-    if hi <= lo {
+    // Every turn has the sign −d (the planner's rule), so magnitudes order them.
+    let sign = -(d as f64);
+    let small = moves.iter().map(|m| m.turn.abs()).fold(f64::INFINITY, f64::min);
+    let large = moves.iter().map(|m| m.turn.abs()).fold(0.0, f64::max);
+    if large <= small {
         // Every move turns alike: the mean is that turn, and each finger costs its own D(t).
-        let mut costs: Vec<f64> = moves.iter().map(|m| ratio_at(kin, m, lo)).collect();
+        let mut costs: Vec<f64> = moves.iter().map(|m| ratio_at(kin, m, sign * small)).collect();
         costs.sort_by(f64::total_cmp);
         return costs[..k].iter().sum();
     }
-    // Bin edges, ascending, log-spaced on each side of zero (and one bin across it): fine
-    // samplings turn ~10⁻³ rad a step while a corner may turn 2 rad, and a bin must stay narrow
-    // against the turns in it for the Lipschitz bound to bite.
-    let side = |sign: f64| -> Vec<f64> {
-        let mags: Vec<f64> = moves.iter().map(|m| sign * m.turn).filter(|&t| t > 0.0).collect();
-        let (Some(small), Some(large)) = (mags.iter().copied().reduce(f64::min), mags.iter().copied().reduce(f64::max))
-        else {
-            return Vec::new();
-        };
-        let per = BINS / 2;
-        let ratio = (large / small).powf(1.0 / per as f64);
-        let mut e: Vec<f64> = (0..=per).map(|b| small * ratio.powi(b as i32)).collect();
-        // The innermost edge just inside the smallest turn, so that it falls in the first bin
-        // and the bin across zero holds no move of this side.
-        e[0] = small * (1.0 - 1e-12);
-        e[per] = large;
-        e
-    };
-    let mut edges: Vec<f64> = side(-1.0).into_iter().rev().map(|x| -x).collect();
-    if edges.is_empty() {
-        edges.push(0.0);
-    }
-    let positive = side(1.0);
-    if positive.is_empty() {
-        edges.push(edges[edges.len() - 1].max(0.0));
-    }
-    edges.extend(positive);
-    edges.dedup();
-    let bins = edges.len() - 1;
-    let bin_of = |t: f64| edges.partition_point(|&e| e <= t).clamp(1, bins) - 1;
+    // Bin edges, ascending, on a log scale of |t|: fine samplings turn ~10⁻³ rad a step while a
+    // corner may turn 2 rad, and a bin must stay narrow against the turns in it for the
+    // Lipschitz bound to bite.
+    let ratio = (large / small).powf(1.0 / BINS as f64);
+    let mut magnitudes: Vec<f64> = (0..=BINS).map(|b| small * ratio.powi(b as i32)).collect();
+    magnitudes[BINS] = large;
+    let edges: Vec<f64> = if sign > 0.0 { magnitudes } else { magnitudes.into_iter().rev().map(|x| -x).collect() };
+    let bin_of = |t: f64| edges.partition_point(|&e| e <= t).clamp(1, BINS) - 1;
     let edge = |b: usize| edges[b];
     // Means within `tol` of an edge are bounded in the bin on either side: sums of edges round.
-    let tol = 1e-9 * edges[0].abs().max(edges[bins].abs());
+    let tol = 1e-9 * large;
     let mut best = f64::INFINITY;
-    for mb in 0..bins {
+    for mb in 0..BINS {
         let (a, b) = (edge(mb), edge(mb + 1));
         // Cheapest move per own-turn bin, for a mean turn in [a, b].
-        let mut cheapest = vec![f64::INFINITY; bins];
+        let mut cheapest = [f64::INFINITY; BINS];
         for m in &moves {
             let c = &mut cheapest[bin_of(m.turn)];
             *c = c.min(ratio_over(kin, m, a - tol, b + tol));

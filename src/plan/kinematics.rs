@@ -73,11 +73,9 @@ impl Kinematics {
     /// Whether finger `i` rolling one sample in direction `d` alone would turn the object the
     /// usual way for `d` (by −d·(Δs/r + δφ) with Δs/r + δφ > 0). Not so only where the contour
     /// bends inwards more tightly than the finger between two samples; the planner does not
-    /// take a roll with such a finger in it (the fingers would disagree on the direction of
-    /// rotation: not a roll without sliding), so every roll turns the object by the mean of
-    /// turns of one sign.
+    /// take a roll with such a finger in it ([`Self::forward_roll`]).
     pub fn turns_forward(&self, i: u32, d: i32) -> bool {
-        -(d as f64) * self.roll_turn(i, d) > 0.0
+        forward(self.roll_turn(i, d), d)
     }
 
     /// The rotation one finger at `i` rolling one sample in direction `d` would give.
@@ -110,6 +108,18 @@ impl Kinematics {
     /// A roll of all `contacts` by `d` at rotation `theta`: (mean Δθ, slip, cost, new contacts).
     pub fn roll(&self, contacts: &[u32], d: i32, theta: f64) -> (f64, f64, f64, Vec<u32>) {
         let turns: Vec<f64> = contacts.iter().map(|&i| self.roll_turn(i, d)).collect();
+        self.roll_by(contacts, &turns, d, theta)
+    }
+
+    /// [`Self::roll`] as the planner takes it: `None` if a finger in it counter-turns (the
+    /// fingers would disagree on the direction of rotation: not a roll without sliding), so
+    /// every roll searched turns the object by the mean of turns of one sign.
+    pub fn forward_roll(&self, contacts: &[u32], d: i32, theta: f64) -> Option<(f64, f64, f64, Vec<u32>)> {
+        let turns: Vec<f64> = contacts.iter().map(|&i| self.roll_turn(i, d)).collect();
+        turns.iter().all(|&t| forward(t, d)).then(|| self.roll_by(contacts, &turns, d, theta))
+    }
+
+    fn roll_by(&self, contacts: &[u32], turns: &[f64], d: i32, theta: f64) -> (f64, f64, f64, Vec<u32>) {
         let mean = turns.iter().sum::<f64>() / turns.len() as f64;
         let slip = turns.iter().map(|t| (t - mean).abs()).fold(0.0, f64::max);
         let next: Vec<u32> = contacts.iter().map(|&i| self.step(i, d)).collect();
@@ -135,4 +145,9 @@ impl Kinematics {
         t.sort_by(f64::total_cmp);
         t.get(t.len() / 2).map_or(1e-3, |m| m / 2.0)
     }
+}
+
+/// Whether a one-finger turn `t` of a roll in direction `d` has the usual sign, −d.
+pub(super) fn forward(t: f64, d: i32) -> bool {
+    -(d as f64) * t > 0.0
 }

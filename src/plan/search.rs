@@ -393,10 +393,9 @@ impl<'a> Search<'a> {
         let idx: Vec<u32> = touching.iter().map(|c| c.1).collect();
         let mut onward = false;
         for d in [1, -1] {
-            if !idx.iter().all(|&i| self.kin.turns_forward(i, d)) {
+            let Some((dt, slip, cost, next)) = self.kin.forward_roll(&idx, d, theta) else {
                 continue;
-            }
-            let (dt, slip, cost, next) = self.kin.roll(&idx, d, theta);
+            };
             if self.maps.equilibrium(&sorted(next.clone())) {
                 onward |= self.sign * dt > 0.0;
                 let mut slots = key.slots;
@@ -440,27 +439,25 @@ impl<'a> Search<'a> {
         }
     }
 
-    /// The contacts a finger may be placed on from the grasp `idx` (sorted).
-    fn allowed_placements(&mut self, idx: &[u32]) -> Vec<u32> {
+    /// The key under which the contacts a finger may be placed on from the grasp `idx`
+    /// (sorted) are kept, finding them the first time.
+    fn placements_of(&mut self, idx: &[u32]) -> [u32; MAX_FINGERS] {
         let mut key = [u32::MAX; MAX_FINGERS];
         key[..idx.len()].copy_from_slice(idx);
-        if let Some(list) = self.placements.get(&key) {
-            return list.clone();
-        }
-        let list: Vec<u32> = (0..self.kin.n() as u32)
-            .filter(|j| !idx.contains(j))
-            .filter(|&j| {
-                let mut t = idx.to_vec();
-                t.push(j);
-                t.sort_unstable();
-                self.maps.equilibrium(&t) && self.useful(&t)
-            })
-            .collect();
-        if self.room() {
+        if !self.placements.contains_key(&key) {
+            let list: Vec<u32> = (0..self.kin.n() as u32)
+                .filter(|j| !idx.contains(j))
+                .filter(|&j| {
+                    let mut t = idx.to_vec();
+                    t.push(j);
+                    t.sort_unstable();
+                    self.maps.equilibrium(&t) && self.useful(&t)
+                })
+                .collect();
             self.placement_bytes += 4 * list.capacity();
-            self.placements.insert(key, list.clone());
+            self.placements.insert(key, list);
         }
-        list
+        key
     }
 
     /// Defer node `n`'s placements behind a cursor keyed by the cheapest one (the costs of the
@@ -469,7 +466,8 @@ impl<'a> Search<'a> {
     fn push_place_cursor(&mut self, n: usize) {
         let Node { key, parks, theta, g, .. } = self.nodes[n];
         let idx = sorted(Self::contacts(&key, self.fingers).iter().map(|c| c.1).collect());
-        let allowed = self.allowed_placements(&idx);
+        let list = self.placements_of(&idx);
+        let allowed = &self.placements[&list];
         let cheapest = (0..self.fingers)
             .filter(|&f| !matches!(key.slots[f], Slot::Contact(_)))
             .flat_map(|f| allowed.iter().map(move |&j| (f, j)))
@@ -484,12 +482,9 @@ impl<'a> Search<'a> {
     fn rolls_on(&self, grasp: &[u32]) -> bool {
         grasp.len() >= 2
             && [1, -1].into_iter().any(|d| {
-                if !grasp.iter().all(|&i| self.kin.turns_forward(i, d)) {
-                    return false;
-                }
-                let (dt, _, _, mut next) = self.kin.roll(grasp, d, 0.0);
-                next.sort_unstable();
-                self.sign * dt > 0.0 && self.maps.equilibrium(&next)
+                self.kin
+                    .forward_roll(grasp, d, 0.0)
+                    .is_some_and(|(dt, _, _, next)| self.sign * dt > 0.0 && self.maps.equilibrium(&sorted(next)))
             })
     }
 
@@ -517,12 +512,15 @@ impl<'a> Search<'a> {
     fn expand_places(&mut self, n: usize) {
         let Node { key, parks, theta, g, .. } = self.nodes[n];
         let idx = sorted(Self::contacts(&key, self.fingers).iter().map(|c| c.1).collect());
+        // Pushing needs the search mutably: one copy of the list per expansion.
+        let list = self.placements_of(&idx);
+        let allowed = self.placements[&list].clone();
         for f in 0..self.fingers {
             if matches!(key.slots[f], Slot::Contact(_)) {
                 continue;
             }
             let from = parks[f];
-            for j in self.allowed_placements(&idx) {
+            for &j in &allowed {
                 let mut slots = key.slots;
                 slots[f] = Slot::Contact(j);
                 let cost = (self.kin.centre(j, theta) - from).norm();
@@ -647,10 +645,9 @@ fn seeds(
         for d in [1, -1] {
             let (mut cur, mut theta) = (start.to_vec(), 0.0);
             for _ in 0..n {
-                if !cur.iter().all(|&i| kin.turns_forward(i, d)) {
+                let Some((dt, _, _, next)) = kin.forward_roll(&cur, d, 0.0) else {
                     break;
-                }
-                let (dt, _, _, next) = kin.roll(&cur, d, 0.0);
+                };
                 if !maps.equilibrium(&sorted(next.clone())) {
                     break;
                 }

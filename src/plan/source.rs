@@ -90,9 +90,8 @@ impl<'a> OnDemandMaps<'a> {
     /// [`crate::Error::Interrupted`].
     pub fn new(problem: &'a Problem, fingers: usize, interrupt: Option<&AtomicBool>) -> Result<Self> {
         let filler = Cpu::new().prepare(problem)?;
-        let binomials = Binomials::new(problem.n());
-        let dense = problem.n() <= DENSE_PAIRS_N;
-        let mut pairs = vec![0u32; if dense { binomials.c(problem.n(), 2).div_ceil(32) as usize } else { 0 }];
+        let words = MapId::m(2).word_count(problem.n()).filter(|_| problem.n() <= DENSE_PAIRS_N);
+        let mut pairs = vec![0u32; words.unwrap_or(0) as usize];
         for (t, chunk) in pairs.chunks_mut(PAIR_TILE).enumerate() {
             if interrupt.is_some_and(|f| f.load(Ordering::Relaxed)) {
                 return Err(crate::Error::Interrupted);
@@ -101,7 +100,7 @@ impl<'a> OnDemandMaps<'a> {
         }
         Ok(OnDemandMaps {
             filler,
-            binomials,
+            binomials: Binomials::new(problem.n()),
             n: problem.n(),
             fingers: fingers.min(MAX_K),
             cache: RefCell::new(HashMap::new()),
