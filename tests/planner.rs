@@ -338,3 +338,144 @@ fn validate_recomputes_every_claim_and_never_panics() {
         assert!(errs.iter().any(|e| e.contains(needle)), "{what}: no problem mentions '{needle}': {errs:?}");
     }
 }
+
+/// A naive search under the planner's rules, written apart from it: one state per roll, no
+/// walks, no dominance, states merged only when equal to 1e-9 (A* with the same proven λ).
+fn naive_cost(kin: &Kinematics, maps: &dyn MapSource, start: &[u32], rotate_deg: f64, lambda: f64) -> f64 {
+    use std::collections::{BinaryHeap, HashSet};
+    type Grasp = Vec<u32>;
+    let (goal, sign, fingers) = (rotate_deg.abs().to_radians(), rotate_deg.signum(), 3);
+    let sorted = |mut v: Grasp| {
+        v.sort_unstable();
+        v
+    };
+    let rolls_on = |g: &[u32]| {
+        g.len() >= 2
+            && [1, -1].into_iter().any(|d| {
+                kin.forward_roll(g, d, 0.0)
+                    .is_some_and(|(dt, _, _, nx)| sign * dt > 0.0 && maps.equilibrium(&sorted(nx)))
+            })
+    };
+    let without = |g: &[u32], i: u32| -> Grasp { g.iter().copied().filter(|&j| j != i).collect() };
+    let useful =
+        |g: &[u32]| rolls_on(g) || g.iter().any(|&r| maps.regrasp(&without(g, r), r) && rolls_on(&without(g, r)));
+    // (−f, g, contact or None per finger, parks, θ), max-heap on −f via ordered bits.
+    #[derive(Clone)]
+    struct S(f64, f64, Vec<Option<u32>>, Vec<[f64; 2]>, f64);
+    impl PartialEq for S {
+        fn eq(&self, o: &Self) -> bool {
+            self.0 == o.0
+        }
+    }
+    impl Eq for S {}
+    impl PartialOrd for S {
+        fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+            Some(self.cmp(o))
+        }
+    }
+    impl Ord for S {
+        fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+            o.0.total_cmp(&self.0)
+        }
+    }
+    let h = |theta: f64| lambda * (goal - sign * theta).max(0.0);
+    let mut slots = vec![None; fingers];
+    for (f, &i) in start.iter().enumerate() {
+        slots[f] = Some(i);
+    }
+    let parks: Vec<[f64; 2]> = (0..fingers).map(|f| kin.home(f, fingers)).map(|p| [p.x, p.y]).collect();
+    let mut open = BinaryHeap::from([S(h(0.0), 0.0, slots, parks, 0.0)]);
+    let mut seen = HashSet::new();
+    while let Some(S(_, g, slots, parks, theta)) = open.pop() {
+        let q = |x: f64| (x * 1e9).round() as i64;
+        let key: (Vec<Option<u32>>, i64, Vec<i64>) = (
+            slots.clone(),
+            q(theta),
+            (0..fingers).filter(|&f| slots[f].is_none()).flat_map(|f| [q(parks[f][0]), q(parks[f][1])]).collect(),
+        );
+        if !seen.insert(key) {
+            continue;
+        }
+        if sign * theta >= goal - 1e-9 {
+            return g;
+        }
+        let touching: Vec<(usize, u32)> = (0..fingers).filter_map(|f| slots[f].map(|i| (f, i))).collect();
+        let idx: Grasp = touching.iter().map(|c| c.1).collect();
+        let mut push = |slots: Vec<Option<u32>>, parks: Vec<[f64; 2]>, theta: f64, g: f64| {
+            open.push(S(g + h(theta), g, slots, parks, theta));
+        };
+        let mut blocked = true;
+        if idx.len() >= 2 {
+            for d in [1, -1] {
+                if let Some((dt, _, cost, next)) = kin.forward_roll(&idx, d, theta) {
+                    if maps.equilibrium(&sorted(next.clone())) {
+                        blocked &= sign * dt <= 0.0;
+                        let mut s = slots.clone();
+                        for ((f, _), &j) in touching.iter().zip(&next) {
+                            s[*f] = Some(j);
+                        }
+                        push(s, parks.clone(), theta + dt, g + cost);
+                    }
+                }
+            }
+            for &(f, i) in &touching {
+                if maps.regrasp(&sorted(without(&idx, i)), i) {
+                    let (mut s, mut p) = (slots.clone(), parks.clone());
+                    s[f] = None;
+                    let at = kin.lifted(i, theta);
+                    p[f] = [at.x, at.y];
+                    push(s, p, theta, g + kin.radius);
+                }
+            }
+        }
+        if blocked && idx.len() < fingers.min(maps.fingers()) {
+            for f in (0..fingers).filter(|&f| slots[f].is_none()) {
+                for j in (0..kin.n() as u32).filter(|j| !idx.contains(j)) {
+                    let mut t = idx.clone();
+                    t.push(j);
+                    let t = sorted(t);
+                    if maps.equilibrium(&t) && useful(&t) {
+                        let c = kin.centre(j, theta);
+                        let cost = ((c.x - parks[f][0]).powi(2) + (c.y - parks[f][1]).powi(2)).sqrt();
+                        let mut s = slots.clone();
+                        s[f] = Some(j);
+                        push(s, parks.clone(), theta, g + cost);
+                    }
+                }
+            }
+        }
+    }
+    f64::INFINITY
+}
+
+/// Walks and dominance prune nothing a plan needs: from the planner's start, a naive search
+/// (one state per roll, nothing dropped) finds the same cost, with and without adhesion.
+#[test]
+fn pruning_loses_no_plan_against_a_naive_search() {
+    let part = Shape::parse("data/part.csv").unwrap().sample(40, 7.0).unwrap();
+    let ellipse = Shape::parse("ellipse:45,30").unwrap().sample(36, 7.0).unwrap();
+    let mut regrasping = 0;
+    for (contacts, p, rot) in [
+        (part.clone(), params(0.3, 0.0), 300.0),
+        (part.clone(), params(0.3, 0.0), -600.0),
+        (part.clone(), params(0.3, 1.5), -900.0),
+        (ellipse.clone(), params(0.2, 0.0), 300.0),
+        (ellipse, params(0.2, 1.0), -900.0),
+    ] {
+        let problem = Problem::new(&contacts, p);
+        let maps = OnDemandMaps::new(&problem, 3, None).unwrap();
+        let kin = Kinematics::new(&contacts, p.radius);
+        let found = plan(&kin, &maps, &request(rot, true)).unwrap();
+        let start: Vec<u32> = found.start.iter().map(|c| c.index).collect();
+        let lambda = found.search["cost_per_radian_bound"].as_f64().unwrap();
+        let naive = naive_cost(&kin, &maps, &start, rot, lambda);
+        let from_start = plan(&kin, &maps, &PlanRequest { start: Some(start), ..request(rot, true) }).unwrap();
+        assert!(
+            (from_start.totals.cost - naive).abs() < 1e-9 * (1.0 + naive),
+            "{rot}°: planner {} vs naive {naive}",
+            from_start.totals.cost
+        );
+        regrasping += (from_start.totals.regrasps > 0) as usize;
+    }
+    assert!(regrasping >= 2, "too few cases need a re-grasp");
+}

@@ -138,12 +138,12 @@ impl Kinematics {
             .filter(|&(i, d)| self.reachable[i as usize] && self.reachable[self.step(i, d) as usize])
     }
 
-    /// Half the median turn of a roll move: the θ resolution at which the search merges states.
-    /// (The smallest turn can be nearly zero where a concavity's radius nears r.)
-    pub fn merge_turn(&self) -> f64 {
+    /// The median turn of a roll move: the search's scale for rotation. (The smallest turn can
+    /// be nearly zero where a concavity's radius nears r.)
+    pub fn median_turn(&self) -> f64 {
         let mut t: Vec<f64> = self.roll_moves().map(|(i, d)| self.roll_turn(i, d).abs()).collect();
         t.sort_by(f64::total_cmp);
-        t.get(t.len() / 2).map_or(1e-3, |m| m / 2.0)
+        t.get(t.len() / 2).map_or(2e-3, |&m| m)
     }
 }
 

@@ -1,6 +1,8 @@
 //! A* over (fingers → contact or parked place, object rotation θ), lazily generated.
 //!
-//! θ is continuous; states are merged on θ rounded to half the median roll turn.
+//! θ is continuous. A state is dropped only when another state of the same configuration
+//! dominates it exactly ([`Search::dominates`]), so with `weight` 1 the plan is optimal (under
+//! the rules below). Runs of rolls with no other choice are taken in one step ([`Search::walk`]).
 //! Placing a finger can go to any of N contacts, so place moves are generated lazily: expanding
 //! a state pushes a single *place cursor* keyed by its cheapest placement. The contacts a
 //! placement may use from a grasp (the new grasp in M_{k+1} and useful) depend only on the
@@ -11,17 +13,18 @@
 //! plans are optimal among plans that follow these rules (with `weight` 1).
 //!
 //! The search is bounded by expansions and by memory: before any of its tables grows, the bytes
-//! it would then hold (node table, open list, best-g table, memos, the map source's cache) are
+//! it would then hold (node table, open list, label table, memos, the map source's cache) are
 //! compared with `max_memory`. Running out of either budget is [`Error::Search`] with
 //! `exhausted: true` (a plan may exist; a larger `weight` finds one with less search); an empty
 //! open list is `exhausted: false` (no plan exists from these starts under these rules).
 
-use super::kinematics::Kinematics;
+use super::kinematics::{rot, Kinematics};
 use super::{format_deg, table_bytes, Action, FingerContact, MapSource, Plan, Step, Totals};
 use crate::model::Vec2;
 use crate::{Error, Result};
+use rustc_hash::FxHashMap as HashMap;
 use std::cmp::Ordering;
-use std::collections::{BinaryHeap, HashMap};
+use std::collections::BinaryHeap;
 use std::mem::size_of;
 use std::sync::atomic::{AtomicBool, Ordering as AtomicOrdering};
 use std::time::Instant;
@@ -34,7 +37,7 @@ const MAX_FINGERS: usize = 4;
 pub const MAX_ROTATE_DEG: f64 = 36_000.0;
 
 /// Default memory budget of the search, bytes: 4 GiB, well under a 16–24 GB machine's RAM and
-/// about 7 million states at ~550 bytes each.
+/// about 10 million states at ~400 bytes each.
 pub const DEFAULT_MAX_MEMORY: usize = 4 << 30;
 
 /// What to plan.
@@ -118,26 +121,48 @@ fn list(indices: &[u32]) -> String {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 enum Slot {
     Contact(u32),
-    Home,
-    Lifted(u32, i64),
+    /// Off the object, at the state's `parks` entry (home, or where it was lifted).
+    Free,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-struct Key {
-    slots: [Slot; MAX_FINGERS],
-    theta: i64,
+/// What each finger does in a state: the search's configuration.
+type Slots = [Slot; MAX_FINGERS];
+
+/// How a state was reached from its parent.
+#[derive(Clone, Copy, Debug)]
+enum How {
+    Start,
+    /// `rolls` rolls in direction `d` ([`Search::walk`]).
+    Walk {
+        d: i32,
+        rolls: u32,
+    },
+    Place {
+        finger: u8,
+        cost: f64,
+    },
+    Remove {
+        finger: u8,
+    },
 }
 
 #[derive(Clone, Debug)]
 struct Node {
-    key: Key,
-    /// Exact parking places of the free fingers (the key only rounds θ).
+    slots: Slots,
+    /// Where the free fingers wait, in the world frame.
     parks: [Vec2; MAX_FINGERS],
+    /// The same in the object's frame (they stay put as the object turns), for dominance.
+    local: [Vec2; MAX_FINGERS],
     theta: f64,
     g: f64,
-    parent: Option<usize>,
-    step: Option<Step>,
+    parent: u32,
+    how: How,
+    /// Dominated by a later state of the same configuration ([`Search::dominates`]).
+    dead: bool,
 }
+
+/// [`Node::parent`] of a start.
+const NO_PARENT: u32 = u32::MAX;
 
 #[derive(PartialEq)]
 struct Entry {
@@ -170,19 +195,21 @@ struct Search<'a> {
     goal: f64,
     sign: f64,
     lambda: f64,
-    quantum: f64,
+    /// How far ahead in rotation [`Self::push`] looks for a state that dominates a new one.
+    window: f64,
     /// The contacts a finger may be placed on from each grasp (in M_{k+1} and useful), by the
     /// grasp's sorted contacts: they do not depend on the state, only the costs do.
     placements: HashMap<[u32; MAX_FINGERS], Vec<u32>>,
     /// Heap bytes of those lists.
     placement_bytes: usize,
     nodes: Vec<Node>,
-    best: HashMap<Key, f64>,
+    /// The undominated states of each configuration: (rotation towards the goal, node), sorted.
+    best: HashMap<Slots, Vec<(f64, u32)>>,
+    /// Heap bytes of those lists.
+    label_bytes: usize,
     open: BinaryHeap<Entry>,
     useful_memo: std::cell::RefCell<HashMap<[u32; MAX_FINGERS], bool>>,
     max_memory: usize,
-    /// Heap bytes of the steps' contact lists (the tables count only their inline parts).
-    step_bytes: usize,
     /// Set when a table would have grown past `max_memory`; the search then stops.
     out_of_memory: bool,
     /// The furthest rotation towards the goal of any expanded state, radians.
@@ -208,15 +235,15 @@ impl<'a> Search<'a> {
             goal: req.rotate_deg.abs().to_radians(),
             sign: if req.rotate_deg < 0.0 { -1.0 } else { 1.0 },
             lambda: if req.heuristic { lambda * req.weight } else { 0.0 },
-            quantum: kin.merge_turn().max(1e-9),
-            placements: HashMap::new(),
+            window: 4.0 * kin.median_turn(),
+            placements: HashMap::default(),
             placement_bytes: 0,
             nodes: Vec::new(),
-            best: HashMap::new(),
+            best: HashMap::default(),
+            label_bytes: 0,
             open: BinaryHeap::new(),
             useful_memo: Default::default(),
             max_memory: req.max_memory,
-            step_bytes: 0,
             out_of_memory: false,
             furthest: 0.0,
         }
@@ -226,8 +253,8 @@ impl<'a> Search<'a> {
         self.lambda * (self.goal - self.sign * theta).max(0.0)
     }
 
-    fn contacts(key: &Key, fingers: usize) -> Vec<(usize, u32)> {
-        (0..fingers).filter_map(|f| if let Slot::Contact(i) = key.slots[f] { Some((f, i)) } else { None }).collect()
+    fn contacts(slots: &Slots, fingers: usize) -> Vec<(usize, u32)> {
+        (0..fingers).filter_map(|f| if let Slot::Contact(i) = slots[f] { Some((f, i)) } else { None }).collect()
     }
 
     /// Bytes the search holds: every table by its capacity (what is allocated), as it would be
@@ -237,11 +264,11 @@ impl<'a> Search<'a> {
         let memo = self.useful_memo.borrow();
         grown(nodes.len(), nodes.capacity(), grow) * size_of::<Node>()
             + grown(open.len(), open.capacity(), grow) * size_of::<Entry>()
-            + table_bytes(grown(best.len(), best.capacity(), grow), size_of::<(Key, f64)>())
+            + table_bytes(grown(best.len(), best.capacity(), grow), size_of::<(Slots, Vec<(f64, u32)>)>())
+            + self.label_bytes
             + table_bytes(memo.capacity(), size_of::<([u32; MAX_FINGERS], bool)>())
             + table_bytes(self.placements.capacity(), size_of::<([u32; MAX_FINGERS], Vec<u32>)>())
             + self.placement_bytes
-            + self.step_bytes
             + self.maps.memory_bytes()
     }
 
@@ -253,25 +280,60 @@ impl<'a> Search<'a> {
         !self.out_of_memory
     }
 
-    fn push(
-        &mut self,
-        parent: Option<usize>,
-        slots: [Slot; MAX_FINGERS],
-        parks: [Vec2; MAX_FINGERS],
-        theta: f64,
-        g: f64,
-        step: Option<Step>,
-    ) {
-        let key = Key { slots, theta: (theta / self.quantum).round() as i64 };
-        if self.best.get(&key).is_some_and(|&b| b <= g + 1e-12) || !self.room() {
+    /// Whether state `a` is at least as good as a state `b` of the same configuration: it has
+    /// turned at least as far towards the goal, and costs less by at least the distance between
+    /// the two states' parking places in the object's frame. Every plan from `b` can then be made
+    /// from `a` with the same moves: rolls and removals cost the same at any rotation, the goal
+    /// comes no later, and by the triangle inequality the first placement of each free finger
+    /// costs at most that distance more. (So `b` is never needed: the search stays exact.)
+    fn dominates(&self, a: &Node, b: &Node) -> bool {
+        let moved: f64 =
+            (0..self.fingers).filter(|&f| b.slots[f] == Slot::Free).map(|f| (a.local[f] - b.local[f]).norm()).sum();
+        self.sign * a.theta >= self.sign * b.theta && a.g + moved <= b.g + 1e-12
+    }
+
+    /// Add the state `b` unless a kept state of its configuration dominates it (looking
+    /// [`Self::window`] ahead in rotation); kept states it dominates (as far behind) are dropped.
+    fn push(&mut self, b: Node) {
+        let t = self.sign * b.theta;
+        let labels = self.best.get(&b.slots).map_or(&[][..], Vec::as_slice);
+        let at = labels.partition_point(|l| l.0 < t);
+        if labels[at..]
+            .iter()
+            .take_while(|l| l.0 <= t + self.window)
+            .any(|l| self.dominates(&self.nodes[l.1 as usize], &b))
+        {
             return;
         }
-        self.best.insert(key, g);
-        // Each contact list is its own allocation: its capacity plus the allocator's header.
-        self.step_bytes += step.as_ref().map_or(0, |s| s.contacts.capacity() * size_of::<FingerContact>() + 16);
-        let node = self.nodes.len();
-        self.nodes.push(Node { key, parks, theta, g, parent, step });
-        self.open.push(Entry { f: g + self.h(theta), g, node, places: false });
+        let dropped: Vec<usize> = (0..at)
+            .rev()
+            .take_while(|&i| labels[i].0 >= t - self.window)
+            .filter(|&i| self.dominates(&b, &self.nodes[labels[i].1 as usize]))
+            .collect();
+        if !self.room() {
+            return;
+        }
+        let node = self.nodes.len() as u32;
+        let labels = self.best.entry(b.slots).or_default();
+        let capacity = labels.capacity();
+        for &i in &dropped {
+            self.nodes[labels[i].1 as usize].dead = true;
+        }
+        // `dropped` is in descending order, so each removal leaves the later indices valid.
+        for &i in &dropped {
+            labels.remove(i);
+        }
+        labels.insert(at - dropped.len(), (t, node));
+        self.label_bytes =
+            self.label_bytes + labels.capacity() * size_of::<(f64, u32)>() - capacity * size_of::<(f64, u32)>();
+        self.open.push(Entry { f: b.g + self.h(b.theta), g: b.g, node: node as usize, places: false });
+        self.nodes.push(b);
+    }
+
+    /// A state reached from node `parent`.
+    fn child(&self, parent: usize, slots: Slots, parks: [Vec2; MAX_FINGERS], theta: f64, g: f64, how: How) -> Node {
+        let local = std::array::from_fn(|f| if slots[f] == Slot::Free { rot(parks[f], -theta) } else { Vec2::zeros() });
+        Node { slots, parks, local, theta, g, parent: parent as u32, how, dead: false }
     }
 
     fn listing(&self, slots: &[Slot; MAX_FINGERS]) -> Vec<FingerContact> {
@@ -290,12 +352,21 @@ impl<'a> Search<'a> {
     fn seed(&mut self, starts: &[Vec<u32>]) {
         let fingers = self.fingers;
         for st in starts {
-            let mut slots = [Slot::Home; MAX_FINGERS];
+            let mut slots = [Slot::Free; MAX_FINGERS];
             for (f, &i) in st.iter().enumerate() {
                 slots[f] = Slot::Contact(i);
             }
             let parks = std::array::from_fn(|f| if f < fingers { self.kin.home(f, fingers) } else { Vec2::zeros() });
-            self.push(None, slots, parks, 0.0, 0.0, None);
+            self.push(Node {
+                slots,
+                parks,
+                local: parks,
+                theta: 0.0,
+                g: 0.0,
+                parent: NO_PARENT,
+                how: How::Start,
+                dead: false,
+            });
         }
     }
 
@@ -311,8 +382,10 @@ impl<'a> Search<'a> {
                 return Err(self.impossible(req, start));
             };
             let node = &self.nodes[e.node];
-            if !e.places && self.best.get(&node.key).is_some_and(|&b| b < node.g - 1e-12) {
-                continue; // superseded
+            if node.dead {
+                // Superseded; so are its placements (the state that dominates it has them too,
+                // each no costlier than the distance between their parking places).
+                continue;
             }
             if !e.places && self.sign * node.theta >= self.goal - 1e-9 {
                 return Ok((e.node, expansions));
@@ -373,13 +446,14 @@ impl<'a> Search<'a> {
     }
 
     fn expand(&mut self, n: usize) {
-        let key = self.nodes[n].key;
-        let touching = Self::contacts(&key, self.fingers);
+        let touching = Self::contacts(&self.nodes[n].slots, self.fingers);
         // Can the grasp still roll towards the goal? Fingers are placed only when it cannot
         // (the paper's strategy: re-grasp when rolling reaches a limit of the map).
         let mut blocked = true;
         if touching.len() >= 2 {
-            blocked = !self.expand_rolls(n, &touching);
+            let towards = if self.sign > 0.0 { -1 } else { 1 };
+            blocked = !self.walk(n, &touching, towards);
+            self.walk(n, &touching, -towards);
             self.expand_removes(n, &touching);
         }
         if blocked && touching.len() < self.maps.fingers() && touching.len() < self.fingers {
@@ -387,54 +461,64 @@ impl<'a> Search<'a> {
         }
     }
 
-    /// Push both rolls of node `n` that stay in M_k; whether one turns towards the goal.
-    fn expand_rolls(&mut self, n: usize, touching: &[(usize, u32)]) -> bool {
-        let Node { key, parks, theta, g, .. } = self.nodes[n];
-        let idx: Vec<u32> = touching.iter().map(|c| c.1).collect();
-        let mut onward = false;
-        for d in [1, -1] {
-            let Some((dt, slip, cost, next)) = self.kin.forward_roll(&idx, d, theta) else {
-                continue;
-            };
-            if self.maps.equilibrium(&sorted(next.clone())) {
-                onward |= self.sign * dt > 0.0;
-                let mut slots = key.slots;
-                for ((f, _), j) in touching.iter().zip(&next) {
-                    slots[*f] = Slot::Contact(*j);
+    /// The roll of `grasp` in direction `d` at rotation `theta` if the search may take it: no
+    /// finger counter-turns and the new grasp is in M_k.
+    fn roll(&self, grasp: &[u32], d: i32, theta: f64) -> Option<(f64, f64, f64, Vec<u32>)> {
+        self.kin.forward_roll(grasp, d, theta).filter(|r| self.maps.equilibrium(&sorted(r.3.clone())))
+    }
+
+    /// Whether D_k lets a finger of `grasp` lift off.
+    fn removable(&self, grasp: &[u32]) -> bool {
+        grasp.iter().any(|&i| self.maps.regrasp(&sorted(grasp.iter().copied().filter(|&j| j != i).collect()), i))
+    }
+
+    /// Roll node `n`'s grasp in direction `d` up to the next state where the search has a choice
+    /// other than rolling on, and push that state; whether a first roll was possible.
+    ///
+    /// The states passed over can only roll on or back: no finger may lift off there (D_k),
+    /// none is the goal, and none is blocked (a placement needs the grasp unable to roll towards
+    /// the goal, and each can, onwards or back the way it came). Rolling back returns to a state
+    /// already reached more cheaply, so skipping them loses no plan. A walk away from the goal
+    /// that meets no such state is a dead end and pushes nothing. Walks stop after N rolls.
+    fn walk(&mut self, n: usize, touching: &[(usize, u32)], d: i32) -> bool {
+        let Node { mut slots, parks, theta: mut th, mut g, .. } = self.nodes[n];
+        let towards = self.sign * -(d as f64) > 0.0;
+        let mut cur: Vec<u32> = touching.iter().map(|c| c.1).collect();
+        let Some(mut next) = self.roll(&cur, d, th) else {
+            return false;
+        };
+        for t in 1..=self.kin.n() as u32 {
+            let (dt, _, cost, grasp) = next;
+            (th, g, cur) = (th + dt, g + cost, grasp);
+            let event = (towards && self.sign * th >= self.goal - 1e-9) || self.removable(&cur);
+            let onward = if event || t == self.kin.n() as u32 { None } else { self.roll(&cur, d, th) };
+            match onward {
+                Some(r) => next = r,
+                None => {
+                    if event || towards {
+                        for ((f, _), &j) in touching.iter().zip(&cur) {
+                            slots[*f] = Slot::Contact(j);
+                        }
+                        self.push(self.child(n, slots, parks, th, g, How::Walk { d, rolls: t }));
+                    }
+                    break;
                 }
-                let step = Step {
-                    action: Action::Roll,
-                    finger: None,
-                    contacts: self.listing(&slots),
-                    theta_deg: (theta + dt).to_degrees(),
-                    cost,
-                    slip_deg: Some(slip.to_degrees()),
-                };
-                self.push(Some(n), slots, parks, theta + dt, g + cost, Some(step));
             }
         }
-        onward
+        true
     }
 
     /// Push every removal of node `n` that D_k allows.
     fn expand_removes(&mut self, n: usize, touching: &[(usize, u32)]) {
-        let Node { key, parks, theta, g, .. } = self.nodes[n];
+        let Node { slots, parks, theta, g, .. } = self.nodes[n];
         for &(f, i) in touching {
             let rest = sorted(touching.iter().map(|c| c.1).filter(|&j| j != i).collect());
             if self.maps.regrasp(&rest, i) {
-                let mut slots = key.slots;
-                slots[f] = Slot::Lifted(i, key.theta);
-                let mut parks = parks;
+                let (mut slots, mut parks) = (slots, parks);
+                slots[f] = Slot::Free;
                 parks[f] = self.kin.lifted(i, theta);
-                let step = Step {
-                    action: Action::Remove,
-                    finger: Some(f + 1),
-                    contacts: self.listing(&slots),
-                    theta_deg: theta.to_degrees(),
-                    cost: self.kin.radius,
-                    slip_deg: None,
-                };
-                self.push(Some(n), slots, parks, theta, g + self.kin.radius, Some(step));
+                let how = How::Remove { finger: f as u8 };
+                self.push(self.child(n, slots, parks, theta, g + self.kin.radius, how));
             }
         }
     }
@@ -464,12 +548,12 @@ impl<'a> Search<'a> {
     /// placements allowed from this grasp, from where its free fingers wait); a state with no
     /// placement allowed gets none.
     fn push_place_cursor(&mut self, n: usize) {
-        let Node { key, parks, theta, g, .. } = self.nodes[n];
-        let idx = sorted(Self::contacts(&key, self.fingers).iter().map(|c| c.1).collect());
+        let Node { slots, parks, theta, g, .. } = self.nodes[n];
+        let idx = sorted(Self::contacts(&slots, self.fingers).iter().map(|c| c.1).collect());
         let list = self.placements_of(&idx);
         let allowed = &self.placements[&list];
         let cheapest = (0..self.fingers)
-            .filter(|&f| !matches!(key.slots[f], Slot::Contact(_)))
+            .filter(|&f| slots[f] == Slot::Free)
             .flat_map(|f| allowed.iter().map(move |&j| (f, j)))
             .map(|(f, j)| (self.kin.centre(j, theta) - parks[f]).norm())
             .fold(f64::INFINITY, f64::min);
@@ -510,43 +594,72 @@ impl<'a> Search<'a> {
     }
 
     fn expand_places(&mut self, n: usize) {
-        let Node { key, parks, theta, g, .. } = self.nodes[n];
-        let idx = sorted(Self::contacts(&key, self.fingers).iter().map(|c| c.1).collect());
-        // Pushing needs the search mutably: one copy of the list per expansion.
+        let Node { slots, parks, theta, g, .. } = self.nodes[n];
+        let idx = sorted(Self::contacts(&slots, self.fingers).iter().map(|c| c.1).collect());
         let list = self.placements_of(&idx);
-        let allowed = self.placements[&list].clone();
-        for f in 0..self.fingers {
-            if matches!(key.slots[f], Slot::Contact(_)) {
-                continue;
+        let count = self.placements[&list].len();
+        for f in (0..self.fingers).filter(|&f| slots[f] == Slot::Free) {
+            for a in 0..count {
+                let j = self.placements[&list][a];
+                let mut placed = slots;
+                placed[f] = Slot::Contact(j);
+                let cost = (self.kin.centre(j, theta) - parks[f]).norm();
+                let how = How::Place { finger: f as u8, cost };
+                self.push(self.child(n, placed, parks, theta, g + cost, how));
             }
-            let from = parks[f];
-            for &j in &allowed {
-                let mut slots = key.slots;
-                slots[f] = Slot::Contact(j);
-                let cost = (self.kin.centre(j, theta) - from).norm();
-                let step = Step {
-                    action: Action::Place,
-                    finger: Some(f + 1),
-                    contacts: self.listing(&slots),
-                    theta_deg: theta.to_degrees(),
-                    cost,
-                    slip_deg: None,
-                };
-                self.push(Some(n), slots, parks, theta, g + cost, Some(step));
+        }
+    }
+
+    /// The steps from node `n`'s parent to `n`, recomputed as the search computed them.
+    fn steps(&self, n: usize) -> Vec<Step> {
+        let Node { slots, theta, parent, how, .. } = self.nodes[n];
+        let one = |action, finger: u8, cost| Step {
+            action,
+            finger: Some(finger as usize + 1),
+            contacts: self.listing(&slots),
+            theta_deg: theta.to_degrees(),
+            cost,
+            slip_deg: None,
+        };
+        match how {
+            How::Start => Vec::new(),
+            How::Place { finger, cost } => vec![one(Action::Place, finger, cost)],
+            How::Remove { finger } => vec![one(Action::Remove, finger, self.kin.radius)],
+            How::Walk { d, rolls } => {
+                let Node { slots: mut at, theta: mut th, .. } = self.nodes[parent as usize];
+                let touching = Self::contacts(&at, self.fingers);
+                let mut cur: Vec<u32> = touching.iter().map(|c| c.1).collect();
+                (0..rolls)
+                    .map(|_| {
+                        let (dt, slip, cost, next) = self.roll(&cur, d, th).expect("a walk retraces");
+                        th += dt;
+                        for ((f, _), &j) in touching.iter().zip(&next) {
+                            at[*f] = Slot::Contact(j);
+                        }
+                        cur = next;
+                        Step {
+                            action: Action::Roll,
+                            finger: None,
+                            contacts: self.listing(&at),
+                            theta_deg: th.to_degrees(),
+                            cost,
+                            slip_deg: Some(slip.to_degrees()),
+                        }
+                    })
+                    .collect()
             }
         }
     }
 
     /// The plan ending at `goal_node`, read back along the parent links.
     fn assemble(&self, goal_node: usize, req: &PlanRequest<'_>, expansions: usize, t0: Instant) -> Plan {
-        let mut steps = Vec::new();
-        let mut n = goal_node;
-        while let Some(p) = self.nodes[n].parent {
-            steps.push(self.nodes[n].step.clone().expect("non-root nodes have a step"));
-            n = p;
+        let mut chain = vec![goal_node];
+        while let Some(&p) = chain.last().map(|&n| &self.nodes[n].parent).filter(|&&p| p != NO_PARENT) {
+            chain.push(p as usize);
         }
-        steps.reverse();
-        let start = self.listing(&self.nodes[n].key.slots);
+        let n = *chain.last().expect("the chain holds the goal");
+        let steps: Vec<Step> = chain.iter().rev().flat_map(|&m| self.steps(m)).collect();
+        let start = self.listing(&self.nodes[n].slots);
         let totals = Totals {
             regrasps: steps.iter().filter(|st| st.action == Action::Remove).count(),
             rolls: steps.iter().filter(|st| st.action == Action::Roll).count(),

@@ -7,8 +7,8 @@ use crate::index::{Binomials, MapId, MapKind, MAX_K};
 use crate::model::Problem;
 use crate::store::{MapFile, MapView};
 use crate::Result;
+use rustc_hash::FxHashMap as HashMap;
 use std::cell::RefCell;
-use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Membership tests the planner needs.
@@ -103,7 +103,7 @@ impl<'a> OnDemandMaps<'a> {
             binomials: Binomials::new(problem.n()),
             n: problem.n(),
             fingers: fingers.min(MAX_K),
-            cache: RefCell::new(HashMap::new()),
+            cache: RefCell::new(HashMap::default()),
             pairs,
         })
     }
