@@ -55,6 +55,12 @@ fn plan_refuses_bad_arguments() {
         assert!(err.contains("--max-memory") && err.contains(m), "{err}");
     }
     assert!(ok(&["plan", s(&gmap), "--rotate", "90", "--max-memory", "1.5G"]).starts_with("rotate 90°"));
+    let out = run(&["plan", s(&gmap), "--rotate", "90", "--objective", "fewest"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.code() == Some(2) && err.contains("distance") && err.contains("regrasps"), "{err}");
+    let json = ok(&["plan", s(&gmap), "--rotate", "400", "--objective", "regrasps", "--json"]);
+    let plan: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(plan["search"]["objective"], "regrasps");
 }
 
 #[test]

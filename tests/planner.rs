@@ -4,7 +4,8 @@ use gaitmap::backend::Reference;
 use gaitmap::generate::{generate, Request};
 use gaitmap::model::{shape::Shape, AdhesionModel, ContactSet, Params, Problem};
 use gaitmap::plan::{
-    plan, validate, Action, FileMaps, Kinematics, MapSource, OnDemandMaps, Plan, PlanRequest, DEFAULT_MAX_MEMORY,
+    plan, validate, Action, FileMaps, Kinematics, MapSource, Objective, OnDemandMaps, Plan, PlanRequest,
+    DEFAULT_MAX_MEMORY,
 };
 use gaitmap::store::{MapFile, Output};
 use gaitmap::Error;
@@ -25,6 +26,7 @@ fn request(rotate: f64, heuristic: bool) -> PlanRequest<'static> {
         max_expansions: 2_000_000,
         max_memory: DEFAULT_MAX_MEMORY,
         weight: 1.0,
+        objective: Objective::Distance,
         interrupt: None,
     }
 }
@@ -209,6 +211,7 @@ fn budgets_stop_the_search_with_their_own_error() {
     let (exhausted, msg) = search_error(plan_part(&few));
     assert!(exhausted && msg.contains("--max-expansions") && msg.contains("--weight"), "{msg}");
     assert!(msg.contains(&format!("after {} expansions", expansions / 2)), "{msg}");
+    assert!(msg.contains("a plan exists"), "the feasibility pass reached the goal: {msg}");
 }
 
 #[test]
@@ -223,6 +226,22 @@ fn an_impossible_rotation_says_no_plan_exists() {
     let (exhausted, msg) = search_error(plan(&Kinematics::new(&contacts, p.radius), &maps, &req));
     assert!(!exhausted && msg.contains("no plan exists") && msg.contains("impossible"), "{msg}");
     assert!(!msg.contains("--weight"), "raising a budget cannot help: {msg}");
+}
+
+#[test]
+fn an_impossible_rotation_is_found_impossible_at_once() {
+    // µ = 0.05: the ellipse turns at most 37° however the fingers roll, place and lift. The
+    // search alone would explore ever further rotations backwards until its budget.
+    let contacts = Shape::parse("ellipse:45,30").unwrap().sample(120, 7.0).unwrap();
+    let p = params(0.05, 0.0);
+    let problem = Problem::new(&contacts, p);
+    let maps = OnDemandMaps::new(&problem, 3, None).unwrap();
+    let req = PlanRequest { max_expansions: 100_000, ..request(360.0, true) };
+    let (exhausted, msg) = search_error(plan(&Kinematics::new(&contacts, p.radius), &maps, &req));
+    assert!(!exhausted && msg.contains("no plan exists") && msg.contains("furthest the object turns is 3"), "{msg}");
+    // The same rotation within reach is planned.
+    let possible = PlanRequest { rotate_deg: 30.0, ..req };
+    assert!(plan(&Kinematics::new(&contacts, p.radius), &maps, &possible).is_ok());
 }
 
 #[test]
@@ -478,4 +497,28 @@ fn pruning_loses_no_plan_against_a_naive_search() {
         regrasping += (from_start.totals.regrasps > 0) as usize;
     }
     assert!(regrasping >= 2, "too few cases need a re-grasp");
+}
+
+/// `Objective::Regrasps` minimises re-grasps first: never more than the distance-optimal plan,
+/// never a shorter distance, A* equal to Dijkstra, and every plan valid.
+#[test]
+fn the_regrasp_objective_is_lexicographic_and_exact() {
+    let mut fewer = 0;
+    for (i, (contacts, p, rot)) in cases().into_iter().enumerate() {
+        let problem = Problem::new(&contacts, p);
+        let maps = OnDemandMaps::new(&problem, 3, None).unwrap();
+        let kin = Kinematics::new(&contacts, p.radius);
+        let by =
+            |objective, heuristic| plan(&kin, &maps, &PlanRequest { objective, ..request(rot, heuristic) }).unwrap();
+        let distance = by(Objective::Distance, true);
+        let (astar, dijkstra) = (by(Objective::Regrasps, true), by(Objective::Regrasps, false));
+        assert_eq!(astar.totals.regrasps, dijkstra.totals.regrasps, "case {i}");
+        assert!((astar.totals.cost - dijkstra.totals.cost).abs() < 1e-9 * (1.0 + astar.totals.cost), "case {i}");
+        assert!(astar.totals.regrasps <= distance.totals.regrasps, "case {i}");
+        assert!(astar.totals.cost >= distance.totals.cost - 1e-9, "case {i}");
+        assert!(validate(&astar, &kin, &maps).is_empty(), "case {i}: {:?}", validate(&astar, &kin, &maps));
+        assert_eq!(astar.search["objective"], "regrasps");
+        fewer += (astar.totals.regrasps < distance.totals.regrasps) as usize;
+    }
+    assert!(fewer >= 1, "no case where fewer re-grasps cost more distance");
 }

@@ -2,7 +2,9 @@
 
 use gaitmap::model::ContactSet;
 use gaitmap::model::{domain, AdhesionModel, Params, Problem};
-use gaitmap::plan::{self, format_deg, Action, FileMaps, Kinematics, MapSource, OnDemandMaps, Plan, PlanRequest};
+use gaitmap::plan::{
+    self, format_deg, Action, FileMaps, Kinematics, MapSource, Objective, OnDemandMaps, Plan, PlanRequest,
+};
 use gaitmap::store::{MapFile, OutputDir};
 use gaitmap::{Error, Result};
 use std::io::Write;
@@ -24,6 +26,10 @@ pub(crate) struct Args {
     /// Candidate starts for the multi-source search (the grasps that roll furthest; 0 = all).
     #[arg(long, default_value_t = 64)]
     seeds: usize,
+    /// What an optimal plan minimises: the distance the fingers travel, or the number of
+    /// re-grasps first and then the distance.
+    #[arg(long, value_enum, default_value_t = ObjectiveArg::Distance)]
+    objective: ObjectiveArg,
     /// Heuristic weight ≥ 1 (1: optimal plans; e.g. 1.5: faster, at most 1.5× costlier).
     #[arg(long, default_value_t = 1.0)]
     weight: f64,
@@ -63,6 +69,12 @@ pub(crate) struct Args {
     /// Skip the map checksums.
     #[arg(long)]
     no_verify: bool,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum ObjectiveArg {
+    Distance,
+    Regrasps,
 }
 
 pub(crate) fn run(a: Args) -> Result<()> {
@@ -182,6 +194,10 @@ fn request(a: &Args, fingers: usize) -> PlanRequest<'static> {
         max_expansions: a.max_expansions,
         max_memory: a.max_memory,
         weight: a.weight,
+        objective: match a.objective {
+            ObjectiveArg::Distance => Objective::Distance,
+            ObjectiveArg::Regrasps => Objective::Regrasps,
+        },
         interrupt: Some(&super::INTERRUPTED),
     }
 }

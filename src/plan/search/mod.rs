@@ -18,10 +18,13 @@
 //! `exhausted: true` (a plan may exist; a larger `weight` finds one with less search); an empty
 //! open list is `exhausted: false` (no plan exists from these starts under these rules).
 
+mod reach;
+
 use super::kinematics::{rot, Kinematics};
 use super::{format_deg, table_bytes, Action, FingerContact, MapSource, Plan, Step, Totals};
 use crate::model::Vec2;
 use crate::{Error, Result};
+use reach::Reach;
 use rustc_hash::FxHashMap as HashMap;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
@@ -39,6 +42,25 @@ pub const MAX_ROTATE_DEG: f64 = 36_000.0;
 /// Default memory budget of the search, bytes: 4 GiB, well under a 16–24 GB machine's RAM and
 /// about 10 million states at ~400 bytes each.
 pub const DEFAULT_MAX_MEMORY: usize = 4 << 30;
+
+/// What an optimal plan minimises.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Objective {
+    /// The distance the finger centres travel (SPEC §4's cost).
+    Distance,
+    /// The number of re-grasps (removals) first, then the distance among plans with that many.
+    Regrasps,
+}
+
+impl Objective {
+    /// The name on the command line and in the plan's search statistics.
+    pub fn name(self) -> &'static str {
+        match self {
+            Objective::Distance => "distance",
+            Objective::Regrasps => "regrasps",
+        }
+    }
+}
 
 /// What to plan.
 pub struct PlanRequest<'a> {
@@ -60,6 +82,8 @@ pub struct PlanRequest<'a> {
     /// Heuristic weight w ≥ 1: f = g + w·h. 1 gives optimal plans; larger values search less
     /// and return plans at most w times costlier than optimal.
     pub weight: f64,
+    /// What an optimal plan minimises.
+    pub objective: Objective,
     /// Polled once per expansion and per seed grasp: when set, planning stops with
     /// [`Error::Interrupted`] (the CLI passes its Ctrl-C flag).
     pub interrupt: Option<&'a AtomicBool>,
@@ -157,6 +181,8 @@ struct Node {
     g: f64,
     parent: u32,
     how: How,
+    /// Removals on the way here.
+    regrasps: u32,
     /// Dominated by a later state of the same configuration ([`Search::dominates`]).
     dead: bool,
 }
@@ -166,6 +192,8 @@ const NO_PARENT: u32 = u32::MAX;
 
 #[derive(PartialEq)]
 struct Entry {
+    /// Re-grasps so far under [`Objective::Regrasps`] (compared before `f`), else 0.
+    major: u32,
     f: f64,
     g: f64,
     node: usize,
@@ -179,9 +207,11 @@ impl PartialOrd for Entry {
     }
 }
 impl Ord for Entry {
-    // Min-heap on f, then deeper (larger g) first, then insertion order: deterministic.
+    // Min-heap on (major, f), then deeper (larger g) first, then insertion order: deterministic.
     fn cmp(&self, o: &Self) -> Ordering {
-        o.f.total_cmp(&self.f)
+        o.major
+            .cmp(&self.major)
+            .then(o.f.total_cmp(&self.f))
             .then(self.g.total_cmp(&o.g))
             .then(o.node.cmp(&self.node))
             .then(self.places.cmp(&o.places))
@@ -192,6 +222,7 @@ struct Search<'a> {
     kin: &'a Kinematics,
     maps: &'a dyn MapSource,
     fingers: usize,
+    objective: Objective,
     goal: f64,
     sign: f64,
     lambda: f64,
@@ -214,6 +245,8 @@ struct Search<'a> {
     out_of_memory: bool,
     /// The furthest rotation towards the goal of any expanded state, radians.
     furthest: f64,
+    /// Whether [`Self::reach`] found that a plan exists.
+    plan_exists: bool,
 }
 
 /// The capacity a container of `len` items and `capacity` would have after one more insertion
@@ -232,6 +265,7 @@ impl<'a> Search<'a> {
             kin,
             maps,
             fingers: req.fingers,
+            objective: req.objective,
             goal: req.rotate_deg.abs().to_radians(),
             sign: if req.rotate_deg < 0.0 { -1.0 } else { 1.0 },
             lambda: if req.heuristic { lambda * req.weight } else { 0.0 },
@@ -246,6 +280,7 @@ impl<'a> Search<'a> {
             max_memory: req.max_memory,
             out_of_memory: false,
             furthest: 0.0,
+            plan_exists: false,
         }
     }
 
@@ -285,11 +320,25 @@ impl<'a> Search<'a> {
     /// the two states' parking places in the object's frame. Every plan from `b` can then be made
     /// from `a` with the same moves: rolls and removals cost the same at any rotation, the goal
     /// comes no later, and by the triangle inequality the first placement of each free finger
-    /// costs at most that distance more. (So `b` is never needed: the search stays exact.)
+    /// costs at most that distance more. (So `b` is never needed: the search stays exact.) Under
+    /// [`Objective::Regrasps`], fewer re-grasps so far also dominates.
     fn dominates(&self, a: &Node, b: &Node) -> bool {
         let moved: f64 =
             (0..self.fingers).filter(|&f| b.slots[f] == Slot::Free).map(|f| (a.local[f] - b.local[f]).norm()).sum();
-        self.sign * a.theta >= self.sign * b.theta && a.g + moved <= b.g + 1e-12
+        let cheaper = a.g + moved <= b.g + 1e-12;
+        self.sign * a.theta >= self.sign * b.theta
+            && match self.objective {
+                Objective::Distance => cheaper,
+                Objective::Regrasps => a.regrasps < b.regrasps || (a.regrasps == b.regrasps && cheaper),
+            }
+    }
+
+    /// The part of a state's key compared before f.
+    fn major(&self, n: &Node) -> u32 {
+        match self.objective {
+            Objective::Distance => 0,
+            Objective::Regrasps => n.regrasps,
+        }
     }
 
     /// Add the state `b` unless a kept state of its configuration dominates it (looking
@@ -326,14 +375,21 @@ impl<'a> Search<'a> {
         labels.insert(at - dropped.len(), (t, node));
         self.label_bytes =
             self.label_bytes + labels.capacity() * size_of::<(f64, u32)>() - capacity * size_of::<(f64, u32)>();
-        self.open.push(Entry { f: b.g + self.h(b.theta), g: b.g, node: node as usize, places: false });
+        self.open.push(Entry {
+            major: self.major(&b),
+            f: b.g + self.h(b.theta),
+            g: b.g,
+            node: node as usize,
+            places: false,
+        });
         self.nodes.push(b);
     }
 
     /// A state reached from node `parent`.
     fn child(&self, parent: usize, slots: Slots, parks: [Vec2; MAX_FINGERS], theta: f64, g: f64, how: How) -> Node {
         let local = std::array::from_fn(|f| if slots[f] == Slot::Free { rot(parks[f], -theta) } else { Vec2::zeros() });
-        Node { slots, parks, local, theta, g, parent: parent as u32, how, dead: false }
+        let regrasps = self.nodes[parent].regrasps + matches!(how, How::Remove { .. }) as u32;
+        Node { slots, parks, local, theta, g, parent: parent as u32, how, regrasps, dead: false }
     }
 
     fn listing(&self, slots: &[Slot; MAX_FINGERS]) -> Vec<FingerContact> {
@@ -365,6 +421,7 @@ impl<'a> Search<'a> {
                 g: 0.0,
                 parent: NO_PARENT,
                 how: How::Start,
+                regrasps: 0,
                 dead: false,
             });
         }
@@ -408,11 +465,16 @@ impl<'a> Search<'a> {
 
     /// The search stopped at a budget: a plan may exist.
     fn exhausted(&self, budget: &str, expansions: usize, req: &PlanRequest<'_>) -> Error {
+        let exists = if self.plan_exists {
+            "a plan exists (a chain of moves reaches the goal)"
+        } else {
+            "a plan may still exist"
+        };
         Error::Search {
             exhausted: true,
             msg: format!(
                 "no plan found within {budget}: stopped after {expansions} expansions holding {} states \
-                 (~{}), having turned the object {}° of {}°; a plan may still exist: try --weight 1.5 \
+                 (~{}), having turned the object {}° of {}°; {exists}: try --weight 1.5 \
                  (or more: less search, plans at most that many times costlier), or raise \
                  --max-expansions / --max-memory",
                 self.nodes.len(),
@@ -423,7 +485,8 @@ impl<'a> Search<'a> {
         }
     }
 
-    /// The open list emptied: every state reachable from the starts was expanded.
+    /// No chain of moves from the starts reaches the goal ([`Self::reach`]), or the open list
+    /// emptied: every state reachable from the starts was expanded.
     fn impossible(&self, req: &PlanRequest<'_>, start: &StartInfo) -> Error {
         let from = match &req.start {
             Some(st) => format!("the start {}", list(st)),
@@ -438,7 +501,7 @@ impl<'a> Search<'a> {
             exhausted: false,
             msg: format!(
                 "no plan exists: a rotation of {}° is impossible from {from} under the search rules \
-                 (every reachable state was explored; the furthest the object turned is {}°){more}",
+                 (no chain of moves from them reaches it; the furthest the object turns is {}°){more}",
                 format_deg(req.rotate_deg),
                 format_deg(self.sign * self.furthest.to_degrees()),
             ),
@@ -558,7 +621,8 @@ impl<'a> Search<'a> {
             .map(|(f, j)| (self.kin.centre(j, theta) - parks[f]).norm())
             .fold(f64::INFINITY, f64::min);
         if cheapest.is_finite() && self.room() {
-            self.open.push(Entry { f: g + cheapest + self.h(theta), g, node: n, places: true });
+            let major = self.major(&self.nodes[n]);
+            self.open.push(Entry { major, f: g + cheapest + self.h(theta), g, node: n, places: true });
         }
     }
 
@@ -676,6 +740,7 @@ impl<'a> Search<'a> {
             totals,
             search: serde_json::json!({"expansions": expansions, "states": self.nodes.len(),
                 "seconds": t0.elapsed().as_secs_f64(), "cost_per_radian_bound": self.lambda,
+                "objective": self.objective.name(),
                 "memory_bytes": self.memory(false)}),
         }
     }
@@ -736,8 +801,17 @@ pub fn plan(kin: &Kinematics, maps: &dyn MapSource, req: &PlanRequest<'_>) -> Re
         0.0
     };
     let mut s = Search::new(kin, maps, req, lambda);
+    let info = StartInfo { seeded: starts.len(), candidates };
+    match s.reach(&starts, req.max_expansions, &|| req.interrupted())? {
+        Reach::Goal => s.plan_exists = true,
+        Reach::Short(furthest) => {
+            s.furthest = furthest;
+            return Err(s.impossible(req, &info));
+        }
+        Reach::Unknown => {}
+    }
     s.seed(&starts);
-    let (goal, expansions) = s.run(req, &StartInfo { seeded: starts.len(), candidates })?;
+    let (goal, expansions) = s.run(req, &info)?;
     Ok(s.assemble(goal, req, expansions, t0))
 }
 
