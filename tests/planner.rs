@@ -238,7 +238,7 @@ fn an_impossible_rotation_is_found_impossible_at_once() {
     let maps = OnDemandMaps::new(&problem, 3, None).unwrap();
     let req = PlanRequest { max_expansions: 100_000, ..request(360.0, true) };
     let (exhausted, msg) = search_error(plan(&Kinematics::new(&contacts, p.radius), &maps, &req));
-    assert!(!exhausted && msg.contains("no plan exists") && msg.contains("furthest the object turns is 3"), "{msg}");
+    assert!(!exhausted && msg.contains("no plan exists") && msg.contains("furthest the object turns is 37."), "{msg}");
     // The same rotation within reach is planned.
     let possible = PlanRequest { rotate_deg: 30.0, ..req };
     assert!(plan(&Kinematics::new(&contacts, p.radius), &maps, &possible).is_ok());
@@ -360,7 +360,15 @@ fn validate_recomputes_every_claim_and_never_panics() {
 
 /// A naive search under the planner's rules, written apart from it: one state per roll, no
 /// walks, no dominance, states merged only when equal to 1e-9 (A* with the same proven λ).
-fn naive_cost(kin: &Kinematics, maps: &dyn MapSource, start: &[u32], rotate_deg: f64, lambda: f64) -> f64 {
+/// The optimal (re-grasps, cost), minimising re-grasps first if `fewest`, else the cost.
+fn naive_optimum(
+    kin: &Kinematics,
+    maps: &dyn MapSource,
+    start: &[u32],
+    rotate_deg: f64,
+    lambda: f64,
+    fewest: bool,
+) -> (u32, f64) {
     use std::collections::{BinaryHeap, HashSet};
     type Grasp = Vec<u32>;
     let (goal, sign, fingers) = (rotate_deg.abs().to_radians(), rotate_deg.signum(), 3);
@@ -378,12 +386,12 @@ fn naive_cost(kin: &Kinematics, maps: &dyn MapSource, start: &[u32], rotate_deg:
     let without = |g: &[u32], i: u32| -> Grasp { g.iter().copied().filter(|&j| j != i).collect() };
     let useful =
         |g: &[u32]| rolls_on(g) || g.iter().any(|&r| maps.regrasp(&without(g, r), r) && rolls_on(&without(g, r)));
-    // (−f, g, contact or None per finger, parks, θ), max-heap on −f via ordered bits.
+    // (major, f, g, contact or None per finger, parks, θ, re-grasps): a min-heap on (major, f).
     #[derive(Clone)]
-    struct S(f64, f64, Vec<Option<u32>>, Vec<[f64; 2]>, f64);
+    struct S(u32, f64, f64, Vec<Option<u32>>, Vec<[f64; 2]>, f64, u32);
     impl PartialEq for S {
         fn eq(&self, o: &Self) -> bool {
-            self.0 == o.0
+            self.cmp(o).is_eq()
         }
     }
     impl Eq for S {}
@@ -394,7 +402,7 @@ fn naive_cost(kin: &Kinematics, maps: &dyn MapSource, start: &[u32], rotate_deg:
     }
     impl Ord for S {
         fn cmp(&self, o: &Self) -> std::cmp::Ordering {
-            o.0.total_cmp(&self.0)
+            o.0.cmp(&self.0).then(o.1.total_cmp(&self.1))
         }
     }
     let h = |theta: f64| lambda * (goal - sign * theta).max(0.0);
@@ -403,11 +411,12 @@ fn naive_cost(kin: &Kinematics, maps: &dyn MapSource, start: &[u32], rotate_deg:
         slots[f] = Some(i);
     }
     let parks: Vec<[f64; 2]> = (0..fingers).map(|f| kin.home(f, fingers)).map(|p| [p.x, p.y]).collect();
-    let mut open = BinaryHeap::from([S(h(0.0), 0.0, slots, parks, 0.0)]);
+    let mut open = BinaryHeap::from([S(0, h(0.0), 0.0, slots, parks, 0.0, 0)]);
     let mut seen = HashSet::new();
-    while let Some(S(_, g, slots, parks, theta)) = open.pop() {
+    while let Some(S(_, _, g, slots, parks, theta, regrasps)) = open.pop() {
         let q = |x: f64| (x * 1e9).round() as i64;
-        let key: (Vec<Option<u32>>, i64, Vec<i64>) = (
+        let key: (u32, Vec<Option<u32>>, i64, Vec<i64>) = (
+            regrasps,
             slots.clone(),
             q(theta),
             (0..fingers).filter(|&f| slots[f].is_none()).flat_map(|f| [q(parks[f][0]), q(parks[f][1])]).collect(),
@@ -416,12 +425,13 @@ fn naive_cost(kin: &Kinematics, maps: &dyn MapSource, start: &[u32], rotate_deg:
             continue;
         }
         if sign * theta >= goal - 1e-9 {
-            return g;
+            return (regrasps, g);
         }
         let touching: Vec<(usize, u32)> = (0..fingers).filter_map(|f| slots[f].map(|i| (f, i))).collect();
         let idx: Grasp = touching.iter().map(|c| c.1).collect();
-        let mut push = |slots: Vec<Option<u32>>, parks: Vec<[f64; 2]>, theta: f64, g: f64| {
-            open.push(S(g + h(theta), g, slots, parks, theta));
+        let mut push = |slots: Vec<Option<u32>>, parks: Vec<[f64; 2]>, theta: f64, g: f64, lifts: u32| {
+            let regrasps = regrasps + lifts;
+            open.push(S(if fewest { regrasps } else { 0 }, g + h(theta), g, slots, parks, theta, regrasps));
         };
         let mut blocked = true;
         if idx.len() >= 2 {
@@ -433,7 +443,7 @@ fn naive_cost(kin: &Kinematics, maps: &dyn MapSource, start: &[u32], rotate_deg:
                         for ((f, _), &j) in touching.iter().zip(&next) {
                             s[*f] = Some(j);
                         }
-                        push(s, parks.clone(), theta + dt, g + cost);
+                        push(s, parks.clone(), theta + dt, g + cost, 0);
                     }
                 }
             }
@@ -443,7 +453,7 @@ fn naive_cost(kin: &Kinematics, maps: &dyn MapSource, start: &[u32], rotate_deg:
                     s[f] = None;
                     let at = kin.lifted(i, theta);
                     p[f] = [at.x, at.y];
-                    push(s, p, theta, g + kin.radius);
+                    push(s, p, theta, g + kin.radius, 1);
                 }
             }
         }
@@ -458,17 +468,18 @@ fn naive_cost(kin: &Kinematics, maps: &dyn MapSource, start: &[u32], rotate_deg:
                         let cost = ((c.x - parks[f][0]).powi(2) + (c.y - parks[f][1]).powi(2)).sqrt();
                         let mut s = slots.clone();
                         s[f] = Some(j);
-                        push(s, parks.clone(), theta, g + cost);
+                        push(s, parks.clone(), theta, g + cost, 0);
                     }
                 }
             }
         }
     }
-    f64::INFINITY
+    (u32::MAX, f64::INFINITY)
 }
 
 /// Walks and dominance prune nothing a plan needs: from the planner's start, a naive search
-/// (one state per roll, nothing dropped) finds the same cost, with and without adhesion.
+/// (one state per roll, nothing dropped) finds the same optimum, with and without adhesion,
+/// for both objectives.
 #[test]
 fn pruning_loses_no_plan_against_a_naive_search() {
     let part = Shape::parse("data/part.csv").unwrap().sample(40, 7.0).unwrap();
@@ -487,14 +498,22 @@ fn pruning_loses_no_plan_against_a_naive_search() {
         let found = plan(&kin, &maps, &request(rot, true)).unwrap();
         let start: Vec<u32> = found.start.iter().map(|c| c.index).collect();
         let lambda = found.search["cost_per_radian_bound"].as_f64().unwrap();
-        let naive = naive_cost(&kin, &maps, &start, rot, lambda);
-        let from_start = plan(&kin, &maps, &PlanRequest { start: Some(start), ..request(rot, true) }).unwrap();
-        assert!(
-            (from_start.totals.cost - naive).abs() < 1e-9 * (1.0 + naive),
-            "{rot}°: planner {} vs naive {naive}",
-            from_start.totals.cost
-        );
-        regrasping += (from_start.totals.regrasps > 0) as usize;
+        for objective in [Objective::Distance, Objective::Regrasps] {
+            let (regrasps, cost) = naive_optimum(&kin, &maps, &start, rot, lambda, objective == Objective::Regrasps);
+            let from_start =
+                plan(&kin, &maps, &PlanRequest { start: Some(start.clone()), objective, ..request(rot, true) })
+                    .unwrap();
+            assert!(
+                (from_start.totals.cost - cost).abs() < 1e-9 * (1.0 + cost),
+                "{rot}°, {objective:?}: planner {} vs naive {cost}",
+                from_start.totals.cost
+            );
+            if objective == Objective::Regrasps {
+                assert_eq!(from_start.totals.regrasps as u32, regrasps, "{rot}°");
+            } else {
+                regrasping += (from_start.totals.regrasps > 0) as usize;
+            }
+        }
     }
     assert!(regrasping >= 2, "too few cases need a re-grasp");
 }

@@ -84,7 +84,7 @@ pub struct PlanRequest<'a> {
     pub weight: f64,
     /// What an optimal plan minimises.
     pub objective: Objective,
-    /// Polled once per expansion and per seed grasp: when set, planning stops with
+    /// Polled once per expansion, per seed grasp and per grasp the feasibility pass visits: when set, planning stops with
     /// [`Error::Interrupted`] (the CLI passes its Ctrl-C flag).
     pub interrupt: Option<&'a AtomicBool>,
 }
@@ -175,7 +175,8 @@ struct Node {
     slots: Slots,
     /// Where the free fingers wait, in the world frame.
     parks: [Vec2; MAX_FINGERS],
-    /// The same in the object's frame (they stay put as the object turns), for dominance.
+    /// The same in the object's frame at this state's θ (they stay put in the world, so this
+    /// changes as the object turns), for dominance.
     local: [Vec2; MAX_FINGERS],
     theta: f64,
     g: f64,
@@ -186,6 +187,11 @@ struct Node {
     /// Dominated by a later state of the same configuration ([`Search::dominates`]).
     dead: bool,
 }
+
+/// How far behind in rotation a state may be and still dominate, radians: rolls out and back
+/// again sum to the start's θ only up to rounding, and such a copy must not survive as "further"
+/// by an ulp. The goal test allows 1e-9.
+const THETA_TOLERANCE: f64 = 1e-12;
 
 /// [`Node::parent`] of a start.
 const NO_PARENT: u32 = u32::MAX;
@@ -326,7 +332,7 @@ impl<'a> Search<'a> {
         let moved: f64 =
             (0..self.fingers).filter(|&f| b.slots[f] == Slot::Free).map(|f| (a.local[f] - b.local[f]).norm()).sum();
         let cheaper = a.g + moved <= b.g + 1e-12;
-        self.sign * a.theta >= self.sign * b.theta
+        self.sign * a.theta >= self.sign * b.theta - THETA_TOLERANCE
             && match self.objective {
                 Objective::Distance => cheaper,
                 Objective::Regrasps => a.regrasps < b.regrasps || (a.regrasps == b.regrasps && cheaper),
@@ -346,15 +352,17 @@ impl<'a> Search<'a> {
     fn push(&mut self, b: Node) {
         let t = self.sign * b.theta;
         let labels = self.best.get(&b.slots).map_or(&[][..], Vec::as_slice);
-        let at = labels.partition_point(|l| l.0 < t);
-        if labels[at..]
+        // Candidates within the tolerance of `dominates` on either side of t.
+        let from = labels.partition_point(|l| l.0 < t - THETA_TOLERANCE);
+        if labels[from..]
             .iter()
             .take_while(|l| l.0 <= t + self.window)
             .any(|l| self.dominates(&self.nodes[l.1 as usize], &b))
         {
             return;
         }
-        let dropped: Vec<usize> = (0..at)
+        let to = labels.partition_point(|l| l.0 <= t + THETA_TOLERANCE);
+        let dropped: Vec<usize> = (0..to)
             .rev()
             .take_while(|&i| labels[i].0 >= t - self.window)
             .filter(|&i| self.dominates(&b, &self.nodes[labels[i].1 as usize]))
@@ -365,14 +373,12 @@ impl<'a> Search<'a> {
         let node = self.nodes.len() as u32;
         let labels = self.best.entry(b.slots).or_default();
         let capacity = labels.capacity();
-        for &i in &dropped {
-            self.nodes[labels[i].1 as usize].dead = true;
-        }
         // `dropped` is in descending order, so each removal leaves the later indices valid.
         for &i in &dropped {
-            labels.remove(i);
+            self.nodes[labels.remove(i).1 as usize].dead = true;
         }
-        labels.insert(at - dropped.len(), (t, node));
+        let at = labels.partition_point(|l| l.0 < t);
+        labels.insert(at, (t, node));
         self.label_bytes =
             self.label_bytes + labels.capacity() * size_of::<(f64, u32)>() - capacity * size_of::<(f64, u32)>();
         self.open.push(Entry {
@@ -441,7 +447,8 @@ impl<'a> Search<'a> {
             let node = &self.nodes[e.node];
             if node.dead {
                 // Superseded; so are its placements (the state that dominates it has them too,
-                // each no costlier than the distance between their parking places).
+                // each costlier by at most the distance between their parking places, which
+                // its lower cost covers).
                 continue;
             }
             if !e.places && self.sign * node.theta >= self.goal - 1e-9 {

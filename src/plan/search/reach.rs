@@ -24,7 +24,8 @@ pub(super) enum Reach {
     /// None does; the furthest rotation towards the goal any grasp reaches, radians.
     Short(f64),
     /// The pass stopped at its budget (as many grasp visits as the search's expansions, and
-    /// its table within the search's memory budget).
+    /// what it holds, with the search's tables and the map source's cache, within the memory
+    /// budget), or the goal lies within a micro-radian of the furthest rotation.
     Unknown,
 }
 
@@ -86,9 +87,10 @@ impl Search<'_> {
             if t >= self.goal - 1e-9 {
                 return Ok(Reach::Goal);
             }
-            if visits == budget
-                || table_bytes(best.capacity(), size_of::<([u32; MAX_FINGERS], f64)>()) > self.max_memory
-            {
+            let held = self.memory(false)
+                + table_bytes(best.capacity(), size_of::<([u32; MAX_FINGERS], f64)>())
+                + open.capacity() * size_of::<At>();
+            if visits == budget || held > self.max_memory {
                 return Ok(Reach::Unknown);
             }
             if interrupted() {
@@ -120,6 +122,8 @@ impl Search<'_> {
                 }
             }
         }
-        Ok(Reach::Short(furthest))
+        // Labels lose up to 1e-9 a move to the improvement threshold and differ from the search's
+        // sums in the last bits: a goal within a micro-radian of the furthest is left to the search.
+        Ok(if furthest < self.goal - 1e-6 { Reach::Short(furthest) } else { Reach::Unknown })
     }
 }
