@@ -64,17 +64,24 @@ fn a_star_is_optimal_and_its_heuristic_admissible() {
         );
         regrasping += (astar.totals.regrasps > 0) as usize;
         most = most.max(astar.totals.regrasps);
-        // h ≤ the cost still to pay, at every state of the optimal plan.
+        // h ≤ the cost still to pay, at every state of the optimal plan: h = min(λ_{≥k}·ρ,
+        // r + λ·ρ) with k fingers on the object.
         let lambda = astar.search["cost_per_radian_bound"].as_f64().unwrap();
+        let from_k = &astar.search["cost_per_radian_at_least_k_fingers"];
         assert!(lambda > 0.0);
         let goal = rot.abs().to_radians();
         let sign = rot.signum();
+        let h = |k: usize, theta: f64| {
+            let rho = (goal - sign * theta).max(0.0);
+            (from_k[k.max(2) - 2].as_f64().unwrap() * rho).min(p.radius + lambda * rho)
+        };
         let mut left = astar.totals.cost;
-        let mut theta = 0.0f64;
+        let (mut theta, mut k) = (0.0f64, astar.start.len());
         for st in &astar.steps {
-            assert!(lambda * (goal - sign * theta).max(0.0) <= left + 1e-9, "case {i}: h exceeds the remaining cost");
+            assert!(h(k, theta) <= left + 1e-9, "case {i}: h exceeds the remaining cost");
             left -= st.cost;
             theta = st.theta_deg.to_radians();
+            k = st.contacts.len();
         }
     }
     assert!(regrasping >= 2, "too few cases need a re-grasp for the comparison to mean much");
@@ -89,10 +96,12 @@ fn the_cost_per_radian_bound_holds_for_every_roll() {
         let problem = Problem::new(&contacts, p);
         let maps = OnDemandMaps::new(&problem, 3, None).unwrap();
         let kin = Kinematics::new(&contacts, p.radius);
-        let lambda = plan(&kin, &maps, &request(rot, true)).unwrap().search["cost_per_radian_bound"].as_f64().unwrap();
-        assert!(lambda > 0.0, "case {i}: no bound");
+        let search = plan(&kin, &maps, &request(rot, true)).unwrap().search;
+        let lambda = search["cost_per_radian_bound"].as_f64().unwrap();
+        let lambda3 = search["cost_per_radian_at_least_k_fingers"][1].as_f64().unwrap();
+        assert!(lambda > 0.0 && lambda3 >= lambda, "case {i}: bounds {search}");
         let n = contacts.len() as u32;
-        let (mut least, mut edges) = (f64::INFINITY, 0);
+        let (mut least, mut least3, mut edges) = (f64::INFINITY, f64::INFINITY, 0);
         for k in 1..n {
             for j in 0..k {
                 for t in std::iter::once(vec![j, k]).chain((0..j).map(|h| vec![h, j, k])) {
@@ -106,12 +115,16 @@ fn the_cost_per_radian_bound_holds_for_every_roll() {
                         next.sort_unstable();
                         if dt != 0.0 && maps.equilibrium(&next) {
                             least = least.min(cost / dt.abs());
+                            if t.len() == 3 {
+                                least3 = least3.min(cost / dt.abs());
+                            }
                             edges += 1;
                         }
                     }
                 }
             }
         }
+        assert!(lambda3 <= least3 * (1.0 + 1e-12), "case {i}: λ₃ = {lambda3} > {least3}");
         assert!(edges > 0 && lambda <= least * (1.0 + 1e-12), "case {i}: λ = {lambda} > {least} over {edges} rolls");
     }
 }

@@ -23,23 +23,30 @@ const BINS: usize = 32;
 /// Sub-intervals of a mean bin over which D_f(t)/|t| is bounded by Lipschitz continuity.
 const SUB: usize = 8;
 
-/// λ for plans with up to `fingers` fingers over `maps`: the least over k = 2..=min(F, K) of
-/// the k-finger bounds (0 when no roll exists at all). `interrupt` stops the pair scan.
+/// λ_k for plans with up to `fingers` fingers over `maps`, by the number of fingers k rolling:
+/// entry k for k = 2..=min(F, K), the others infinite (and every entry 0 when no roll exists at
+/// all). λ is the least of them. `interrupt` stops the pair scan.
 pub(super) fn cost_per_radian(
     kin: &Kinematics,
     maps: &dyn MapSource,
     fingers: usize,
     interrupt: &dyn Fn() -> bool,
-) -> Option<f64> {
-    let mut lambda =
-        if kin.n() <= super::DENSE_PAIRS_N { two_finger(kin, maps, interrupt)? } else { multi_finger(kin, 2) };
-    for k in 3..=fingers.min(maps.fingers()) {
-        lambda = lambda.min(multi_finger(kin, k));
+) -> Option<Vec<f64>> {
+    let top = fingers.min(maps.fingers());
+    let mut by_k = vec![f64::INFINITY; top + 1];
+    if top >= 2 {
+        by_k[2] =
+            if kin.n() <= super::DENSE_PAIRS_N { two_finger(kin, maps, interrupt)? } else { multi_finger(kin, 2) };
     }
-    Some(if lambda.is_finite() { lambda } else { 0.0 })
+    for (k, lambda) in by_k.iter_mut().enumerate().skip(3) {
+        *lambda = multi_finger(kin, k);
+    }
+    if by_k.iter().all(|l| !l.is_finite()) {
+        by_k.fill(0.0);
+    }
+    Some(by_k)
 }
 
-/// The least cost / |Δθ| over every roll edge of M2 (∞ without one); `None` if interrupted.
 fn two_finger(kin: &Kinematics, maps: &dyn MapSource, interrupt: &dyn Fn() -> bool) -> Option<f64> {
     let mut best = f64::INFINITY;
     for j in 1..kin.n() as u32 {

@@ -232,6 +232,10 @@ struct Search<'a> {
     goal: f64,
     sign: f64,
     lambda: f64,
+    /// Weighted λ_{≥k} (the least λ_j over j ≥ k fingers rolling), by k.
+    lambda_from: Vec<f64>,
+    /// Weighted r: what a plan that lifts a finger pays at least besides its rolls.
+    lift: f64,
     /// How far ahead in rotation [`Self::push`] looks for a state that dominates a new one.
     window: f64,
     /// The contacts a finger may be placed on from each grasp (in M_{k+1} and useful), by the
@@ -266,7 +270,12 @@ fn grown(len: usize, capacity: usize, grow: bool) -> usize {
 }
 
 impl<'a> Search<'a> {
-    fn new(kin: &'a Kinematics, maps: &'a dyn MapSource, req: &PlanRequest<'_>, lambda: f64) -> Self {
+    fn new(kin: &'a Kinematics, maps: &'a dyn MapSource, req: &PlanRequest<'_>, by_k: &[f64]) -> Self {
+        let w = if req.heuristic { req.weight } else { 0.0 };
+        let lambda = by_k.iter().copied().fold(f64::INFINITY, f64::min);
+        let lambda_from: Vec<f64> = (0..=MAX_FINGERS)
+            .map(|k| by_k.iter().skip(k.max(2)).copied().fold(f64::INFINITY, f64::min).min(f64::MAX) * w)
+            .collect();
         Search {
             kin,
             maps,
@@ -274,7 +283,9 @@ impl<'a> Search<'a> {
             objective: req.objective,
             goal: req.rotate_deg.abs().to_radians(),
             sign: if req.rotate_deg < 0.0 { -1.0 } else { 1.0 },
-            lambda: if req.heuristic { lambda * req.weight } else { 0.0 },
+            lambda: lambda * w,
+            lambda_from,
+            lift: kin.radius * w,
             window: 4.0 * kin.median_turn(),
             placements: HashMap::default(),
             placement_bytes: 0,
@@ -290,8 +301,17 @@ impl<'a> Search<'a> {
         }
     }
 
-    fn h(&self, theta: f64) -> f64 {
-        self.lambda * (self.goal - self.sign * theta).max(0.0)
+    /// The heuristic for a state with `k` fingers on the object at rotation `theta`. The rest of
+    /// a plan rolls through the rotation left, ρ, at no less than λ per radian. A plan that
+    /// lifts no finger rolls only with k or more (placements add fingers): at least λ_{≥k}·ρ.
+    /// One that lifts a finger pays r for it besides: at least r + λ·ρ. So h = min of the two,
+    /// which is consistent (each move pays at least the drop in h).
+    fn h(&self, k: usize, theta: f64) -> f64 {
+        let rho = (self.goal - self.sign * theta).max(0.0);
+        if rho == 0.0 {
+            return 0.0;
+        }
+        (self.lambda_from[k] * rho).min(self.lift + self.lambda * rho)
     }
 
     fn contacts(slots: &Slots, fingers: usize) -> Vec<(usize, u32)> {
@@ -383,7 +403,7 @@ impl<'a> Search<'a> {
             self.label_bytes + labels.capacity() * size_of::<(f64, u32)>() - capacity * size_of::<(f64, u32)>();
         self.open.push(Entry {
             major: self.major(&b),
-            f: b.g + self.h(b.theta),
+            f: b.g + self.h(Self::contacts(&b.slots, self.fingers).len(), b.theta),
             g: b.g,
             node: node as usize,
             places: false,
@@ -629,7 +649,9 @@ impl<'a> Search<'a> {
             .fold(f64::INFINITY, f64::min);
         if cheapest.is_finite() && self.room() {
             let major = self.major(&self.nodes[n]);
-            self.open.push(Entry { major, f: g + cheapest + self.h(theta), g, node: n, places: true });
+            // Every placement leaves one finger more on the object.
+            let h = self.h(idx.len() + 1, theta);
+            self.open.push(Entry { major, f: g + cheapest + h, g, node: n, places: true });
         }
     }
 
@@ -747,6 +769,7 @@ impl<'a> Search<'a> {
             totals,
             search: serde_json::json!({"expansions": expansions, "states": self.nodes.len(),
                 "seconds": t0.elapsed().as_secs_f64(), "cost_per_radian_bound": self.lambda,
+                "cost_per_radian_at_least_k_fingers": self.lambda_from[2..=self.fingers].to_vec(),
                 "objective": self.objective.name(),
                 "memory_bytes": self.memory(false)}),
         }
@@ -802,12 +825,12 @@ pub fn plan(kin: &Kinematics, maps: &dyn MapSource, req: &PlanRequest<'_>) -> Re
             msg: "no plan exists: the maps hold no two- or three-finger grasp to start from".into(),
         });
     }
-    let lambda = if req.heuristic {
+    let by_k = if req.heuristic {
         super::bound::cost_per_radian(kin, maps, req.fingers, &|| req.interrupted()).ok_or(Error::Interrupted)?
     } else {
-        0.0
+        vec![0.0; 3]
     };
-    let mut s = Search::new(kin, maps, req, lambda);
+    let mut s = Search::new(kin, maps, req, &by_k);
     let info = StartInfo { seeded: starts.len(), candidates };
     match s.reach(&starts, req.max_expansions, &|| req.interrupted())? {
         Reach::Goal => s.plan_exists = true,
