@@ -2,7 +2,8 @@
 # The planner experiments of docs/EXPERIMENTS.md ("The planner at scale", issue 9): plans
 # against the sampling N, against the finger radius, and the search's time and memory against
 # N before and after the redesign. Run from the repo root (about 15 minutes on 2 cores):
-#   OLD=/path/to/gaitmap-before bash docs/exp/planner.sh
+#   OLD=/path/to/gaitmap-before bash docs/exp/planner.sh [convergence] [finger] [scaling]
+# (no argument: all three; OLD is needed for scaling only).
 # `gaitmap` on PATH (cargo install --path .). OLD is a build of b267551, the planner before
 # issue 9:  git worktree add /tmp/before b267551 && cargo build --release --manifest-path
 # /tmp/before/Cargo.toml && OLD=/tmp/before/target/release/gaitmap. The plot needs matplotlib
@@ -11,8 +12,9 @@ set -euo pipefail
 out=docs/exp
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-OLD=${OLD:?set OLD to a gaitmap build of b267551 (see the header)}
 limit=150
+parts=${*:-convergence finger scaling}
+want() { [[ " $parts " == *" $1 "* ]]; }
 
 # plan BIN CSV PREFIX MAP ARGS...: one CSV row (status ok, stopped = a budget, timeout).
 plan() {
@@ -41,6 +43,7 @@ maps() { # N FPO R: the map file for the bundled part at µ = 0.3
 
 # 1. Convergence: 360° and 720° against N, dry and with adhesion; weight 1, and where that
 # stops at the budget (1 M expansions), weight 1.5 too.
+if want convergence; then
 csv=$out/planner-convergence.csv
 echo "n,adhesion,rotation,weight,status,cost,regrasps,expansions,seconds,max_rss_mb" > $csv
 for n in 120 240 360 720 1440; do
@@ -52,9 +55,11 @@ for n in 120 240 360 720 1440; do
     done
   done
 done
+fi
 
 # 2. The paper's short rotations with larger fingers: distance-optimal plans and the fewest
 # re-grasps any plan needs, N = 240.
+if want finger; then
 csv=$out/planner-finger.csv
 echo "radius,adhesion,rotation,objective,status,cost,regrasps,expansions,seconds,max_rss_mb" > $csv
 for r in 7 14 20 26; do
@@ -66,8 +71,11 @@ for r in 7 14 20 26; do
     done
   done
 done
+fi
 
 # 3. Time and memory against N, before and after: 360°, no adhesion, weight 1.
+if want scaling; then
+OLD=${OLD:?set OLD to a gaitmap build of b267551 (see the header)}
 csv=$out/planner-scaling.csv
 echo "planner,n,status,cost,regrasps,expansions,seconds,max_rss_mb" > $csv
 for n in 120 240 360 720 1440; do
@@ -75,3 +83,4 @@ for n in 120 240 360 720 1440; do
   plan gaitmap $csv "after,$n" "$(maps $n 0 7)" --rotate 360
 done
 python3 docs/exp/plot_planner.py $csv $out/planner-scaling
+fi

@@ -845,6 +845,71 @@ pub fn plan(kin: &Kinematics, maps: &dyn MapSource, req: &PlanRequest<'_>) -> Re
     Ok(s.assemble(goal, req, expansions, t0))
 }
 
+/// How far grasps roll towards the goal without a re-grasp, memoised: a grasp's next grasp
+/// along its strip is unique, so each grasp is rolled once however many starts lead through it
+/// (with adhesion M2 holds most pairs, and strips close into loops).
+struct Strips<'a> {
+    kin: &'a Kinematics,
+    maps: &'a dyn MapSource,
+    d: i32,
+    sign: f64,
+    goal: f64,
+    /// Per grasp: (rotation to the strip's end, capped at the goal; rotation and cost to the
+    /// end, or of one lap for a loop).
+    memo: HashMap<[u32; MAX_FINGERS], (f64, f64, f64)>,
+    /// Most entries the memo may hold.
+    room: usize,
+}
+
+impl Strips<'_> {
+    /// How far `start` rolls towards the goal (at most the goal, and at most N rolls), and
+    /// the cost per radian of its strip from there (to rank starts that reach the goal).
+    fn reach(&mut self, start: &[u32]) -> (f64, f64) {
+        if self.memo.len() + self.kin.n() > self.room {
+            self.memo = HashMap::default();
+        }
+        let key = |g: &[u32]| {
+            let mut k = [u32::MAX; MAX_FINGERS];
+            k[..g.len()].copy_from_slice(g);
+            k
+        };
+        let n = self.kin.n();
+        // Walk to a grasp already known, the strip's end, or back to the start (a loop).
+        let (mut path, mut cur) = (Vec::new(), sorted(start.to_vec()));
+        let mut beyond = loop {
+            let k = key(&cur);
+            if let Some(&v) = self.memo.get(&k) {
+                break v;
+            }
+            if path.first().is_some_and(|&(first, _, _)| first == k) {
+                // A loop of L grasps: N rolls from any of them turn N / L laps.
+                let (turn, cost) = path.iter().fold((0.0, 0.0), |(t, c), p| (t + p.1, c + p.2));
+                let value = ((turn * n as f64 / path.len() as f64).min(self.goal), turn, cost);
+                for &(k, _, _) in &path {
+                    self.memo.insert(k, value);
+                }
+                return (value.0, cost / turn);
+            }
+            match self.kin.forward_roll(&cur, self.d, 0.0) {
+                Some((dt, _, cost, next)) if path.len() < n && self.maps.equilibrium(&sorted(next.clone())) => {
+                    path.push((k, self.sign * dt, cost));
+                    cur = sorted(next);
+                }
+                _ => {
+                    self.memo.insert(k, (0.0, 0.0, 0.0));
+                    break (0.0, 0.0, 0.0);
+                }
+            }
+        };
+        for &(k, turn, cost) in path.iter().rev() {
+            beyond = ((turn + beyond.0).min(self.goal), turn + beyond.1, cost + beyond.2);
+            self.memo.insert(k, beyond);
+        }
+        let ratio = if beyond.1 > 0.0 { beyond.2 / beyond.1 } else { f64::INFINITY };
+        (beyond.0, ratio)
+    }
+}
+
 /// The `req.seeds` M2 (and M3) grasps that roll furthest in the goal direction without a
 /// re-grasp, and how many there were.
 fn seeds(
@@ -856,28 +921,12 @@ fn seeds(
     req: &PlanRequest<'_>,
 ) -> Result<(Vec<Vec<u32>>, usize)> {
     let n = kin.n() as u32;
-    let mut scored: Vec<(f64, Vec<u32>)> = Vec::new();
-    let reach = |start: &[u32]| -> f64 {
-        let mut best = 0.0f64;
-        for d in [1, -1] {
-            let (mut cur, mut theta) = (start.to_vec(), 0.0);
-            for _ in 0..n {
-                let Some((dt, _, _, next)) = kin.forward_roll(&cur, d, 0.0) else {
-                    break;
-                };
-                if !maps.equilibrium(&sorted(next.clone())) {
-                    break;
-                }
-                theta += dt;
-                cur = next;
-                best = best.max(sign * theta);
-                if sign * theta >= goal {
-                    break;
-                }
-            }
-        }
-        best
-    };
+    let mut scored: Vec<((f64, f64), Vec<u32>)> = Vec::new();
+    let d = if sign > 0.0 { -1 } else { 1 };
+    // Half the memory budget for the memo; past that it starts afresh (only time is lost).
+    let room = req.max_memory / 2 / table_bytes(1, size_of::<([u32; MAX_FINGERS], f64)>()).max(1);
+    let mut strips = Strips { kin, maps, d, sign, goal, memo: HashMap::default(), room };
+    let mut reach = |start: &[u32]| strips.reach(start);
     // Fine samplings (on-demand planning) are seeded from a sub-grid of about 1000 contacts.
     let stride = (n as usize).div_ceil(1000).max(1);
     for j in (1..n).step_by(stride) {
@@ -904,7 +953,9 @@ fn seeds(
             }
         }
     }
-    scored.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+    // Furthest first; among equals (often: every start that reaches the goal), the strip that
+    // costs least per radian.
+    scored.sort_by(|a, b| b.0 .0.total_cmp(&a.0 .0).then(a.0 .1.total_cmp(&b.0 .1)).then(a.1.cmp(&b.1)));
     let candidates = scored.len();
     let keep = if req.seeds == 0 { candidates } else { req.seeds };
     Ok((scored.into_iter().take(keep).map(|s| s.1).collect(), candidates))
