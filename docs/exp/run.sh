@@ -32,8 +32,8 @@ print(f"{sys.argv[2]},{sys.argv[3]},{sys.argv[4]},{sys.argv[5]},{t['regrasps']},
 PY
   done
 done
-gaitmap plan "$tmp/mu0.3-f0.gmap" --rotate 720 --weight 2 --render $out/plan-720-mu0.3 > /dev/null
-gaitmap plan "$tmp/mu0.3-f1.5.gmap" --rotate 720 --weight 2 --render $out/plan-720-mu0.3-adhesion > /dev/null
+gaitmap plan "$tmp/mu0.3-f0.gmap" --rotate 720 --weight 2 --render $out/plan-720-mu0.3 --force > /dev/null
+gaitmap plan "$tmp/mu0.3-f1.5.gmap" --rotate 720 --weight 2 --render $out/plan-720-mu0.3-adhesion --force > /dev/null
 # Section 6: plan with an under- and an over-estimated µ (no adhesion), replay against µ = 0.3.
 for mu in 0.2 0.6; do
   gaitmap plan "$tmp/mu$mu-f0.gmap" --rotate 720 --weight 2 -o "$tmp/robust-$mu.json" > /dev/null
