@@ -28,6 +28,7 @@ fn request(rotate: f64, heuristic: bool) -> PlanRequest<'static> {
         weight: 1.0,
         objective: Objective::Distance,
         interrupt: None,
+        progress: None,
     }
 }
 

@@ -4,9 +4,11 @@ use gaitmap::model::ContactSet;
 use gaitmap::model::{domain, AdhesionModel, Params, Problem};
 use gaitmap::plan::{
     self, format_deg, Action, FileMaps, Kinematics, MapSource, Objective, OnDemandMaps, Plan, PlanRequest,
+    SearchProgress,
 };
 use gaitmap::store::{MapFile, OutputDir};
 use gaitmap::{Error, Result};
+use indicatif::{HumanBytes, ProgressBar, ProgressStyle};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -108,7 +110,7 @@ pub(crate) fn run(a: Args) -> Result<()> {
         let fingers = a.fingers.unwrap_or(3);
         let maps = OnDemandMaps::new(&problem, fingers, Some(&super::INTERRUPTED))?;
         let kin = Kinematics::with_frame(&contacts, radius, problem.origin, problem.torque_scale);
-        let plan = plan::plan(&kin, &maps, &request(&a, fingers))?;
+        let plan = searching(&a, |report| plan::plan(&kin, &maps, &request(&a, fingers, report)))?;
         let words = maps.words_computed();
         (plan, contacts, kin, format!("{words} map words computed on demand"))
     } else {
@@ -121,7 +123,7 @@ pub(crate) fn run(a: Args) -> Result<()> {
         let kin = Kinematics::of_map(meta);
         let maps = FileMaps::new(&file);
         let fingers = a.fingers.unwrap_or(meta.fingers);
-        let plan = plan::plan(&kin, &maps, &request(&a, fingers))?;
+        let plan = searching(&a, |report| plan::plan(&kin, &maps, &request(&a, fingers, report)))?;
         (plan, meta.contacts.to_set(), kin, String::new())
     };
     warn_overshoot(&plan);
@@ -181,10 +183,31 @@ fn write_pictures(dir: &OutputDir, contacts: &ContactSet, kin: &Kinematics, plan
     Ok(())
 }
 
+/// Run `search` with a spinner on stderr that shows where a long search stands (drawn only on
+/// a terminal, like `generate`'s bar).
+fn searching(a: &Args, search: impl FnOnce(&dyn Fn(&SearchProgress)) -> Result<Plan>) -> Result<Plan> {
+    let bar = ProgressBar::new_spinner();
+    bar.set_style(ProgressStyle::with_template("{spinner} {msg} ({elapsed})").expect("valid template"));
+    let goal = format_deg(a.rotate.abs());
+    let report = |p: &SearchProgress| {
+        bar.set_message(format!(
+            "planning: {} expansions, {} states, {}, turned {}° of {goal}°, f = {:.2}",
+            p.expansions,
+            p.states,
+            HumanBytes(p.memory_bytes as u64),
+            format_deg(p.turned_deg),
+            p.f
+        ))
+    };
+    let plan = search(&report);
+    bar.finish_and_clear();
+    plan
+}
+
 /// Largest plan file `validate-plan` reads (a plan of millions of steps).
 const MAX_PLAN_BYTES: u64 = 1 << 30;
 
-fn request(a: &Args, fingers: usize) -> PlanRequest<'static> {
+fn request<'a>(a: &Args, fingers: usize, progress: &'a dyn Fn(&SearchProgress)) -> PlanRequest<'a> {
     PlanRequest {
         rotate_deg: a.rotate,
         fingers,
@@ -199,6 +222,7 @@ fn request(a: &Args, fingers: usize) -> PlanRequest<'static> {
             ObjectiveArg::Regrasps => Objective::Regrasps,
         },
         interrupt: Some(&super::INTERRUPTED),
+        progress: Some(progress),
     }
 }
 

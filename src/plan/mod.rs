@@ -21,7 +21,7 @@ mod source;
 mod validate;
 
 pub use kinematics::{rot as rotate, Kinematics};
-pub use search::{plan, Objective, PlanRequest, DEFAULT_MAX_MEMORY, MAX_ROTATE_DEG};
+pub use search::{plan, Objective, PlanRequest, SearchProgress, DEFAULT_MAX_MEMORY, MAX_ROTATE_DEG, PROGRESS_EVERY};
 pub use source::{FileMaps, MapSource, OnDemandMaps, DENSE_PAIRS_N};
 pub use validate::validate;
 

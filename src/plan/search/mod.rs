@@ -87,6 +87,28 @@ pub struct PlanRequest<'a> {
     /// Polled once per expansion, per seed grasp and per grasp the feasibility pass visits: when set, planning stops with
     /// [`Error::Interrupted`] (the CLI passes its Ctrl-C flag).
     pub interrupt: Option<&'a AtomicBool>,
+    /// Called every [`PROGRESS_EVERY`] expansions with where the search stands (the CLI draws a
+    /// spinner from it).
+    pub progress: Option<&'a dyn Fn(&SearchProgress)>,
+}
+
+/// Expansions between two [`PlanRequest::progress`] reports.
+pub const PROGRESS_EVERY: usize = 1 << 14;
+
+/// Where a search stands.
+#[derive(Clone, Debug)]
+pub struct SearchProgress {
+    /// Expansions so far.
+    pub expansions: usize,
+    /// States stored.
+    pub states: usize,
+    /// Bytes its tables hold, as counted against the memory budget.
+    pub memory_bytes: usize,
+    /// The furthest rotation towards the goal of any expanded state, degrees.
+    pub turned_deg: f64,
+    /// f of the state being expanded: with weight 1 and the distance objective, a lower bound
+    /// on the optimal plan's cost.
+    pub f: f64,
 }
 
 impl PlanRequest<'_> {
@@ -193,6 +215,17 @@ struct Node {
 /// by an ulp. The goal test allows 1e-9.
 const THETA_TOLERANCE: f64 = 1e-12;
 
+/// A kept state of a configuration, with what [`Search::dominates`] compares first inline (so
+/// that most comparisons need not load the node).
+#[derive(Clone, Copy, Debug)]
+struct Label {
+    /// Rotation towards the goal.
+    t: f64,
+    g: f64,
+    regrasps: u32,
+    node: u32,
+}
+
 /// [`Node::parent`] of a start.
 const NO_PARENT: u32 = u32::MAX;
 
@@ -244,8 +277,8 @@ struct Search<'a> {
     /// Heap bytes of those lists.
     placement_bytes: usize,
     nodes: Vec<Node>,
-    /// The undominated states of each configuration: (rotation towards the goal, node), sorted.
-    best: HashMap<Slots, Vec<(f64, u32)>>,
+    /// The undominated states of each configuration, sorted by rotation towards the goal.
+    best: HashMap<Slots, Vec<Label>>,
     /// Heap bytes of those lists.
     label_bytes: usize,
     open: BinaryHeap<Entry>,
@@ -325,7 +358,7 @@ impl<'a> Search<'a> {
         let memo = self.useful_memo.borrow();
         grown(nodes.len(), nodes.capacity(), grow) * size_of::<Node>()
             + grown(open.len(), open.capacity(), grow) * size_of::<Entry>()
-            + table_bytes(grown(best.len(), best.capacity(), grow), size_of::<(Slots, Vec<(f64, u32)>)>())
+            + table_bytes(grown(best.len(), best.capacity(), grow), size_of::<(Slots, Vec<Label>)>())
             + self.label_bytes
             + table_bytes(memo.capacity(), size_of::<([u32; MAX_FINGERS], bool)>())
             + table_bytes(self.placements.capacity(), size_of::<([u32; MAX_FINGERS], Vec<u32>)>())
@@ -359,6 +392,15 @@ impl<'a> Search<'a> {
             }
     }
 
+    /// What [`Self::dominates`] needs of the costs (g, re-grasps so far) of `a` and `b`, before
+    /// the parking places.
+    fn may_dominate(&self, (ga, ra): (f64, u32), (gb, rb): (f64, u32)) -> bool {
+        match self.objective {
+            Objective::Distance => ga <= gb + 1e-12,
+            Objective::Regrasps => ra < rb || (ra == rb && ga <= gb + 1e-12),
+        }
+    }
+
     /// The part of a state's key compared before f.
     fn major(&self, n: &Node) -> u32 {
         match self.objective {
@@ -373,19 +415,21 @@ impl<'a> Search<'a> {
         let t = self.sign * b.theta;
         let labels = self.best.get(&b.slots).map_or(&[][..], Vec::as_slice);
         // Candidates within the tolerance of `dominates` on either side of t.
-        let from = labels.partition_point(|l| l.0 < t - THETA_TOLERANCE);
-        if labels[from..]
-            .iter()
-            .take_while(|l| l.0 <= t + self.window)
-            .any(|l| self.dominates(&self.nodes[l.1 as usize], &b))
-        {
+        let from = labels.partition_point(|l| l.t < t - THETA_TOLERANCE);
+        if labels[from..].iter().take_while(|l| l.t <= t + self.window).any(|l| {
+            self.may_dominate((l.g, l.regrasps), (b.g, b.regrasps)) && self.dominates(&self.nodes[l.node as usize], &b)
+        }) {
             return;
         }
-        let to = labels.partition_point(|l| l.0 <= t + THETA_TOLERANCE);
+        let to = labels.partition_point(|l| l.t <= t + THETA_TOLERANCE);
         let dropped: Vec<usize> = (0..to)
             .rev()
-            .take_while(|&i| labels[i].0 >= t - self.window)
-            .filter(|&i| self.dominates(&b, &self.nodes[labels[i].1 as usize]))
+            .take_while(|&i| labels[i].t >= t - self.window)
+            .filter(|&i| {
+                let l = labels[i];
+                self.may_dominate((b.g, b.regrasps), (l.g, l.regrasps))
+                    && self.dominates(&b, &self.nodes[l.node as usize])
+            })
             .collect();
         if !self.room() {
             return;
@@ -395,15 +439,14 @@ impl<'a> Search<'a> {
         let capacity = labels.capacity();
         // `dropped` is in descending order, so each removal leaves the later indices valid.
         for &i in &dropped {
-            self.nodes[labels.remove(i).1 as usize].dead = true;
+            self.nodes[labels.remove(i).node as usize].dead = true;
         }
-        let at = labels.partition_point(|l| l.0 < t);
-        labels.insert(at, (t, node));
-        self.label_bytes =
-            self.label_bytes + labels.capacity() * size_of::<(f64, u32)>() - capacity * size_of::<(f64, u32)>();
+        let at = labels.partition_point(|l| l.t < t);
+        labels.insert(at, Label { t, g: b.g, regrasps: b.regrasps, node });
+        self.label_bytes = self.label_bytes + labels.capacity() * size_of::<Label>() - capacity * size_of::<Label>();
         self.open.push(Entry {
             major: self.major(&b),
-            f: b.g + self.h(Self::contacts(&b.slots, self.fingers).len(), b.theta),
+            f: b.g + self.h(b.slots[..self.fingers].iter().filter(|s| **s != Slot::Free).count(), b.theta),
             g: b.g,
             node: node as usize,
             places: false,
@@ -482,6 +525,15 @@ impl<'a> Search<'a> {
             }
             expansions += 1;
             self.furthest = self.furthest.max(self.sign * node.theta);
+            if let Some(report) = req.progress.filter(|_| expansions % PROGRESS_EVERY == 0) {
+                report(&SearchProgress {
+                    expansions,
+                    states: self.nodes.len(),
+                    memory_bytes: self.memory(false),
+                    turned_deg: self.furthest.to_degrees(),
+                    f: e.f,
+                });
+            }
             if e.places {
                 self.expand_places(e.node);
             } else {
