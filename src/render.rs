@@ -113,15 +113,23 @@ pub fn text(img: &mut RgbImage, x: u32, y: u32, s: &str) {
     }
 }
 
+/// Most frames [`plan_frames`] draws (about 0.5 MB each, all held for the contact sheet).
+pub const MAX_FRAMES: usize = 200;
+
 /// Plan pictures like the paper's Figs. 9–16: the object outline in its rotated pose, fingers as
 /// discs with their labels, the acting finger highlighted; one frame per key step (the start,
-/// every place and remove, and the end of every run of rolls).
+/// every place and remove, and the end of every run of rolls). A plan with more key steps than
+/// [`MAX_FRAMES`] gets every few of them, evenly spaced, and its last; also returned: how many
+/// key steps the plan has.
 pub fn plan_frames(
     contacts: &crate::model::ContactSet,
     kin: &crate::plan::Kinematics,
     plan: &crate::plan::Plan,
-) -> Vec<(String, RgbImage)> {
+) -> (Vec<(String, RgbImage)>, usize) {
     use crate::plan::Action;
+    let keys = (0..plan.steps.len()).filter(|&k| key_step(plan, k)).count();
+    let every = keys.div_ceil(MAX_FRAMES - 1).max(1);
+    let mut key = 0;
     let canvas = PlanCanvas::new(contacts, kin);
     let mut at: Vec<Option<u32>> = vec![None; plan.fingers + 1];
     for c in &plan.start {
@@ -133,6 +141,10 @@ pub fn plan_frames(
             *slot = st.contacts.iter().find(|c| c.finger == f).map(|c| c.index);
         }
         if !key_step(plan, k) {
+            continue;
+        }
+        key += 1;
+        if key % every != 0 && key != keys {
             continue;
         }
         let theta = st.theta_deg.to_radians();
@@ -151,7 +163,7 @@ pub fn plan_frames(
         }
         frames.push((format!("step-{:03}", k + 1), img));
     }
-    frames
+    (frames, keys)
 }
 
 /// Whether step `k` gets a picture: every place and remove, and the last roll of a run.

@@ -55,6 +55,12 @@ fn plan_refuses_bad_arguments() {
         assert!(err.contains("--max-memory") && err.contains(m), "{err}");
     }
     assert!(ok(&["plan", s(&gmap), "--rotate", "90", "--max-memory", "1.5G"]).starts_with("rotate 90°"));
+    // On-demand inputs with a map file would be silently ignored: refused.
+    plan(&["--rotate", "90", "--mu", "0.5"], &["--mu", "need --on-demand"]);
+    plan(&["--rotate", "90", "--adhesion", "5"], &["--adhesion", "need --on-demand"]);
+    plan(&["--rotate", "90", "--shape", "ellipse:45,30", "--samples", "60"], &["--shape", "need --on-demand"]);
+    let out = run(&["plan", s(&gmap), "--rotate", "90", "--on-demand", "--mu", "0.3", "--radius", "7"]);
+    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
     let out = run(&["plan", s(&gmap), "--rotate", "90", "--objective", "fewest"]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.code() == Some(2) && err.contains("distance") && err.contains("regrasps"), "{err}");
@@ -194,4 +200,21 @@ fn validate_plan_rejects_forged_plans() {
         fails(&["validate-plan", s(&path), s(&gmap)], &[s(&path), needle], &[]);
     }
     assert!(ok(&["validate-plan", s(&plan), s(&gmap)]).starts_with("valid: "));
+}
+
+/// A FIFO as `-o` is written through, not opened for reading first (which would wait for a
+/// writer forever).
+#[test]
+fn a_fifo_output_is_written_through() {
+    let dir = tempfile::tempdir().unwrap();
+    let gmap = part_maps(dir.path());
+    let fifo = dir.path().join("plan.fifo");
+    assert!(Command::new("mkfifo").arg(&fifo).status().unwrap().success());
+    let reader = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || std::fs::read_to_string(fifo).unwrap())
+    };
+    ok(&["plan", s(&gmap), "--rotate", "90", "-o", s(&fifo)]);
+    let json: serde_json::Value = serde_json::from_str(&reader.join().unwrap()).unwrap();
+    assert_eq!(json["rotate_deg"], 90.0);
 }

@@ -15,6 +15,7 @@ use std::path::PathBuf;
 #[derive(clap::Args)]
 pub(crate) struct Args {
     /// Map file to plan over (omit with --on-demand).
+    #[arg(conflicts_with = "on_demand")]
     file: Option<PathBuf>,
     /// Rotation to achieve, degrees (negative: clockwise; non-zero, at most ±36000).
     #[arg(long, allow_negative_numbers = true)]
@@ -92,6 +93,15 @@ pub(crate) fn run(a: Args) -> Result<()> {
         .as_deref()
         .map(|d| OutputDir::new(d, &keep, super::forced(), |name| name.ends_with(".png")))
         .transpose()?;
+    if !a.on_demand && a.source.given() {
+        return Err(Error::param("--contacts/--shape", "need --on-demand (a map file embeds its own contacts)"));
+    }
+    if !a.on_demand && (a.mu.is_some() || a.radius.is_some() || a.adhesion != 0.0 || a.adhesion_model != "exact") {
+        return Err(Error::param(
+            "--mu/--radius/--adhesion/--adhesion-model",
+            "need --on-demand (a map file was made with its own; see `gaitmap stats`)",
+        ));
+    }
     let (plan, contacts, kin, extra) = if a.on_demand {
         let mu = a.mu.ok_or_else(|| Error::param("--mu", "required with --on-demand"))?;
         let radius = a.radius.ok_or_else(|| Error::param("--radius", "required with --on-demand"))?;
@@ -166,7 +176,7 @@ fn warn_overshoot(plan: &Plan) {
 
 /// The key-step pictures and the contact sheet, into the folder `dir` as a whole.
 fn write_pictures(dir: &OutputDir, contacts: &ContactSet, kin: &Kinematics, plan: &Plan) -> Result<()> {
-    let frames = gaitmap::render::plan_frames(contacts, kin, plan);
+    let (frames, keys) = gaitmap::render::plan_frames(contacts, kin, plan);
     let dir = dir.begin()?;
     let sheet = ("sheet".to_string(), gaitmap::render::contact_sheet(&frames));
     for (name, img) in frames.iter().chain(std::iter::once(&sheet)) {
@@ -179,7 +189,9 @@ fn write_pictures(dir: &OutputDir, contacts: &ContactSet, kin: &Kinematics, plan
     }
     let shown = dir.final_path("");
     dir.publish()?;
-    eprintln!("wrote {} key-step pictures and sheet.png to {}", frames.len(), shown.display());
+    let of =
+        if keys + 1 > frames.len() { format!(" (of {} key steps, evenly spaced)", keys + 1) } else { String::new() };
+    eprintln!("wrote {} key-step pictures{of} and sheet.png to {}", frames.len(), shown.display());
     Ok(())
 }
 

@@ -18,6 +18,11 @@ pub(crate) struct ContactSource {
 }
 
 impl ContactSource {
+    /// Whether a contact set was given at all.
+    pub(crate) fn given(&self) -> bool {
+        self.contacts.is_some() || self.shape.is_some() || self.samples.is_some()
+    }
+
     /// The files this source reads (outputs must differ from them).
     pub(crate) fn inputs(&self) -> Vec<&Path> {
         let shape = self.shape.as_deref().and_then(Shape::file_of).map(|(p, _)| p);

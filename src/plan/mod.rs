@@ -76,6 +76,12 @@ pub fn format_deg(deg: f64) -> String {
     }
 }
 
+/// A rotation reached, for messages: [`format_deg`] of it rounded towards zero, so that the
+/// figure shown can itself be planned.
+pub fn format_reached_deg(deg: f64) -> String {
+    format_deg(deg * (1.0 - 5e-6))
+}
+
 /// A finger in contact: its label (1-based) and contact index.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct FingerContact {

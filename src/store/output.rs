@@ -81,7 +81,7 @@ impl Output {
         for (i, a) in files.iter().enumerate() {
             for b in &files[..i] {
                 let (pa, pb) = (a.target_path(), b.target_path());
-                let same = same_file::is_same_file(pa, pb).unwrap_or(false) || absolute(pa).ok() == absolute(pb).ok();
+                let same = same_file(pa, pb) || absolute(pa).ok() == absolute(pb).ok();
                 if same {
                     return Err(Error::Input {
                         path: a.given.clone(),
@@ -107,7 +107,7 @@ impl Output {
     fn check_not_input(&self, inputs: &[&Path]) -> Result<()> {
         let path = self.target_path();
         for input in inputs {
-            if same_file::is_same_file(path, input).unwrap_or(false) {
+            if same_file(path, input) {
                 return Err(Error::Input {
                     path: self.given.clone(),
                     msg: format!("is the same file as the input {}; choose another output", input.display()),
@@ -521,6 +521,24 @@ fn alive(pid: u32) -> bool {
 #[cfg(not(unix))]
 fn alive(_: u32) -> bool {
     true
+}
+
+/// Whether two paths name one file (device and inode, links followed), found from their
+/// metadata: opening them, as the `same-file` crate does, would block on a FIFO until another
+/// process opens its other end.
+#[cfg(unix)]
+fn same_file(a: &Path, b: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (std::fs::metadata(a), std::fs::metadata(b)) {
+        (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
+        _ => false,
+    }
+}
+
+/// Whether two paths name one file.
+#[cfg(not(unix))]
+fn same_file(a: &Path, b: &Path) -> bool {
+    same_file::is_same_file(a, b).unwrap_or(false)
 }
 
 #[cfg(test)]

@@ -21,7 +21,7 @@
 mod reach;
 
 use super::kinematics::{rot, Kinematics};
-use super::{format_deg, table_bytes, Action, FingerContact, MapSource, Plan, Step, Totals};
+use super::{format_deg, format_reached_deg, table_bytes, Action, FingerContact, MapSource, Plan, Step, Totals};
 use crate::model::Vec2;
 use crate::{Error, Result};
 use reach::Reach;
@@ -130,9 +130,15 @@ impl PlanRequest<'_> {
         }
         let r = self.rotate_deg;
         if !(r.is_finite() && r != 0.0 && r.abs() <= MAX_ROTATE_DEG) {
+            // Six digits would show 36000.0000001 as the allowed 36000.
+            let shown = if format_deg(r).parse::<f64>().is_ok_and(|v| v.abs() <= MAX_ROTATE_DEG && v != 0.0) {
+                format!("{r:e}")
+            } else {
+                format_deg(r)
+            };
             return Err(Error::param(
                 "--rotate",
-                format!("{} (give a non-zero number of degrees within ±{MAX_ROTATE_DEG})", format_deg(r)),
+                format!("{shown} (give a non-zero number of degrees within ±{MAX_ROTATE_DEG})"),
             ));
         }
         if !(self.weight.is_finite() && self.weight >= 1.0) {
@@ -549,16 +555,28 @@ impl<'a> Search<'a> {
         } else {
             "a plan may still exist"
         };
+        // The weight only shortens the distance part of the search: under the re-grasp
+        // objective every plan with fewer re-grasps is still searched first.
+        let advice = match self.objective {
+            Objective::Regrasps => {
+                "try --objective distance with --weight 1.5 (no fewest-re-grasps guarantee)".to_string()
+            }
+            Objective::Distance if req.weight >= 1.5 => {
+                format!("try a --weight above {} (less search, plans at most that many times costlier)", req.weight)
+            }
+            Objective::Distance => {
+                "try --weight 1.5 (or more: less search, plans at most that many times costlier)".into()
+            }
+        };
         Error::Search {
             exhausted: true,
             msg: format!(
                 "no plan found within {budget}: stopped after {expansions} expansions holding {} states \
-                 (~{}), having turned the object {}° of {}°; {exists}: try --weight 1.5 \
-                 (or more: less search, plans at most that many times costlier), or raise \
+                 (~{}), having turned the object {}° of {}°; {exists}: {advice}, or raise \
                  --max-expansions / --max-memory",
                 self.nodes.len(),
                 format_bytes(self.memory(false)),
-                format_deg(self.sign * self.furthest.to_degrees()),
+                format_reached_deg(self.sign * self.furthest.to_degrees()),
                 format_deg(req.rotate_deg),
             ),
         }
@@ -582,7 +600,7 @@ impl<'a> Search<'a> {
                 "no plan exists: a rotation of {}° is impossible from {from} under the search rules \
                  (no chain of moves from them reaches it; the furthest the object turns is {}°){more}",
                 format_deg(req.rotate_deg),
-                format_deg(self.sign * self.furthest.to_degrees()),
+                format_reached_deg(self.sign * self.furthest.to_degrees()),
             ),
         }
     }
