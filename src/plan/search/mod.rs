@@ -624,12 +624,17 @@ impl<'a> Search<'a> {
     /// The roll of `grasp` in direction `d` at rotation `theta` if the search may take it: no
     /// finger counter-turns and the new grasp is in M_k.
     fn roll(&self, grasp: &[u32], d: i32, theta: f64) -> Option<(f64, f64, f64, Vec<u32>)> {
-        self.kin.forward_roll(grasp, d, theta).filter(|r| self.maps.equilibrium(&sorted(r.3.clone())))
+        self.kin.forward_roll(grasp, d, theta).filter(|r| self.maps.equilibrium(ascending(&r.3).as_slice()))
     }
 
     /// Whether D_k lets a finger of `grasp` lift off.
     fn removable(&self, grasp: &[u32]) -> bool {
-        grasp.iter().any(|&i| self.maps.regrasp(&sorted(grasp.iter().copied().filter(|&j| j != i).collect()), i))
+        let all = ascending(grasp);
+        (0..all.len).any(|x| {
+            let mut rest = all;
+            rest.remove(x);
+            self.maps.regrasp(rest.as_slice(), all.v[x])
+        })
     }
 
     /// Roll node `n`'s grasp in direction `d` up to the next state where the search has a choice
@@ -844,6 +849,31 @@ impl<'a> Search<'a> {
                 "memory_bytes": self.memory(false)}),
         }
     }
+}
+
+/// Up to [`MAX_FINGERS`] contacts ascending, without an allocation (the hot paths' map tests).
+#[derive(Clone, Copy)]
+struct Small {
+    v: [u32; MAX_FINGERS],
+    len: usize,
+}
+
+impl Small {
+    fn as_slice(&self) -> &[u32] {
+        &self.v[..self.len]
+    }
+
+    fn remove(&mut self, x: usize) {
+        self.v.copy_within(x + 1..self.len, x);
+        self.len -= 1;
+    }
+}
+
+fn ascending(grasp: &[u32]) -> Small {
+    let mut v = [u32::MAX; MAX_FINGERS];
+    v[..grasp.len()].copy_from_slice(grasp);
+    v[..grasp.len()].sort_unstable();
+    Small { v, len: grasp.len() }
 }
 
 fn sorted(mut v: Vec<u32>) -> Vec<u32> {
