@@ -269,6 +269,8 @@ struct Search<'a> {
     fingers: usize,
     objective: Objective,
     goal: f64,
+    /// The roll direction d that turns the object towards the goal ([`towards`]).
+    towards: i32,
     sign: f64,
     lambda: f64,
     /// Weighted λ_{≥k} (the least λ_j over j ≥ k fingers rolling), by k.
@@ -320,6 +322,7 @@ impl<'a> Search<'a> {
             maps,
             fingers: req.fingers,
             objective: req.objective,
+            towards: towards(if req.rotate_deg < 0.0 { -1.0 } else { 1.0 }),
             goal: req.rotate_deg.abs().to_radians(),
             sign: if req.rotate_deg < 0.0 { -1.0 } else { 1.0 },
             lambda: lambda * w,
@@ -611,20 +614,24 @@ impl<'a> Search<'a> {
         // (the paper's strategy: re-grasp when rolling reaches a limit of the map).
         let mut blocked = true;
         if touching.len() >= 2 {
-            let towards = if self.sign > 0.0 { -1 } else { 1 };
-            blocked = !self.walk(n, &touching, towards);
-            self.walk(n, &touching, -towards);
+            blocked = !self.walk(n, &touching, self.towards);
+            self.walk(n, &touching, -self.towards);
             self.expand_removes(n, &touching);
         }
-        if blocked && touching.len() < self.maps.fingers() && touching.len() < self.fingers {
+        if blocked && self.may_place(touching.len()) {
             self.push_place_cursor(n);
         }
+    }
+
+    /// Whether a grasp of `k` fingers leaves a finger to place, and the maps a grasp to test.
+    fn may_place(&self, k: usize) -> bool {
+        k < self.maps.fingers() && k < self.fingers
     }
 
     /// The roll of `grasp` in direction `d` at rotation `theta` if the search may take it: no
     /// finger counter-turns and the new grasp is in M_k.
     fn roll(&self, grasp: &[u32], d: i32, theta: f64) -> Option<(f64, f64, f64, Vec<u32>)> {
-        self.kin.forward_roll(grasp, d, theta).filter(|r| self.maps.equilibrium(ascending(&r.3).as_slice()))
+        roll_in(self.kin, self.maps, grasp, d, theta)
     }
 
     /// Whether D_k lets a finger of `grasp` lift off.
@@ -647,7 +654,7 @@ impl<'a> Search<'a> {
     /// that meets no such state is a dead end and pushes nothing. Walks stop after N rolls.
     fn walk(&mut self, n: usize, touching: &[(usize, u32)], d: i32) -> bool {
         let Node { mut slots, parks, theta: mut th, mut g, .. } = self.nodes[n];
-        let towards = self.sign * -(d as f64) > 0.0;
+        let towards = d == self.towards;
         let mut cur: Vec<u32> = touching.iter().map(|c| c.1).collect();
         let Some(mut next) = self.roll(&cur, d, th) else {
             return false;
@@ -691,8 +698,7 @@ impl<'a> Search<'a> {
     /// The key under which the contacts a finger may be placed on from the grasp `idx`
     /// (sorted) are kept, finding them the first time.
     fn placements_of(&mut self, idx: &[u32]) -> [u32; MAX_FINGERS] {
-        let mut key = [u32::MAX; MAX_FINGERS];
-        key[..idx.len()].copy_from_slice(idx);
+        let key = grasp_key(idx);
         if !self.placements.contains_key(&key) {
             let list: Vec<u32> = (0..self.kin.n() as u32)
                 .filter(|j| !idx.contains(j))
@@ -730,21 +736,16 @@ impl<'a> Search<'a> {
         }
     }
 
-    /// Whether `grasp` can roll towards the goal.
+    /// Whether `grasp` can roll towards the goal (a roll the search takes turns the way of its
+    /// direction, so only one direction can).
     fn rolls_on(&self, grasp: &[u32]) -> bool {
-        grasp.len() >= 2
-            && [1, -1].into_iter().any(|d| {
-                self.kin
-                    .forward_roll(grasp, d, 0.0)
-                    .is_some_and(|(dt, _, _, next)| self.sign * dt > 0.0 && self.maps.equilibrium(&sorted(next)))
-            })
+        grasp.len() >= 2 && self.roll(grasp, self.towards, 0.0).is_some()
     }
 
     /// A new grasp is worth placing only if it, or the grasp left after one of its fingers is
     /// removed, can roll towards the goal (every re-grasp must let the rotation go on).
     fn useful(&self, grasp: &[u32]) -> bool {
-        let mut key = [u32::MAX; MAX_FINGERS];
-        key[..grasp.len()].copy_from_slice(grasp);
+        let key = grasp_key(grasp);
         if let Some(&u) = self.useful_memo.borrow().get(&key) {
             return u;
         }
@@ -876,6 +877,33 @@ fn ascending(grasp: &[u32]) -> Small {
     Small { v, len: grasp.len() }
 }
 
+/// A grasp as a fixed-size key: its contacts ascending, padded with `u32::MAX`.
+fn grasp_key(grasp: &[u32]) -> [u32; MAX_FINGERS] {
+    ascending(grasp).v
+}
+
+/// The roll direction d (±1) that turns the object the way of `sign`: a finger's own turn is
+/// −d·(Δs/r + δφ), and the search takes only rolls whose turns have that sign.
+fn towards(sign: f64) -> i32 {
+    if sign > 0.0 {
+        -1
+    } else {
+        1
+    }
+}
+
+/// The roll of `grasp` in direction `d` at rotation `theta` if the search may take it: no
+/// finger counter-turns and the new grasp is in M_k.
+fn roll_in(
+    kin: &Kinematics,
+    maps: &dyn MapSource,
+    grasp: &[u32],
+    d: i32,
+    theta: f64,
+) -> Option<(f64, f64, f64, Vec<u32>)> {
+    kin.forward_roll(grasp, d, theta).filter(|r| maps.equilibrium(ascending(&r.3).as_slice()))
+}
+
 fn sorted(mut v: Vec<u32>) -> Vec<u32> {
     v.sort_unstable();
     v
@@ -968,16 +996,11 @@ impl Strips<'_> {
         if self.memo.len() + self.kin.n() > self.room {
             self.memo = HashMap::default();
         }
-        let key = |g: &[u32]| {
-            let mut k = [u32::MAX; MAX_FINGERS];
-            k[..g.len()].copy_from_slice(g);
-            k
-        };
         let n = self.kin.n();
         // Walk to a grasp already known, the strip's end, or back to the start (a loop).
         let (mut path, mut cur) = (Vec::new(), sorted(start.to_vec()));
         let mut beyond = loop {
-            let k = key(&cur);
+            let k = grasp_key(&cur);
             if let Some(&v) = self.memo.get(&k) {
                 break v;
             }
@@ -990,8 +1013,8 @@ impl Strips<'_> {
                 }
                 return (value.0, cost / turn);
             }
-            match self.kin.forward_roll(&cur, self.d, 0.0) {
-                Some((dt, _, cost, next)) if path.len() < n && self.maps.equilibrium(&sorted(next.clone())) => {
+            match roll_in(self.kin, self.maps, &cur, self.d, 0.0) {
+                Some((dt, _, cost, next)) if path.len() < n => {
                     path.push((k, self.sign * dt, cost));
                     cur = sorted(next);
                 }
@@ -1022,7 +1045,7 @@ fn seeds(
 ) -> Result<(Vec<Vec<u32>>, usize)> {
     let n = kin.n() as u32;
     let mut scored: Vec<((f64, f64), Vec<u32>)> = Vec::new();
-    let d = if sign > 0.0 { -1 } else { 1 };
+    let d = towards(sign);
     // Half the memory budget for the memo; past that it starts afresh (only time is lost).
     let room = req.max_memory / 2 / table_bytes(1, size_of::<([u32; MAX_FINGERS], f64)>()).max(1);
     let mut strips = Strips { kin, maps, d, sign, goal, memo: HashMap::default(), room };

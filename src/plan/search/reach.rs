@@ -10,7 +10,7 @@
 //! the object further each time round reaches the goal in finitely many rounds; a cycle that
 //! turns it by zero (a roll and its reverse) improves nothing.
 
-use super::{sorted, Search, MAX_FINGERS};
+use super::{grasp_key, Search, MAX_FINGERS};
 use crate::plan::table_bytes;
 use crate::{Error, Result};
 use rustc_hash::FxHashMap as HashMap;
@@ -27,13 +27,6 @@ pub(super) enum Reach {
     /// what it holds, with the search's tables and the map source's cache, within the memory
     /// budget), or the goal lies within a micro-radian of the furthest rotation.
     Unknown,
-}
-
-/// A grasp as a fixed-size key: its contacts ascending, padded with `u32::MAX`.
-fn key(grasp: &[u32]) -> [u32; MAX_FINGERS] {
-    let mut k = [u32::MAX; MAX_FINGERS];
-    k[..grasp.len()].copy_from_slice(grasp);
-    k
 }
 
 /// A max-heap entry: a grasp and the rotation towards the goal it was reached at.
@@ -68,7 +61,7 @@ impl Search<'_> {
         let mut open = BinaryHeap::new();
         let mut furthest = 0.0f64;
         let relax = |best: &mut HashMap<_, f64>, open: &mut BinaryHeap<At>, grasp: Vec<u32>, t: f64| {
-            let k = key(&sorted(grasp));
+            let k = grasp_key(&grasp);
             if best.get(&k).is_none_or(|&b| t > b + 1e-9) {
                 best.insert(k, t);
                 open.push(At(t, k));
@@ -77,7 +70,6 @@ impl Search<'_> {
         for st in starts {
             relax(&mut best, &mut open, st.clone(), 0.0);
         }
-        let towards = if self.sign > 0.0 { -1 } else { 1 };
         let mut visits = 0;
         while let Some(At(t, k)) = open.pop() {
             if t < best[&k] {
@@ -100,9 +92,9 @@ impl Search<'_> {
             let grasp: Vec<u32> = k.iter().copied().filter(|&i| i != u32::MAX).collect();
             let mut blocked = true;
             if grasp.len() >= 2 {
-                for d in [towards, -towards] {
+                for d in [self.towards, -self.towards] {
                     if let Some((dt, _, _, next)) = self.roll(&grasp, d, 0.0) {
-                        blocked &= d != towards;
+                        blocked &= d != self.towards;
                         relax(&mut best, &mut open, next, t + self.sign * dt);
                     }
                 }
@@ -113,7 +105,7 @@ impl Search<'_> {
                     }
                 }
             }
-            if blocked && grasp.len() < self.maps.fingers() && grasp.len() < self.fingers {
+            if blocked && self.may_place(grasp.len()) {
                 let list = self.placements_of(&grasp);
                 for &j in &self.placements[&list] {
                     let mut placed = grasp.clone();
