@@ -65,24 +65,40 @@ fn a_star_is_optimal_and_its_heuristic_admissible() {
         );
         regrasping += (astar.totals.regrasps > 0) as usize;
         most = most.max(astar.totals.regrasps);
-        // h ≤ the cost still to pay, at every state of the optimal plan: h = min(λ_{≥k}·ρ,
-        // r + λ·ρ) with k fingers on the object.
-        let lambda = astar.search["cost_per_radian_bound"].as_f64().unwrap();
-        let from_k = &astar.search["cost_per_radian_at_least_k_fingers"];
-        assert!(lambda > 0.0);
-        let goal = rot.abs().to_radians();
-        let sign = rot.signum();
-        let h = |k: usize, theta: f64| {
-            let rho = (goal - sign * theta).max(0.0);
-            (from_k[k.max(2) - 2].as_f64().unwrap() * rho).min(p.radius + lambda * rho)
+        // h ≤ the cost still to pay, at every state of the optimal plan: with k fingers on the
+        // object, h = max(min(λ_{≥k}·ρ, r + λ·ρ), μ·ρ − what the grasp's own run may save).
+        let bound = |name: &str| astar.search[name].as_f64().unwrap();
+        let (lambda, mu) = (bound("cost_per_radian_bound"), bound("cost_per_radian_after_a_regrasp"));
+        let runs = bound("cost_per_radian_of_two_finger_runs_after_a_regrasp");
+        let from_k = |k: usize| astar.search["cost_per_radian_at_least_k_fingers"][k.max(2) - 2].as_f64().unwrap();
+        assert!(lambda > 0.0 && mu >= lambda && runs >= mu, "case {i}: {}", astar.search);
+        let (goal, sign, r) = (rot.abs().to_radians(), rot.signum(), p.radius);
+        let problem = Problem::new(&contacts, p);
+        let maps = OnDemandMaps::new(&problem, 3, None).unwrap();
+        let kin = Kinematics::new(&contacts, p.radius);
+        let towards = if sign > 0.0 { -1 } else { 1 };
+        let h = |grasp: &[u32], theta: f64| {
+            let (k, rho) = (grasp.len(), (goal - sign * theta).max(0.0));
+            let rolls = kin.forward_roll(grasp, towards, 0.0).is_some_and(|(_, _, _, mut next)| {
+                next.sort_unstable();
+                maps.equilibrium(&next)
+            });
+            let own = match k {
+                0 | 1 => r,
+                2 if rolls && mu > from_k(2) => (mu - from_k(2)) * rho.min(r / (runs - from_k(2))),
+                _ => 0.0,
+            };
+            (from_k(k) * rho).min(r + lambda * rho).max(mu * rho - own)
         };
         let mut left = astar.totals.cost;
-        let (mut theta, mut k) = (0.0f64, astar.start.len());
+        let mut grasp: Vec<u32> = astar.start.iter().map(|c| c.index).collect();
+        let mut theta = 0.0f64;
         for st in &astar.steps {
-            assert!(h(k, theta) <= left + 1e-9, "case {i}: h exceeds the remaining cost");
+            grasp.sort_unstable();
+            assert!(h(&grasp, theta) <= left + 1e-9, "case {i}: h exceeds the remaining cost");
             left -= st.cost;
             theta = st.theta_deg.to_radians();
-            k = st.contacts.len();
+            grasp = st.contacts.iter().map(|c| c.index).collect();
         }
     }
     assert!(regrasping >= 2, "too few cases need a re-grasp for the comparison to mean much");
@@ -127,6 +143,44 @@ fn the_cost_per_radian_bound_holds_for_every_roll() {
         }
         assert!(lambda3 <= least3 * (1.0 + 1e-12), "case {i}: λ₃ = {lambda3} > {least3}");
         assert!(edges > 0 && lambda <= least * (1.0 + 1e-12), "case {i}: λ = {lambda} > {least} over {edges} rolls");
+    }
+}
+
+/// λ'₂ is the least (C + r) / T over every run of two-finger rolls towards the goal (C its
+/// cost, T its turn), and C / T over every loop of them: enumerated run by run.
+#[test]
+fn the_regrasp_rate_is_the_least_over_every_run() {
+    for (i, (contacts, p, rot)) in cases().into_iter().enumerate() {
+        let problem = Problem::new(&contacts, p);
+        let maps = OnDemandMaps::new(&problem, 3, None).unwrap();
+        let kin = Kinematics::new(&contacts, p.radius);
+        let search = plan(&kin, &maps, &request(rot, true)).unwrap().search;
+        let runs = search["cost_per_radian_of_two_finger_runs_after_a_regrasp"].as_f64().unwrap();
+        let d = if rot > 0.0 { -1 } else { 1 };
+        let n = contacts.len() as u32;
+        let next = |g: &[u32]| {
+            let (dt, _, cost, mut to) = kin.forward_roll(g, d, 0.0)?;
+            to.sort_unstable();
+            (dt != 0.0 && maps.equilibrium(&to)).then_some((to, cost, dt.abs()))
+        };
+        let mut least = f64::INFINITY;
+        for j in 1..n {
+            for g in (0..j).map(|i| vec![i, j]).filter(|g| maps.equilibrium(g)) {
+                // Every run from g, up to N rolls (a loop closes within N).
+                let (mut at, mut c, mut t) = (g.clone(), 0.0, 0.0);
+                for _ in 0..n {
+                    let Some((to, dc, dt)) = next(&at) else { break };
+                    (c, t, at) = (c + dc, t + dt, to);
+                    least = least.min((c + p.radius) / t);
+                    if at == g {
+                        least = least.min(c / t);
+                        break;
+                    }
+                }
+            }
+        }
+        assert!(least.is_finite(), "case {i}: no two-finger run");
+        assert!((runs - least).abs() <= 1e-9 * least, "case {i}: λ'₂ = {runs}, least over the runs {least}");
     }
 }
 

@@ -6,6 +6,8 @@
 //! - Two-finger rolls: λ₂ is the least cost / |Δθ| over every roll edge of M2, each computed
 //!   exactly as the search computes it (mean turn, finger-centre travel) — for N up to
 //!   [`super::DENSE_PAIRS_N`]; beyond, the bound below with k = 2.
+//! - Two-finger runs after a re-grasp: λ'₂, the least (C + r) / T over every run of two-finger
+//!   rolls towards the goal, found in the same pass over M2 (runs lie along its diagonals).
 //! - Rolls of k ≥ 3 fingers: M_k is too large to enumerate, so λ_k is bounded. A k-roll turns
 //!   the object by the mean t of its fingers' own turns t_f, and costs Σ_f D_f(t) with
 //!   D_f(t) = |R(t)·q_j − q_i| for finger f moving from contact i to j. The own turns (of one
@@ -15,6 +17,7 @@
 //!   least sum of ψ_B over k moves whose own-turn bins can average into B.
 
 use super::kinematics::{forward, Kinematics};
+use super::search::ascending;
 use super::MapSource;
 
 /// Own-turn and mean-turn bins of the binned bound (accuracy against time: about 32³/6 bin
@@ -23,20 +26,38 @@ const BINS: usize = 32;
 /// Sub-intervals of a mean bin over which D_f(t)/|t| is bounded by Lipschitz continuity.
 const SUB: usize = 8;
 
-/// λ_k for plans with up to `fingers` fingers over `maps`, by the number of fingers k rolling:
-/// entry k for k = 2..=min(F, K), the others infinite (and every entry 0 when no roll exists at
-/// all). λ is the least of them. `interrupt` stops the pair scan.
-pub(super) fn cost_per_radian(
+/// The heuristic's bounds for plans with up to `fingers` fingers over `maps`.
+pub(super) struct Bounds {
+    /// λ_k by the number of fingers k rolling: entry k for k = 2..=min(F, K), the others
+    /// infinite (and every entry 0 when no roll exists at all). λ is the least of them.
+    pub by_k: Vec<f64>,
+    /// λ'₂: the least (C + r) / T over every run of two-finger rolls towards the goal (C its
+    /// cost, T > 0 its turn), and C / T over every loop of them. A two-finger run after a
+    /// removal pays r besides its rolls, so the two cost at least λ'₂·T. λ₂ where M2 is too
+    /// large to scan.
+    pub runs_after_regrasp: f64,
+}
+
+/// [`Bounds`] for rotations in the roll direction `towards`, with lift-off cost `lift`.
+/// `interrupt` stops the pair scan.
+pub(super) fn bounds(
     kin: &Kinematics,
     maps: &dyn MapSource,
     fingers: usize,
+    towards: i32,
+    lift: f64,
     interrupt: &dyn Fn() -> bool,
-) -> Option<Vec<f64>> {
+) -> Option<Bounds> {
     let top = fingers.min(maps.fingers());
     let mut by_k = vec![f64::INFINITY; top + 1];
+    let mut runs_after_regrasp = f64::INFINITY;
     if top >= 2 {
-        by_k[2] =
-            if kin.n() <= super::DENSE_PAIRS_N { two_finger(kin, maps, interrupt)? } else { multi_finger(kin, 2) };
+        if kin.n() <= super::DENSE_PAIRS_N {
+            (by_k[2], runs_after_regrasp) = two_finger(kin, maps, towards, lift, interrupt)?;
+        } else {
+            by_k[2] = multi_finger(kin, 2);
+            runs_after_regrasp = by_k[2];
+        }
     }
     for (k, lambda) in by_k.iter_mut().enumerate().skip(3) {
         *lambda = multi_finger(kin, k);
@@ -44,28 +65,162 @@ pub(super) fn cost_per_radian(
     if by_k.iter().all(|l| !l.is_finite()) {
         by_k.fill(0.0);
     }
-    Some(by_k)
+    Some(Bounds { by_k, runs_after_regrasp })
 }
 
-fn two_finger(kin: &Kinematics, maps: &dyn MapSource, interrupt: &dyn Fn() -> bool) -> Option<f64> {
-    let mut best = f64::INFINITY;
-    for j in 1..kin.n() as u32 {
-        if interrupt() {
-            return None;
+/// Diagonals of the pairs scanned together ([`two_finger`]).
+const DIAGONALS: u32 = 32;
+
+/// The roll edges towards the goal along one diagonal of the pairs, in order: (cost, turn),
+/// with a turn of NaN where a pair does not roll (runs end there).
+#[derive(Default)]
+struct Diagonal {
+    edges: Vec<(f64, f64)>,
+    /// Whether every pair of the diagonal rolls: its edges close into a loop.
+    looped: bool,
+}
+
+impl Diagonal {
+    fn push(&mut self, edge: Option<(f64, f64)>) {
+        match edge {
+            Some(e) => self.edges.push(e),
+            // A gap first too: the list's ends must not join across it.
+            None if self.edges.last().is_none_or(|e| !e.1.is_nan()) => self.edges.push((0.0, f64::NAN)),
+            None => {}
         }
-        for i in (0..j).filter(|&i| maps.equilibrium(&[i, j])) {
+    }
+}
+
+/// (λ₂, λ'₂) from one pass over M2. A roll moves every finger by d, so the pair (i, i + δ)
+/// rolls to (i + d, i + δ + d): the runs of rolls are stretches of one diagonal δ of the pairs
+/// (element e of diagonal δ ≤ N/2 is the pair (e, e + δ mod N)). Diagonals are scanned
+/// [`DIAGONALS`] at a time, row j of the map after row j: their pairs in a row are two short
+/// ranges of bits, so the map is read in order.
+fn two_finger(
+    kin: &Kinematics,
+    maps: &dyn MapSource,
+    towards: i32,
+    lift: f64,
+    interrupt: &dyn Fn() -> bool,
+) -> Option<(f64, f64)> {
+    let n = kin.n() as u32;
+    let (mut lambda, mut runs) = (f64::INFINITY, f64::INFINITY);
+    let mut roll = |i: u32, j: u32| {
+        let mut towards_goal = None;
+        if maps.equilibrium(&[i, j]) {
             for d in [1, -1] {
-                let Some((dt, _, cost, mut next)) = kin.forward_roll(&[i, j], d, 0.0) else {
-                    continue;
-                };
-                next.sort_unstable();
-                if dt != 0.0 && maps.equilibrium(&next) {
-                    best = best.min(cost / dt.abs());
+                let Some((dt, _, cost, next)) = kin.forward_roll(&[i, j], d, 0.0) else { continue };
+                if dt != 0.0 && maps.equilibrium(ascending(&next).as_slice()) {
+                    lambda = lambda.min(cost / dt.abs());
+                    if d == towards {
+                        towards_goal = Some((cost, dt.abs()));
+                    }
                 }
             }
         }
+        towards_goal
+    };
+    for first in (1..=n / 2).step_by(DIAGONALS as usize) {
+        let group = first..(first + DIAGONALS).min(n / 2 + 1);
+        // Elements e < N − δ come as (e, e + δ) in rows j = e + δ; the rest wrap, as (j + δ − N,
+        // j) in rows j = e. (For δ = N/2 the diagonal meets each pair twice: it has N/2.)
+        let mut ahead: Vec<Diagonal> = group.clone().map(|_| Diagonal::default()).collect();
+        let mut wrapped: Vec<Diagonal> = group.clone().map(|_| Diagonal::default()).collect();
+        let mut rolling = vec![0u32; group.len()];
+        for j in 0..n {
+            if interrupt() {
+                return None;
+            }
+            for (x, delta) in group.clone().enumerate() {
+                if j >= delta {
+                    let e = roll(j - delta, j);
+                    rolling[x] += e.is_some() as u32;
+                    ahead[x].push(e);
+                }
+                if 2 * delta != n && j + delta >= n {
+                    let e = roll(j + delta - n, j);
+                    rolling[x] += e.is_some() as u32;
+                    wrapped[x].push(e);
+                }
+            }
+        }
+        for (x, delta) in group.enumerate() {
+            let mut diagonal = std::mem::take(&mut ahead[x]);
+            diagonal.edges.append(&mut wrapped[x].edges);
+            diagonal.looped = rolling[x] == if 2 * delta == n { n / 2 } else { n };
+            // Most diagonals hold no run cheaper than the best so far: one pass says so.
+            if below(&diagonal, lift, runs) {
+                runs = least_ratio(&diagonal, lift, runs);
+            }
+        }
     }
-    Some(best)
+    Some((lambda, runs))
+}
+
+/// Whether a run of `diagonal` has C + r − λ·T < 0, or, for a loop, the lap has C − λ·T < 0.
+fn below(diagonal: &Diagonal, lift: f64, lambda: f64) -> bool {
+    if !lambda.is_finite() {
+        return diagonal.edges.iter().any(|e| !e.1.is_nan());
+    }
+    diagonal.lap(lambda).0 < 0.0 || diagonal.least_run(lambda).0 + lift < 0.0
+}
+
+impl Diagonal {
+    /// (C − λ·T, C, T) of one lap of a loop; 0s otherwise.
+    fn lap(&self, lambda: f64) -> (f64, f64, f64) {
+        if !self.looped {
+            return (0.0, 0.0, 0.0);
+        }
+        let (c, t) = self.edges.iter().fold((0.0, 0.0), |(c, t), e| (c + e.0, t + e.1));
+        (c - lambda * t, c, t)
+    }
+
+    /// (C − λ·T, C, T) of the run least in C − λ·T (Kadane). The first and the last run of the
+    /// list meet across its ends unless a gap parts them, so two laps are scanned (for a loop: a
+    /// least run with a lap of non-negative sum taken out is no longer than a lap).
+    fn least_run(&self, lambda: f64) -> (f64, f64, f64) {
+        let (mut run, mut least) = ((0.0f64, 0.0, 0.0), (f64::INFINITY, 0.0, 0.0));
+        for &(c, t) in self.edges.iter().cycle().take(2 * self.edges.len()) {
+            if t.is_nan() {
+                run = (0.0, 0.0, 0.0);
+                continue;
+            }
+            let w = c - lambda * t;
+            run = if run.0 < 0.0 { (run.0 + w, run.1 + c, run.2 + t) } else { (w, c, t) };
+            if run.0 < least.0 {
+                least = run;
+            }
+        }
+        least
+    }
+}
+
+/// The least ratio of `diagonal` ([`below`]), known to be below `upper`, by Dinkelbach's
+/// iteration: λ ← the ratio of the run least in C + r − λ·T, until none is negative. Returned a
+/// hair (10⁻¹² relative) low: a lower bound is what the heuristic needs.
+fn least_ratio(diagonal: &Diagonal, lift: f64, upper: f64) -> f64 {
+    let mut lambda = upper;
+    if !lambda.is_finite() {
+        let &(c, t) = diagonal.edges.iter().find(|e| !e.1.is_nan()).expect("a diagonal below ∞ rolls");
+        lambda = (c + lift) / t;
+    }
+    loop {
+        let (w, c, t) = diagonal.lap(lambda);
+        let next = if w < 0.0 {
+            c / t
+        } else {
+            let (w, c, t) = diagonal.least_run(lambda);
+            if w + lift >= 0.0 {
+                break;
+            }
+            (c + lift) / t
+        };
+        if next >= lambda {
+            break;
+        }
+        lambda = next;
+    }
+    lambda * (1.0 - 1e-12)
 }
 
 /// One finger's roll move: contacts i → j and its own turn.

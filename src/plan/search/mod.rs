@@ -20,6 +20,7 @@
 
 mod reach;
 
+use super::bound::Bounds;
 use super::kinematics::{rot, Kinematics};
 use super::{format_deg, format_reached_deg, table_bytes, Action, FingerContact, MapSource, Plan, Step, Totals};
 use crate::model::Vec2;
@@ -275,6 +276,11 @@ struct Search<'a> {
     lambda: f64,
     /// Weighted λ_{≥k} (the least λ_j over j ≥ k fingers rolling), by k.
     lambda_from: Vec<f64>,
+    /// Weighted μ = min(λ'₂, λ₃, …): what every run of rolls after a re-grasp costs at least
+    /// per radian, the removal before it included (docs/PLANNER.md).
+    mu: f64,
+    /// Weighted λ'₂ ([`Bounds::runs_after_regrasp`]).
+    after_regrasp: f64,
     /// Weighted r: what a plan that lifts a finger pays at least besides its rolls.
     lift: f64,
     /// How far ahead in rotation [`Self::push`] looks for a state that dominates a new one.
@@ -311,12 +317,15 @@ fn grown(len: usize, capacity: usize, grow: bool) -> usize {
 }
 
 impl<'a> Search<'a> {
-    fn new(kin: &'a Kinematics, maps: &'a dyn MapSource, req: &PlanRequest<'_>, by_k: &[f64]) -> Self {
+    fn new(kin: &'a Kinematics, maps: &'a dyn MapSource, req: &PlanRequest<'_>, bounds: &Bounds) -> Self {
+        let (by_k, after_regrasp) = (&bounds.by_k, bounds.runs_after_regrasp);
         let w = if req.heuristic { req.weight } else { 0.0 };
         let lambda = by_k.iter().copied().fold(f64::INFINITY, f64::min);
-        let lambda_from: Vec<f64> = (0..=MAX_FINGERS)
-            .map(|k| by_k.iter().skip(k.max(2)).copied().fold(f64::INFINITY, f64::min).min(f64::MAX) * w)
-            .collect();
+        let least_from = |k: usize| by_k.iter().skip(k).copied().fold(f64::INFINITY, f64::min);
+        let lambda_from: Vec<f64> = (0..=MAX_FINGERS).map(|k| least_from(k.max(2)).min(f64::MAX) * w).collect();
+        // No roll towards the goal at all: no plan exists, and the reach pass says so first.
+        let mu = after_regrasp.min(least_from(3));
+        let mu = if mu.is_finite() { mu } else { lambda };
         Search {
             kin,
             maps,
@@ -327,6 +336,8 @@ impl<'a> Search<'a> {
             sign: if req.rotate_deg < 0.0 { -1.0 } else { 1.0 },
             lambda: lambda * w,
             lambda_from,
+            mu: mu * w,
+            after_regrasp: after_regrasp.min(f64::MAX) * w,
             lift: kin.radius * w,
             window: 4.0 * kin.median_turn(),
             placements: HashMap::default(),
@@ -348,12 +359,27 @@ impl<'a> Search<'a> {
     /// lifts no finger rolls only with k or more (placements add fingers): at least λ_{≥k}·ρ.
     /// One that lifts a finger pays r for it besides: at least r + λ·ρ. So h = min of the two,
     /// which is consistent (each move pays at least the drop in h).
-    fn h(&self, k: usize, theta: f64) -> f64 {
+    ///
+    /// Runs of rolls after a re-grasp cost at least μ per radian, so h is at least μ·ρ less
+    /// what the grasp's own run of rolls may save: nothing if it cannot roll towards the goal
+    /// (`rolls`), else at most (μ − λ₂)·ρ* with ρ* = r / (λ'₂ − λ₂), since that run costs both
+    /// λ₂·T and λ'₂·T − r at least. A grasp of one finger owes its next run no removal: μ·ρ − r.
+    fn h(&self, k: usize, theta: f64, rolls: bool) -> f64 {
         let rho = (self.goal - self.sign * theta).max(0.0);
         if rho == 0.0 {
             return 0.0;
         }
-        (self.lambda_from[k] * rho).min(self.lift + self.lambda * rho)
+        let lifts = (self.lambda_from[k] * rho).min(self.lift + self.lambda * rho);
+        let own_run = match k {
+            0 | 1 => self.lift,
+            // λ_{≥2} is λ₂ here, since μ ≤ λ₃.
+            2 if rolls && self.mu > self.lambda_from[2] => {
+                let star = self.lift / (self.after_regrasp - self.lambda_from[2]);
+                (self.mu - self.lambda_from[2]) * rho.min(star)
+            }
+            _ => 0.0,
+        };
+        lifts.max(self.mu * rho - own_run)
     }
 
     fn contacts(slots: &Slots, fingers: usize) -> Vec<(usize, u32)> {
@@ -391,14 +417,54 @@ impl<'a> Search<'a> {
     /// costs at most that distance more. (So `b` is never needed: the search stays exact.) Under
     /// [`Objective::Regrasps`], fewer re-grasps so far also dominates.
     fn dominates(&self, a: &Node, b: &Node) -> bool {
-        let moved: f64 =
-            (0..self.fingers).filter(|&f| b.slots[f] == Slot::Free).map(|f| (a.local[f] - b.local[f]).norm()).sum();
+        let free = |n: &Node| {
+            let mut s = Small { v: [0; MAX_FINGERS], len: 0 };
+            for f in (0..self.fingers).filter(|&f| n.slots[f] == Slot::Free) {
+                s.v[s.len] = f as u32;
+                s.len += 1;
+            }
+            s
+        };
+        let (fa, fb) = (free(a), free(b));
+        let moved: f64 = if fb.len == 1 {
+            // Fingers are alike once off their homes: match the one free finger of each.
+            (a.local[fa.v[0] as usize] - b.local[fb.v[0] as usize]).norm()
+        } else {
+            fb.as_slice().iter().map(|&f| (a.local[f as usize] - b.local[f as usize]).norm()).sum()
+        };
         let cheaper = a.g + moved <= b.g + 1e-12;
         self.sign * a.theta >= self.sign * b.theta - THETA_TOLERANCE
             && match self.objective {
                 Objective::Distance => cheaper,
                 Objective::Regrasps => a.regrasps < b.regrasps || (a.regrasps == b.regrasps && cheaper),
             }
+    }
+
+    /// The configuration under which states are compared: with at most one finger free, which
+    /// finger holds which contact does not matter (fingers are alike, and the free one, if any,
+    /// is matched by [`Self::dominates`]), so the contacts are sorted.
+    fn key(&self, slots: &Slots) -> Slots {
+        let on = self.grasp(slots);
+        if self.fingers - on.len > 1 {
+            return *slots;
+        }
+        let mut key = [Slot::Free; MAX_FINGERS];
+        for (k, &i) in key.iter_mut().zip(ascending(on.as_slice()).as_slice()) {
+            *k = Slot::Contact(i);
+        }
+        key
+    }
+
+    /// The contacts of `slots`, in finger order (without allocating: this is on the hot path).
+    fn grasp(&self, slots: &Slots) -> Small {
+        let mut on = Small { v: [0; MAX_FINGERS], len: 0 };
+        for slot in &slots[..self.fingers] {
+            if let Slot::Contact(i) = *slot {
+                on.v[on.len] = i;
+                on.len += 1;
+            }
+        }
+        on
     }
 
     /// What [`Self::dominates`] needs of the costs (g, re-grasps so far) of `a` and `b`, before
@@ -422,7 +488,8 @@ impl<'a> Search<'a> {
     /// [`Self::window`] ahead in rotation); kept states it dominates (as far behind) are dropped.
     fn push(&mut self, b: Node) {
         let t = self.sign * b.theta;
-        let labels = self.best.get(&b.slots).map_or(&[][..], Vec::as_slice);
+        let key = self.key(&b.slots);
+        let labels = self.best.get(&key).map_or(&[][..], Vec::as_slice);
         // Candidates within the tolerance of `dominates` on either side of t.
         let from = labels.partition_point(|l| l.t < t - THETA_TOLERANCE);
         if labels[from..].iter().take_while(|l| l.t <= t + self.window).any(|l| {
@@ -443,8 +510,10 @@ impl<'a> Search<'a> {
         if !self.room() {
             return;
         }
+        let touching = self.grasp(&b.slots);
+        let rolls = touching.len == 2 && self.rolls_on(touching.as_slice());
         let node = self.nodes.len() as u32;
-        let labels = self.best.entry(b.slots).or_default();
+        let labels = self.best.entry(key).or_default();
         let capacity = labels.capacity();
         // `dropped` is in descending order, so each removal leaves the later indices valid.
         for &i in &dropped {
@@ -455,7 +524,7 @@ impl<'a> Search<'a> {
         self.label_bytes = self.label_bytes + labels.capacity() * size_of::<Label>() - capacity * size_of::<Label>();
         self.open.push(Entry {
             major: self.major(&b),
-            f: b.g + self.h(b.slots[..self.fingers].iter().filter(|s| **s != Slot::Free).count(), b.theta),
+            f: b.g + self.h(touching.len, b.theta, rolls),
             g: b.g,
             node: node as usize,
             places: false,
@@ -730,16 +799,25 @@ impl<'a> Search<'a> {
             .fold(f64::INFINITY, f64::min);
         if cheapest.is_finite() && self.room() {
             let major = self.major(&self.nodes[n]);
-            // Every placement leaves one finger more on the object.
-            let h = self.h(idx.len() + 1, theta);
+            // Every placement leaves one finger more on the object (h at its least: as if the
+            // new grasp rolls on).
+            let h = self.h(idx.len() + 1, theta, true);
             self.open.push(Entry { major, f: g + cheapest + h, g, node: n, places: true });
         }
     }
 
     /// Whether `grasp` can roll towards the goal (a roll the search takes turns the way of its
     /// direction, so only one direction can).
+    /// (What [`Self::roll`] would find, without allocating.)
     fn rolls_on(&self, grasp: &[u32]) -> bool {
-        grasp.len() >= 2 && self.roll(grasp, self.towards, 0.0).is_some()
+        if grasp.len() < 2 || !grasp.iter().all(|&i| self.kin.turns_forward(i, self.towards)) {
+            return false;
+        }
+        let mut next = [0; MAX_FINGERS];
+        for (n, &i) in next.iter_mut().zip(grasp) {
+            *n = self.kin.step(i, self.towards);
+        }
+        self.maps.equilibrium(ascending(&next[..grasp.len()]).as_slice())
     }
 
     /// A new grasp is worth placing only if it, or the grasp left after one of its fingers is
@@ -846,6 +924,8 @@ impl<'a> Search<'a> {
             search: serde_json::json!({"expansions": expansions, "states": self.nodes.len(),
                 "seconds": t0.elapsed().as_secs_f64(), "cost_per_radian_bound": self.lambda,
                 "cost_per_radian_at_least_k_fingers": self.lambda_from[2..=self.fingers].to_vec(),
+                "cost_per_radian_after_a_regrasp": self.mu,
+                "cost_per_radian_of_two_finger_runs_after_a_regrasp": self.after_regrasp,
                 "objective": self.objective.name(),
                 "memory_bytes": self.memory(false)}),
         }
@@ -854,13 +934,13 @@ impl<'a> Search<'a> {
 
 /// Up to [`MAX_FINGERS`] contacts ascending, without an allocation (the hot paths' map tests).
 #[derive(Clone, Copy)]
-struct Small {
+pub(in crate::plan) struct Small {
     v: [u32; MAX_FINGERS],
     len: usize,
 }
 
 impl Small {
-    fn as_slice(&self) -> &[u32] {
+    pub(in crate::plan) fn as_slice(&self) -> &[u32] {
         &self.v[..self.len]
     }
 
@@ -870,7 +950,7 @@ impl Small {
     }
 }
 
-fn ascending(grasp: &[u32]) -> Small {
+pub(in crate::plan) fn ascending(grasp: &[u32]) -> Small {
     let mut v = [u32::MAX; MAX_FINGERS];
     v[..grasp.len()].copy_from_slice(grasp);
     v[..grasp.len()].sort_unstable();
@@ -953,12 +1033,13 @@ pub fn plan(kin: &Kinematics, maps: &dyn MapSource, req: &PlanRequest<'_>) -> Re
             msg: "no plan exists: the maps hold no two- or three-finger grasp to start from".into(),
         });
     }
-    let by_k = if req.heuristic {
-        super::bound::cost_per_radian(kin, maps, req.fingers, &|| req.interrupted()).ok_or(Error::Interrupted)?
+    let bounds = if req.heuristic {
+        super::bound::bounds(kin, maps, req.fingers, towards(sign), kin.radius, &|| req.interrupted())
+            .ok_or(Error::Interrupted)?
     } else {
-        vec![0.0; 3]
+        Bounds { by_k: vec![0.0; 3], runs_after_regrasp: 0.0 }
     };
-    let mut s = Search::new(kin, maps, req, &by_k);
+    let mut s = Search::new(kin, maps, req, &bounds);
     let info = StartInfo { seeded: starts.len(), candidates };
     match s.reach(&starts, req.max_expansions, &|| req.interrupted())? {
         Reach::Goal => s.plan_exists = true,
