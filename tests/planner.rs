@@ -184,6 +184,20 @@ fn the_regrasp_rate_is_the_least_over_every_run() {
     }
 }
 
+/// More seeds never give a dearer plan: the seed sets are nested (the furthest-rolling grasps,
+/// and the best grasps of distinct strips, are both prefixes of fixed orders), and the search is
+/// exact from its starts.
+#[test]
+fn more_seeds_never_give_a_dearer_plan() {
+    for (i, (contacts, p, rot)) in cases().into_iter().enumerate() {
+        let costs: Vec<f64> = [2, 8, 0]
+            .into_iter()
+            .map(|seeds| solve(&contacts, p, &PlanRequest { seeds, ..request(rot, true) }).totals.cost)
+            .collect();
+        assert!(costs.windows(2).all(|w| w[1] <= w[0] + 1e-9), "case {i}: costs {costs:?} for 2, 8 and all seeds");
+    }
+}
+
 #[test]
 fn plans_validate_and_on_demand_equals_file() {
     let dir = tempfile::tempdir().unwrap();

@@ -26,7 +26,8 @@ pub(crate) struct Args {
     /// Number of fingers F (default: the map file's K).
     #[arg(long)]
     fingers: Option<usize>,
-    /// Candidate starts for the multi-source search (the grasps that roll furthest; 0 = all).
+    /// Candidate starts for the multi-source search: this many grasps that roll furthest, and as
+    /// many from distinct strips (0 = every grasp).
     #[arg(long, default_value_t = 64)]
     seeds: usize,
     /// What an optimal plan minimises: the distance the fingers travel, or the number of

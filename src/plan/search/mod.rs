@@ -72,7 +72,8 @@ pub struct PlanRequest<'a> {
     pub fingers: usize,
     /// The initial grasp (contacts of fingers 1, 2, ...); `None` lets the planner choose.
     pub start: Option<Vec<u32>>,
-    /// How many candidate starts a multi-source search seeds (the grasps that roll furthest).
+    /// How many candidate starts a multi-source search seeds: this many grasps that roll
+    /// furthest, and as many from distinct strips (0: every grasp).
     pub seeds: usize,
     /// Use the heuristic (false: plain Dijkstra, for tests).
     pub heuristic: bool,
@@ -1054,6 +1055,9 @@ pub fn plan(kin: &Kinematics, maps: &dyn MapSource, req: &PlanRequest<'_>) -> Re
     Ok(s.assemble(goal, req, expansions, t0))
 }
 
+/// (rotation to a strip's end capped at the goal, rotation and cost to its end).
+type Reached = (f64, f64, f64);
+
 /// How far grasps roll towards the goal without a re-grasp, memoised: a grasp's next grasp
 /// along its strip is unique, so each grasp is rolled once however many starts lead through it
 /// (with adhesion M2 holds most pairs, and strips close into loops).
@@ -1064,23 +1068,24 @@ struct Strips<'a> {
     sign: f64,
     goal: f64,
     /// Per grasp: (rotation to the strip's end, capped at the goal; rotation and cost to the
-    /// end, or of one lap for a loop).
-    memo: HashMap<[u32; MAX_FINGERS], (f64, f64, f64)>,
+    /// end, or of one lap for a loop), and the strip's end (a loop: where it was entered).
+    memo: HashMap<[u32; MAX_FINGERS], (Reached, [u32; MAX_FINGERS])>,
     /// Most entries the memo may hold.
     room: usize,
 }
 
 impl Strips<'_> {
-    /// How far `start` rolls towards the goal (at most the goal, and at most N rolls), and
-    /// the cost per radian of its strip from there (to rank starts that reach the goal).
-    fn reach(&mut self, start: &[u32]) -> (f64, f64) {
+    /// How far `start` rolls towards the goal (at most the goal, and at most N rolls), the
+    /// cost per radian of its strip from there (to rank starts that reach the goal), and
+    /// where its strip ends (which strip it is).
+    fn reach(&mut self, start: &[u32]) -> (f64, f64, [u32; MAX_FINGERS]) {
         if self.memo.len() + self.kin.n() > self.room {
             self.memo = HashMap::default();
         }
         let n = self.kin.n();
         // Walk to a grasp already known, the strip's end, or back to the start (a loop).
         let (mut path, mut cur) = (Vec::new(), sorted(start.to_vec()));
-        let mut beyond = loop {
+        let (mut beyond, end) = loop {
             let k = grasp_key(&cur);
             if let Some(&v) = self.memo.get(&k) {
                 break v;
@@ -1090,9 +1095,9 @@ impl Strips<'_> {
                 let (turn, cost) = path.iter().fold((0.0, 0.0), |(t, c), p| (t + p.1, c + p.2));
                 let value = ((turn * n as f64 / path.len() as f64).min(self.goal), turn, cost);
                 for &(k, _, _) in &path {
-                    self.memo.insert(k, value);
+                    self.memo.insert(k, (value, path[0].0));
                 }
-                return (value.0, cost / turn);
+                return (value.0, cost / turn, path[0].0);
             }
             match roll_in(self.kin, self.maps, &cur, self.d, 0.0) {
                 Some((dt, _, cost, next)) if path.len() < n => {
@@ -1100,22 +1105,22 @@ impl Strips<'_> {
                     cur = sorted(next);
                 }
                 _ => {
-                    self.memo.insert(k, (0.0, 0.0, 0.0));
-                    break (0.0, 0.0, 0.0);
+                    self.memo.insert(k, ((0.0, 0.0, 0.0), k));
+                    break ((0.0, 0.0, 0.0), k);
                 }
             }
         };
         for &(k, turn, cost) in path.iter().rev() {
             beyond = ((turn + beyond.0).min(self.goal), turn + beyond.1, cost + beyond.2);
-            self.memo.insert(k, beyond);
+            self.memo.insert(k, (beyond, end));
         }
         let ratio = if beyond.1 > 0.0 { beyond.2 / beyond.1 } else { f64::INFINITY };
-        (beyond.0, ratio)
+        (beyond.0, ratio, end)
     }
 }
 
 /// The `req.seeds` M2 (and M3) grasps that roll furthest in the goal direction without a
-/// re-grasp, and how many there were.
+/// re-grasp and the best `req.seeds` of distinct strips, and how many candidates there were.
 fn seeds(
     kin: &Kinematics,
     maps: &dyn MapSource,
@@ -1125,10 +1130,13 @@ fn seeds(
     req: &PlanRequest<'_>,
 ) -> Result<(Vec<Vec<u32>>, usize)> {
     let n = kin.n() as u32;
-    let mut scored: Vec<((f64, f64), Vec<u32>)> = Vec::new();
+    // (how far it rolls, its strip's cost per radian, the strip's end), the grasp.
+    type Scored = ((f64, f64, [u32; MAX_FINGERS]), Vec<u32>);
+    let mut scored: Vec<Scored> = Vec::new();
     let d = towards(sign);
     // Half the memory budget for the memo; past that it starts afresh (only time is lost).
-    let room = req.max_memory / 2 / table_bytes(1, size_of::<([u32; MAX_FINGERS], f64)>()).max(1);
+    let room =
+        req.max_memory / 2 / table_bytes(1, size_of::<([u32; MAX_FINGERS], (Reached, [u32; MAX_FINGERS]))>()).max(1);
     let mut strips = Strips { kin, maps, d, sign, goal, memo: HashMap::default(), room };
     let mut reach = |start: &[u32]| strips.reach(start);
     // Fine samplings (on-demand planning) are seeded from a sub-grid of about 1000 contacts.
@@ -1162,5 +1170,19 @@ fn seeds(
     scored.sort_by(|a, b| b.0 .0.total_cmp(&a.0 .0).then(a.0 .1.total_cmp(&b.0 .1)).then(a.1.cmp(&b.1)));
     let candidates = scored.len();
     let keep = if req.seeds == 0 { candidates } else { req.seeds };
-    Ok((scored.into_iter().take(keep).map(|s| s.1).collect(), candidates))
+    // One start from each strip in that order, then a second from each, and so on: the first
+    // starts of one long strip all lead to its end, so they would crowd out every other strip.
+    let mut rank: HashMap<[u32; MAX_FINGERS], usize> = HashMap::default();
+    let mut order: Vec<(usize, usize)> = Vec::with_capacity(candidates);
+    for (x, s) in scored.iter().enumerate() {
+        let r = rank.entry(s.0 .2).or_default();
+        order.push((*r, x));
+        *r += 1;
+    }
+    order.sort_unstable();
+    let mut chosen: Vec<usize> =
+        (0..keep.min(candidates)).chain(order.into_iter().take(keep).map(|(_, x)| x)).collect();
+    chosen.sort_unstable();
+    chosen.dedup();
+    Ok((chosen.into_iter().map(|x| scored[x].1.clone()).collect(), candidates))
 }
