@@ -196,8 +196,9 @@ impl Diagonal {
 }
 
 /// The least ratio of `diagonal` ([`below`]), known to be below `upper`, by Dinkelbach's
-/// iteration: λ ← the ratio of the run least in C + r − λ·T, until none is negative. Returned a
-/// hair (10⁻¹² relative) low: a lower bound is what the heuristic needs.
+/// iteration: λ ← the ratio of the run least in C + r − λ·T, until none is negative. Returned low
+/// by 4·L·ε relative (L edges: the rounding of sums of up to L positive terms, and of the last
+/// test), since a lower bound is what the heuristic needs.
 fn least_ratio(diagonal: &Diagonal, lift: f64, upper: f64) -> f64 {
     let mut lambda = upper;
     if !lambda.is_finite() {
@@ -220,7 +221,7 @@ fn least_ratio(diagonal: &Diagonal, lift: f64, upper: f64) -> f64 {
         }
         lambda = next;
     }
-    lambda * (1.0 - 1e-12)
+    lambda * (1.0 - 4.0 * f64::EPSILON * diagonal.edges.len().max(1) as f64)
 }
 
 /// One finger's roll move: contacts i → j and its own turn.
