@@ -5,14 +5,17 @@
 //! per-contact wrench records ([`Problem`]) and decides single tuples ([`decide`]).
 
 pub mod contacts_csv;
+pub mod convex;
 pub mod decide;
 pub mod domain;
 pub mod geometry;
 mod params;
 pub mod polyline;
 mod problem;
+pub mod pyramid;
 pub mod reach;
 pub mod shape;
+pub mod solid;
 pub mod textfile;
 
 pub use decide::{equilibrium, feasible, regrasp};

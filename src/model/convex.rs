@@ -1,0 +1,131 @@
+//! Dimension-generic convex geometry in f64: the distance from a target to the cone of a set
+//! of generators, by the Lawson–Hanson active-set method for non-negative least squares
+//! (NNLS), for any wrench dimension W (3 planar, 6 in space).
+//!
+//! The planar reference ([`super::geometry`]) enumerates every subset of at most eight
+//! generators; in space a k = 4 grasp with m = 8 pyramid edges has 32, and 2³² subsets are out
+//! of reach. NNLS visits a short sequence of faces instead: the operation order is fixed (the
+//! entering generator is the one of largest gradient, the lowest index among equals), a
+//! generator that would leave again at once is set aside until the point moves (the usual
+//! guard against cycling under rounding), and the iterations are bounded. It returns the
+//! coefficients α ≥ 0, the residual q − Σ α_j g_j recomputed from them, and whether the
+//! Karush–Kuhn–Tucker conditions that certify the distance hold: every generator's gradient
+//! g_j · r is at most [`KKT_TOL`] (none could still bring the point closer), and within it in
+//! magnitude on the generators in use.
+//!
+//! Whether the origin lies in the convex hull of points p_i (SPEC §1: b = 0, "not all zero") is
+//! the same question one dimension up: (0, 1) ∈ cone{(p_i, 1)} ([`hull_fit`]).
+
+use nalgebra::{DMatrix, DVector, SVector};
+
+/// Gradients g_j · r at or below this (generators and target of unit scale) certify that no
+/// generator can bring the point closer. Rounding in the least-squares steps leaves gradients
+/// of up to about 10⁻¹² on the generators in use (32 generators, 6 dimensions); this leaves a
+/// hundredfold margin and is still a tenth of the planar membership tolerance, 10⁻⁹.
+pub const KKT_TOL: f64 = 1e-10;
+
+/// Outer iterations allowed per generator (Lawson and Hanson's 3n, with room).
+const ITERATIONS_PER_GENERATOR: usize = 4;
+
+/// The nearest point of a cone to a target, as NNLS found it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConeFit<const W: usize> {
+    /// α_j ≥ 0, one per generator.
+    pub alpha: Vec<f64>,
+    /// q − Σ α_j g_j, summed in generator order.
+    pub residual: SVector<f64, W>,
+    /// |residual|: the distance from the target to the cone when `certified`.
+    pub distance: f64,
+    /// The KKT conditions hold within [`KKT_TOL`]: `distance` is the least over the cone.
+    pub certified: bool,
+}
+
+/// The point of cone(`gens`) = {Σ α_j g_j : α ≥ 0} nearest to `q` (Lawson–Hanson NNLS).
+pub fn cone_fit<const W: usize>(gens: &[SVector<f64, W>], q: &SVector<f64, W>) -> ConeFit<W> {
+    let n = gens.len();
+    let mut x = vec![0.0; n];
+    let mut passive = vec![false; n];
+    // Set aside after entering and leaving at once; cleared whenever x moves.
+    let mut barred = vec![false; n];
+    for _ in 0..ITERATIONS_PER_GENERATOR * n + 1 {
+        let r = residual(gens, q, &x);
+        let entering = (0..n)
+            .filter(|&j| !passive[j] && !barred[j])
+            .map(|j| (j, gens[j].dot(&r)))
+            .filter(|&(_, w)| w > KKT_TOL)
+            .fold(None, |best: Option<(usize, f64)>, (j, w)| match best {
+                Some((_, bw)) if bw >= w => best,
+                _ => Some((j, w)),
+            });
+        let Some((t, _)) = entering else { break };
+        passive[t] = true;
+        let mut first = true;
+        loop {
+            let s = least_squares(gens, q, &passive);
+            if (0..n).all(|j| !passive[j] || s[j] > 0.0) {
+                x = s;
+                barred.fill(false);
+                break;
+            }
+            if first && s[t] <= 0.0 {
+                // The entering generator would leave at once: rounding, not progress.
+                passive[t] = false;
+                barred[t] = true;
+                break;
+            }
+            first = false;
+            // Step from x towards s as far as every coefficient stays ≥ 0; the one that reaches
+            // 0 first leaves (explicitly: rounding may leave it a hair above).
+            let (leaving, step) = (0..n)
+                .filter(|&j| passive[j] && s[j] <= 0.0)
+                .map(|j| (j, x[j] / (x[j] - s[j])))
+                .fold((usize::MAX, f64::INFINITY), |best, c| if c.1 < best.1 { c } else { best });
+            for j in 0..n {
+                x[j] += step * (s[j] - x[j]);
+                if passive[j] && (j == leaving || x[j] <= 0.0) {
+                    x[j] = 0.0;
+                    passive[j] = false;
+                }
+            }
+            barred.fill(false);
+            if !passive.iter().any(|&p| p) {
+                break;
+            }
+        }
+    }
+    let r = residual(gens, q, &x);
+    let certified = (0..n).all(|j| {
+        let w = gens[j].dot(&r);
+        w <= KKT_TOL && (x[j] == 0.0 || w >= -KKT_TOL)
+    });
+    ConeFit { alpha: x, distance: r.norm(), residual: r, certified }
+}
+
+/// Whether the origin lies in conv(`points`), as a cone fit one dimension up: (0, 1) against
+/// the lifted points (p_i, 1). The fit's distance is 0 exactly when it does; normalised,
+/// α / Σα are the barycentric coefficients.
+pub fn hull_fit<const W: usize, const V: usize>(points: &[SVector<f64, W>]) -> ConeFit<V> {
+    assert_eq!(V, W + 1, "the lifted dimension is W + 1");
+    let lifted: Vec<SVector<f64, V>> =
+        points.iter().map(|p| SVector::<f64, V>::from_fn(|r, _| if r < W { p[r] } else { 1.0 })).collect();
+    cone_fit(&lifted, &SVector::<f64, V>::from_fn(|r, _| if r < W { 0.0 } else { 1.0 }))
+}
+
+/// q − Σ α_j g_j, in generator order.
+fn residual<const W: usize>(gens: &[SVector<f64, W>], q: &SVector<f64, W>, x: &[f64]) -> SVector<f64, W> {
+    gens.iter().zip(x).fold(*q, |r, (g, &a)| if a == 0.0 { r } else { r - g * a })
+}
+
+/// Unconstrained least squares over the passive generators (zero elsewhere), by SVD: columns
+/// that rounding makes dependent get the least-norm solution instead of a blow-up.
+fn least_squares<const W: usize>(gens: &[SVector<f64, W>], q: &SVector<f64, W>, passive: &[bool]) -> Vec<f64> {
+    let cols: Vec<usize> = (0..gens.len()).filter(|&j| passive[j]).collect();
+    let a = DMatrix::from_fn(W, cols.len(), |r, c| gens[cols[c]][r]);
+    let b = DVector::from_fn(W, |r, _| q[r]);
+    let s = a.svd(true, true).solve(&b, 1e-14).expect("SVD with U and V computed");
+    let mut out = vec![0.0; gens.len()];
+    for (c, &j) in cols.iter().enumerate() {
+        out[j] = s[c];
+    }
+    out
+}

@@ -1,0 +1,23 @@
+//! Friction pyramids for point contacts in space (SPEC §5): the circular Coulomb cone replaced
+//! by the inscribed pyramid of m edges, with a tangent basis fixed by the normal alone so that
+//! maps are reproducible bit for bit.
+
+use nalgebra::Vector3;
+
+/// The m edges of the friction pyramid at a contact with outward unit normal ν, friction µ:
+/// with n = −ν (the push direction), a = e_x if |ν_x| < 0.9 else e_y, u = normalise(a − (a·n)n),
+/// v = n × u, edge j = n + µ(cos(2πj/m)·u + sin(2πj/m)·v) for j = 0..m−1. Each edge lies on the
+/// circular cone (at angle atan µ from n), and the edges for 2m contain those for m exactly:
+/// edge j of m is edge 2j of 2m, since 2πj/m and 2π·2j/(2m) round alike.
+pub fn pyramid_edges(outward: &Vector3<f64>, mu: f64, m: usize) -> Vec<Vector3<f64>> {
+    let n = -outward;
+    let a = if outward.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
+    let u = (a - n * a.dot(&n)).normalize();
+    let v = n.cross(&u);
+    (0..m)
+        .map(|j| {
+            let phi = std::f64::consts::TAU * j as f64 / m as f64;
+            n + (u * phi.cos() + v * phi.sin()) * mu
+        })
+        .collect()
+}
