@@ -2,7 +2,7 @@
 //! against an independent LP solver (microlp) in six dimensions, degenerate inputs included;
 //! the friction pyramids of SPEC §5.
 
-use gaitmap::model::convex::{cone_fit, hull_fit, ConeFit};
+use gaitmap::model::convex::{cone_fit, hull_fit, ConeFit, ZERO_RESIDUAL};
 use gaitmap::model::geometry::{cone_distance, hull_distance};
 use gaitmap::model::pyramid::pyramid_edges;
 use microlp::{ComparisonOp, OptimizationDirection};
@@ -138,6 +138,40 @@ fn cone_and_hull_fits_agree_with_an_lp_in_six_dimensions() {
     }
     assert!(members > 500 && others > 500, "too few of either kind: {members} in, {others} out");
     assert!(near < 30, "{near} targets lay within rounding of a boundary");
+}
+
+/// Thin wedges: a target just inside the face between two generators a small angle apart. A
+/// fit that stops on a small gradient g·r instead of a small cosine would stop at the first
+/// generator, about 5·10⁻⁹ away.
+#[test]
+fn targets_inside_thin_wedges_are_found_inside() {
+    let mut rng = fastrand::Rng::with_seed(9);
+    for case in 0..2000 {
+        let a: V6 = unit(&mut rng);
+        let side: V6 = (unit::<6>(&mut rng) - a * a.dot(&unit(&mut rng))).normalize();
+        let side = (side - a * a.dot(&side)).normalize();
+        let theta = 10f64.powf(-4.0 + 2.0 * rng.f64());
+        let b = a * theta.cos() + side * theta.sin();
+        let q = (a + b * 10f64.powf(-8.0 + 3.0 * rng.f64())).normalize();
+        let fit = cone_fit(&[a, b], &q);
+        assert!(fit.certified && fit.distance <= ZERO_RESIDUAL, "case {case}: θ = {theta}: {fit:?}");
+    }
+    // The planar instance, against the enumeration.
+    let (g1, g2) = (V3::new(1.0, 0.0, 0.0), V3::new(0.01f64.cos(), 0.01f64.sin(), 0.0));
+    let q = (g1 + g2 * 5e-7).normalize();
+    let fit = cone_fit(&[g1, g2], &q);
+    assert!(fit.certified && fit.distance <= ZERO_RESIDUAL && cone_distance(&[g1, g2], &q) <= 1e-12, "{fit:?}");
+}
+
+#[test]
+fn non_finite_inputs_are_not_certified() {
+    let g = V6::from_fn(|r, _| r as f64);
+    for bad in [f64::NAN, f64::INFINITY, 1e300] {
+        let mut h = g;
+        h[2] = bad;
+        let fit = cone_fit(&[g.normalize(), h * 1e300], &g.normalize());
+        assert!(!fit.certified || fit.distance <= ZERO_RESIDUAL, "{bad}: {fit:?}");
+    }
 }
 
 #[test]

@@ -121,10 +121,15 @@ fn without_an_external_wrench_the_torque_reference_does_not_matter() {
     }
 }
 
-/// Is there a force in each pyramid, not all zero, with Σ forces = 0 and Σ torques = 0 about
-/// the origin? Built from the raw contacts and the contract's basis, with no gaitmap code.
-fn lp_holds(contacts: &[SolidContact], tuple: &[u32], mu: f64, m: usize) -> bool {
-    let mut lp = microlp::Problem::new(OptimizationDirection::Minimize);
+/// One LP variable per pyramid edge of `tuple`'s contacts, with its wrench (e, p × e / l).
+fn pyramid_columns(
+    lp: &mut microlp::Problem,
+    contacts: &[SolidContact],
+    tuple: &[u32],
+    mu: f64,
+    m: usize,
+    l: f64,
+) -> Vec<(microlp::Variable, [f64; 6])> {
     let mut cols = Vec::new();
     for &i in tuple {
         let c = &contacts[i as usize];
@@ -132,10 +137,18 @@ fn lp_holds(contacts: &[SolidContact], tuple: &[u32], mu: f64, m: usize) -> bool
         for j in 0..m {
             let phi = std::f64::consts::TAU * j as f64 / m as f64;
             let e = n + (u * phi.cos() + v * phi.sin()) * mu;
-            let t = c.p.cross(&e);
-            cols.push((lp.add_var(0.0, (0.0, f64::INFINITY)), [e.x, e.y, e.z, t.x / 10.0, t.y / 10.0, t.z / 10.0]));
+            let t = c.p.cross(&e) / l;
+            cols.push((lp.add_var(0.0, (0.0, f64::INFINITY)), [e.x, e.y, e.z, t.x, t.y, t.z]));
         }
     }
+    cols
+}
+
+/// Is there a force in each pyramid, not all zero, with Σ forces = 0 and Σ torques = 0 about
+/// the origin? Built from the raw contacts and the contract's basis, with no gaitmap code.
+fn lp_holds(contacts: &[SolidContact], tuple: &[u32], mu: f64, m: usize) -> bool {
+    let mut lp = microlp::Problem::new(OptimizationDirection::Minimize);
+    let cols = pyramid_columns(&mut lp, contacts, tuple, mu, m, 10.0);
     for r in 0..6 {
         let row: Vec<_> = cols.iter().map(|(x, w)| (*x, w[r])).collect();
         lp.add_constraint(&row, ComparisonOp::Eq, 0.0);
@@ -181,4 +194,84 @@ fn three_and_four_finger_grasps_agree_with_an_lp() {
         checked += 1;
     }
     assert!(members > 50 && checked - members > 50, "{members} of {checked} members");
+}
+
+/// Is there a force in each pyramid of `tuple` with Σ (f, p × f / l) = b? Raw contacts only.
+/// `None` when microlp claims a solution that does not meet the constraints (it does, rarely,
+/// report "proven optimal" with a residual of order 1): the oracle's own answer is checked.
+fn lp_reaches(contacts: &[SolidContact], tuple: &[u32], mu: f64, m: usize, b: &[f64; 6], l: f64) -> Option<bool> {
+    let mut lp = microlp::Problem::new(OptimizationDirection::Minimize);
+    let cols = pyramid_columns(&mut lp, contacts, tuple, mu, m, l);
+    for (r, &target) in b.iter().enumerate() {
+        let row: Vec<_> = cols.iter().map(|(x, w)| (*x, w[r])).collect();
+        lp.add_constraint(&row, ComparisonOp::Eq, target);
+    }
+    let Ok(outcome) = lp.solve() else { return Some(false) };
+    let solution = outcome.into_solution().ok()?;
+    let met = (0..6).all(|r| {
+        let sum: f64 = cols.iter().map(|(x, w)| solution.var_value(*x) * w[r]).sum();
+        (sum - b[r]).abs() <= 1e-7
+    });
+    met.then_some(true)
+}
+
+/// With an external wrench and adhesion, under both adhesion models: M3 and D4 (three fingers
+/// stay; two cannot resist a torque about the line through them, so D3 is empty here) against
+/// LPs whose targets b_M, b_D are written out from SPEC §1.
+#[test]
+fn loaded_grasps_and_both_adhesion_models_agree_with_an_lp() {
+    let contacts = sphere(24);
+    let l = 10.0; // every contact is 10 from the origin
+    let wext = [0.3, -0.2, 0.5, 0.4, 0.1, -0.3];
+    let pull = |i: u32| {
+        let c = &contacts[i as usize];
+        let (f, t) = (-c.normal, c.p.cross(&-c.normal) / l);
+        [f.x, f.y, f.z, t.x, t.y, t.z]
+    };
+    let n = contacts.len() as u32;
+    let (mut members, mut removable, mut checked, mut unsure) = (0, 0, 0, 0);
+    for model in [AdhesionModel::Exact, AdhesionModel::Eq7] {
+        let (mu, f_po, m) = (0.5, 0.4, 6);
+        let prm = SolidParams { mu, pull_off: f_po, adhesion_model: model, wext, radius: 1.0, edges: m };
+        let p = SolidProblem::new(&contacts, prm, Vec3::zeros());
+        let target = |pulling: &[u32]| {
+            let mut b = [-wext[0], -wext[1], -wext[2], -wext[3] / l, -wext[4] / l, -wext[5] / l];
+            for &i in pulling {
+                let g = pull(i);
+                (0..6).for_each(|r| b[r] += f_po * g[r]);
+            }
+            b
+        };
+        for k in (2..n).step_by(3) {
+            for j in 1..k {
+                for i in (0..j).step_by(2) {
+                    let t = [i, j, k];
+                    if !(p.compatible(i, j) && p.compatible(i, k) && p.compatible(j, k)) {
+                        continue;
+                    }
+                    let lifted = (k + 5) % n;
+                    let pulling: Vec<u32> = match model {
+                        AdhesionModel::Exact => vec![i, j, k, lifted],
+                        AdhesionModel::Eq7 => vec![lifted],
+                    };
+                    let lp = |tuple: &[u32], b: &[f64; 6]| lp_reaches(&contacts, tuple, mu, m, b, l);
+                    let (Some(member), Some(resists)) = (lp(&t, &target(&t)), lp(&t, &target(&pulling))) else {
+                        unsure += 1;
+                        continue;
+                    };
+                    assert_eq!(p.equilibrium(&t), member, "{model:?}: M3 {t:?}");
+                    let apart = t.iter().all(|&x| p.compatible(x, lifted));
+                    let expected = member && apart && resists;
+                    assert_eq!(p.regrasp(&t, lifted), expected, "{model:?}: D4 {t:?}, {lifted}");
+                    let (holds, resists) = (member && apart, expected);
+                    members += holds as usize;
+                    removable += resists as usize;
+                    checked += 1;
+                }
+            }
+        }
+    }
+    assert!(unsure * 20 < checked, "microlp's answer failed its own check {unsure} times in {checked}");
+    assert!(members > 20 && checked - members > 20, "{members} of {checked} in M3");
+    assert!(removable > 5 && members - removable > 5, "{removable} of {members} feasible members in D4");
 }

@@ -8,21 +8,30 @@
 //! entering generator is the one of largest gradient, the lowest index among equals), a
 //! generator that would leave again at once is set aside until the point moves (the usual
 //! guard against cycling under rounding), and the iterations are bounded. It returns the
-//! coefficients α ≥ 0, the residual q − Σ α_j g_j recomputed from them, and whether the
-//! Karush–Kuhn–Tucker conditions that certify the distance hold: every generator's gradient
-//! g_j · r is at most [`KKT_TOL`] (none could still bring the point closer), and within it in
-//! magnitude on the generators in use.
+//! coefficients α ≥ 0, the residual r = q − Σ α_j g_j recomputed from them, and whether the
+//! Karush–Kuhn–Tucker conditions hold for r's direction y = r/|r|: every unit generator has
+//! g_j · y ≤ [`KKT_TOL`] (none could still bring the point closer), and |g_j · y| ≤ [`KKT_TOL`]
+//! on the generators in use; or the residual is at most [`ZERO_RESIDUAL`]. The test is on the
+//! direction, not on g_j · r: a gradient bound alone lets a fit stop at a distance of about
+//! KKT_TOL / sin θ from a face with a thin dihedral angle θ, far from the true distance.
+//!
+//! The distance is always an upper bound (α is feasible); certified, it is the least up to the
+//! slack KKT_TOL in the angle between y and the cone's polar.
 //!
 //! Whether the origin lies in the convex hull of points p_i (SPEC §1: b = 0, "not all zero") is
 //! the same question one dimension up: (0, 1) ∈ cone{(p_i, 1)} ([`hull_fit`]).
 
 use nalgebra::{DMatrix, DVector, SVector};
 
-/// Gradients g_j · r at or below this (generators and target of unit scale) certify that no
-/// generator can bring the point closer. Rounding in the least-squares steps leaves gradients
-/// of up to about 10⁻¹² on the generators in use (32 generators, 6 dimensions); this leaves a
-/// hundredfold margin and is still a tenth of the planar membership tolerance, 10⁻⁹.
-pub const KKT_TOL: f64 = 1e-10;
+/// Cosines g_j · y (unit generators, y the residual's direction) at or below this certify that
+/// no generator can bring the point closer.
+pub const KKT_TOL: f64 = 1e-9;
+
+/// Residuals at or below this (targets of unit scale) end the fit: the target lies within it
+/// of the cone (α is the witness, no certificate needed), a hundredth of the planar membership
+/// tolerance 10⁻⁹. Below about 10⁻¹², r's direction is only the rounding of the least-squares
+/// steps, so no angle test could certify it anyway.
+pub const ZERO_RESIDUAL: f64 = 1e-11;
 
 /// Outer iterations allowed per generator (Lawson and Hanson's 3n, with room).
 const ITERATIONS_PER_GENERATOR: usize = 4;
@@ -36,7 +45,7 @@ pub struct ConeFit<const W: usize> {
     pub residual: SVector<f64, W>,
     /// |residual|: the distance from the target to the cone when `certified`.
     pub distance: f64,
-    /// The KKT conditions hold within [`KKT_TOL`]: `distance` is the least over the cone.
+    /// The inputs are finite and the KKT conditions hold within [`KKT_TOL`] (module docs).
     pub certified: bool,
 }
 
@@ -44,14 +53,21 @@ pub struct ConeFit<const W: usize> {
 pub fn cone_fit<const W: usize>(gens: &[SVector<f64, W>], q: &SVector<f64, W>) -> ConeFit<W> {
     let n = gens.len();
     let mut x = vec![0.0; n];
+    if !q.iter().chain(gens.iter().flat_map(|g| g.iter())).all(|v| v.is_finite()) {
+        return ConeFit { alpha: x, residual: *q, distance: f64::NAN, certified: false };
+    }
     let mut passive = vec![false; n];
     // Set aside after entering and leaving at once; cleared whenever x moves.
     let mut barred = vec![false; n];
     for _ in 0..ITERATIONS_PER_GENERATOR * n + 1 {
         let r = residual(gens, q, &x);
+        let (length, y) = (r.norm(), r.normalize());
+        if length <= ZERO_RESIDUAL {
+            break;
+        }
         let entering = (0..n)
             .filter(|&j| !passive[j] && !barred[j])
-            .map(|j| (j, gens[j].dot(&r)))
+            .map(|j| (j, cosine(&gens[j], &y)))
             .filter(|&(_, w)| w > KKT_TOL)
             .fold(None, |best: Option<(usize, f64)>, (j, w)| match best {
                 Some((_, bw)) if bw >= w => best,
@@ -80,6 +96,11 @@ pub fn cone_fit<const W: usize>(gens: &[SVector<f64, W>], q: &SVector<f64, W>) -
                 .filter(|&j| passive[j] && s[j] <= 0.0)
                 .map(|j| (j, x[j] / (x[j] - s[j])))
                 .fold((usize::MAX, f64::INFINITY), |best, c| if c.1 < best.1 { c } else { best });
+            if leaving == usize::MAX || !step.is_finite() {
+                // Only a non-finite least-squares solution gets here: give up uncertified.
+                let r = residual(gens, q, &x);
+                return ConeFit { alpha: x, distance: r.norm(), residual: r, certified: false };
+            }
             for j in 0..n {
                 x[j] += step * (s[j] - x[j]);
                 if passive[j] && (j == leaving || x[j] <= 0.0) {
@@ -94,21 +115,34 @@ pub fn cone_fit<const W: usize>(gens: &[SVector<f64, W>], q: &SVector<f64, W>) -
         }
     }
     let r = residual(gens, q, &x);
-    let certified = (0..n).all(|j| {
-        let w = gens[j].dot(&r);
-        w <= KKT_TOL && (x[j] == 0.0 || w >= -KKT_TOL)
-    });
-    ConeFit { alpha: x, distance: r.norm(), residual: r, certified }
+    let (length, y) = (r.norm(), r.normalize());
+    let certified = length <= ZERO_RESIDUAL
+        || (0..n).all(|j| {
+            let w = cosine(&gens[j], &y);
+            w <= KKT_TOL && (x[j] == 0.0 || w >= -KKT_TOL)
+        });
+    ConeFit { alpha: x, distance: length, residual: r, certified }
 }
 
 /// Whether the origin lies in conv(`points`), as a cone fit one dimension up: (0, 1) against
-/// the lifted points (p_i, 1). The fit's distance is 0 exactly when it does; normalised,
-/// α / Σα are the barycentric coefficients.
+/// the lifted points (p_i, 1). The fit's distance d_L is 0 exactly when it does; normalised,
+/// α / Σα are the barycentric coefficients. d_L is not the hull distance d_H, but
+/// d_H / √(1 + d_H²) ≤ d_L ≤ d_H, so the two agree to 10⁻¹⁸ relative at 10⁻⁹.
 pub fn hull_fit<const W: usize, const V: usize>(points: &[SVector<f64, W>]) -> ConeFit<V> {
     assert_eq!(V, W + 1, "the lifted dimension is W + 1");
     let lifted: Vec<SVector<f64, V>> =
         points.iter().map(|p| SVector::<f64, V>::from_fn(|r, _| if r < W { p[r] } else { 1.0 })).collect();
     cone_fit(&lifted, &SVector::<f64, V>::from_fn(|r, _| if r < W { 0.0 } else { 1.0 }))
+}
+
+/// g · y / |g| for a unit y (0 for a zero generator, which can bring nothing closer).
+fn cosine<const W: usize>(g: &SVector<f64, W>, y: &SVector<f64, W>) -> f64 {
+    let length = g.norm();
+    if length == 0.0 {
+        0.0
+    } else {
+        g.dot(y) / length
+    }
 }
 
 /// q − Σ α_j g_j, in generator order.

@@ -154,17 +154,20 @@ impl SolidProblem {
     fn holds(&self, tuple: &[u32], pull: &(Wrench6, f64)) -> bool {
         let (b, scale) = self.target(pull);
         if self.zero(&b, scale) {
-            // The origin in the convex hull of the edge wrenches (forces not all zero).
+            // The origin in the convex hull of the edge wrenches (forces not all zero), by the
+            // lifted distance (≤ the hull distance, and equal to it to 10⁻¹⁸ relative here).
             let fit: ConeFit<7> = hull_fit(&self.generators(tuple));
-            fit.distance <= MEMBER_TOL
+            fit.certified && fit.distance <= MEMBER_TOL
         } else {
             self.reaches(tuple, &b)
         }
     }
 
     /// b ∈ cone of the tuple's edge wrenches, within the membership tolerance (unit target).
+    /// A fit that cannot be certified (non-finite wrenches) is no member.
     fn reaches(&self, tuple: &[u32], b: &Wrench6) -> bool {
-        cone_fit(&self.generators(tuple), &b.normalize()).distance <= MEMBER_TOL
+        let fit = cone_fit(&self.generators(tuple), &b.normalize());
+        fit.certified && fit.distance <= MEMBER_TOL
     }
 
     fn generators(&self, tuple: &[u32]) -> Vec<Wrench6> {
