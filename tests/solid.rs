@@ -275,3 +275,57 @@ fn loaded_grasps_and_both_adhesion_models_agree_with_an_lp() {
     assert!(members > 20 && checked - members > 20, "{members} of {checked} in M3");
     assert!(removable > 5 && members - removable > 5, "{removable} of {members} feasible members in D4");
 }
+
+#[test]
+fn sampled_solids_lie_on_their_surfaces_spread_by_area() {
+    use gaitmap::model::solid_shape::SolidShape;
+    let sphere = SolidShape::parse("sphere:10").unwrap().sample(2000);
+    assert_eq!(sphere.len(), 2000);
+    for c in &sphere {
+        assert!((c.p.norm() - 10.0).abs() <= 1e-12 && (c.normal - c.p / 10.0).norm() <= 1e-12 && c.reachable);
+    }
+    let (a, b, cz) = (30.0, 20.0, 8.0);
+    let shape = SolidShape::parse("ellipsoid:30,20,8").unwrap();
+    let points = shape.sample(3000);
+    assert_eq!(points.len(), 3000);
+    assert_eq!(points, shape.sample(3000), "sampling is deterministic");
+    for c in &points {
+        let level = (c.p.x / a).powi(2) + (c.p.y / b).powi(2) + (c.p.z / cz).powi(2);
+        let normal = Vec3::new(c.p.x / (a * a), c.p.y / (b * b), c.p.z / (cz * cz)).normalize();
+        assert!((level - 1.0).abs() <= 1e-12 && (c.normal - normal).norm() <= 1e-12);
+    }
+    let mut distinct: Vec<_> = points.iter().map(|c| [c.p.x.to_bits(), c.p.y.to_bits(), c.p.z.to_bits()]).collect();
+    distinct.sort_unstable();
+    distinct.dedup();
+    assert_eq!(distinct.len(), points.len(), "a point was picked twice");
+    // The share of the area in each octant-like sector and in the flat belt |z| < C/2, by a fine
+    // midpoint rule over (θ, φ) written here, against the sampled shares.
+    let area = |inside: &dyn Fn(&Vec3) -> bool| {
+        let (steps, mut part, mut all) = (800, 0.0, 0.0);
+        for i in 0..steps {
+            let theta = std::f64::consts::PI * (i as f64 + 0.5) / steps as f64;
+            for j in 0..2 * steps {
+                let phi = std::f64::consts::PI * (j as f64 + 0.5) / steps as f64;
+                let u = Vec3::new(theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos());
+                let w = theta.sin() * Vec3::new(u.x / a, u.y / b, u.z / cz).norm();
+                all += w;
+                if inside(&Vec3::new(u.x * a, u.y * b, u.z * cz)) {
+                    part += w;
+                }
+            }
+        }
+        part / all
+    };
+    let regions: [&dyn Fn(&Vec3) -> bool; 3] =
+        [&|p: &Vec3| p.z.abs() < cz / 2.0, &|p: &Vec3| p.x > 0.0 && p.y > 0.0, &|p: &Vec3| p.x.abs() > 0.8 * a];
+    for (r, inside) in regions.iter().enumerate() {
+        let sampled = points.iter().filter(|c| inside(&c.p)).count() as f64 / points.len() as f64;
+        let exact = area(inside);
+        assert!((sampled - exact).abs() <= 0.01, "region {r}: {sampled} of the samples against {exact} of the area");
+    }
+    for bad in
+        ["sphere:-1", "sphere:x", "sphere:1,2", "ellipsoid:1,2", "ellipsoid:1,1,1e9", "cube:1", "sphere", "sphere:inf"]
+    {
+        assert!(SolidShape::parse(bad).is_err(), "{bad} parsed");
+    }
+}

@@ -16,6 +16,7 @@ pub mod pyramid;
 pub mod reach;
 pub mod shape;
 pub mod solid;
+pub mod solid_shape;
 pub mod textfile;
 
 pub use decide::{equilibrium, feasible, regrasp};
