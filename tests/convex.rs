@@ -170,7 +170,7 @@ fn non_finite_inputs_are_not_certified() {
         let mut h = g;
         h[2] = bad;
         let fit = cone_fit(&[g.normalize(), h * 1e300], &g.normalize());
-        assert!(!fit.certified || fit.distance <= ZERO_RESIDUAL, "{bad}: {fit:?}");
+        assert!(!fit.certified && fit.distance.is_nan(), "{bad}: {fit:?}");
     }
 }
 

@@ -105,6 +105,14 @@ fn a_star_is_optimal_and_its_heuristic_admissible() {
     assert!(most >= 2, "no case needs two re-grasps");
 }
 
+/// The roll edge of `grasp` in direction `d` in the maps: (the grasp rolled to, sorted; cost;
+/// |Δθ| > 0).
+fn roll_edge(kin: &Kinematics, maps: &OnDemandMaps, grasp: &[u32], d: i32) -> Option<(Vec<u32>, f64, f64)> {
+    let (dt, _, cost, mut to) = kin.forward_roll(grasp, d, 0.0)?;
+    to.sort_unstable();
+    (dt != 0.0 && maps.equilibrium(&to)).then_some((to, cost, dt.abs()))
+}
+
 /// λ (the heuristic's cost per radian) is at most cost / |Δθ| of every roll the planner may
 /// take: every two- and three-finger roll edge of the maps, enumerated.
 #[test]
@@ -125,18 +133,12 @@ fn the_cost_per_radian_bound_holds_for_every_roll() {
                     if !maps.equilibrium(&t) {
                         continue;
                     }
-                    for d in [1, -1] {
-                        let Some((dt, _, cost, mut next)) = kin.forward_roll(&t, d, 0.0) else {
-                            continue;
-                        };
-                        next.sort_unstable();
-                        if dt != 0.0 && maps.equilibrium(&next) {
-                            least = least.min(cost / dt.abs());
-                            if t.len() == 3 {
-                                least3 = least3.min(cost / dt.abs());
-                            }
-                            edges += 1;
+                    for (_, cost, turn) in [1, -1].into_iter().filter_map(|d| roll_edge(&kin, &maps, &t, d)) {
+                        least = least.min(cost / turn);
+                        if t.len() == 3 {
+                            least3 = least3.min(cost / turn);
                         }
+                        edges += 1;
                     }
                 }
             }
@@ -158,11 +160,7 @@ fn the_regrasp_rate_is_the_least_over_every_run() {
         let runs = search["cost_per_radian_of_two_finger_runs_after_a_regrasp"].as_f64().unwrap();
         let d = if rot > 0.0 { -1 } else { 1 };
         let n = contacts.len() as u32;
-        let next = |g: &[u32]| {
-            let (dt, _, cost, mut to) = kin.forward_roll(g, d, 0.0)?;
-            to.sort_unstable();
-            (dt != 0.0 && maps.equilibrium(&to)).then_some((to, cost, dt.abs()))
-        };
+        let next = |g: &[u32]| roll_edge(&kin, &maps, g, d);
         let mut least = f64::INFINITY;
         for j in 1..n {
             for g in (0..j).map(|i| vec![i, j]).filter(|g| maps.equilibrium(g)) {

@@ -129,7 +129,7 @@ pub fn cone_fit<const W: usize>(gens: &[SVector<f64, W>], q: &SVector<f64, W>) -
 /// α / Σα are the barycentric coefficients. d_L is not the hull distance d_H, but
 /// d_H / √(1 + d_H²) ≤ d_L ≤ d_H, so the two agree to 10⁻¹⁸ relative at 10⁻⁹.
 pub fn hull_fit<const W: usize, const V: usize>(points: &[SVector<f64, W>]) -> ConeFit<V> {
-    assert_eq!(V, W + 1, "the lifted dimension is W + 1");
+    const { assert!(V == W + 1, "the lifted dimension is W + 1") };
     let lifted: Vec<SVector<f64, V>> =
         points.iter().map(|p| SVector::<f64, V>::from_fn(|r, _| if r < W { p[r] } else { 1.0 })).collect();
     cone_fit(&lifted, &SVector::<f64, V>::from_fn(|r, _| if r < W { 0.0 } else { 1.0 }))

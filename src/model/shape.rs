@@ -102,29 +102,15 @@ impl Shape {
     /// `fourier:R,a1,b1,...`, `polygon:FILE.csv`, `svg:FILE.svg`, or a path ending in
     /// `.csv` / `.svg`.
     pub fn parse(spec: &str) -> Result<Shape> {
-        let bad = |msg: String| Error::param("--shape", format!("'{}': {msg}", abbreviate(spec)));
+        let bad = |msg: String| spec_error(spec, msg);
         match Shape::file_of(spec) {
             Some((path, true)) => return Ok(Shape::Polygon(Polygon::from_svg(path)?)),
             Some((path, false)) => return Ok(Shape::Polygon(Polygon::from_csv(path)?)),
             None => {}
         }
-        let (name, args) = spec.split_once(':').ok_or_else(|| {
-            bad("expected NAME:ARGS (circle, ellipse, superellipse, fourier) or a .csv/.svg file".into())
-        })?;
-        let nums: Vec<f64> = args
-            .split(',')
-            .map(|a| a.trim().parse::<f64>().map_err(|_| bad(format!("'{}' is not a number", abbreviate(a.trim())))))
-            .collect::<Result<_>>()?;
-        if nums.iter().any(|v| !v.is_finite()) {
-            return Err(bad("values must be finite".into()));
-        }
-        let positive = |v: &[f64]| {
-            if v.iter().all(|&x| x > 0.0) {
-                Ok(())
-            } else {
-                Err(bad("sizes must be > 0".into()))
-            }
-        };
+        let (name, nums) =
+            named_numbers(spec, "expected NAME:ARGS (circle, ellipse, superellipse, fourier) or a .csv/.svg file")?;
+        let positive = |v: &[f64]| positive_sizes(spec, v);
         let shape = match (name, nums.len()) {
             ("circle", 1) => {
                 positive(&nums)?;
@@ -209,6 +195,36 @@ impl Shape {
         super::domain::check_radius(radius, l)?;
         mark_reachable(&mut set, &outline, radius);
         Ok(set)
+    }
+}
+
+/// A `--shape` error about `spec`.
+pub(crate) fn spec_error(spec: &str, msg: String) -> Error {
+    Error::param("--shape", format!("'{}': {msg}", abbreviate(spec)))
+}
+
+/// Split a `NAME:V1,V2,…` shape spec into its name and finite numbers (`expected`: what to say
+/// when there is no colon).
+pub(crate) fn named_numbers<'a>(spec: &'a str, expected: &str) -> Result<(&'a str, Vec<f64>)> {
+    let (name, args) = spec.split_once(':').ok_or_else(|| spec_error(spec, expected.into()))?;
+    let nums: Vec<f64> = args
+        .split(',')
+        .map(|a| {
+            a.trim().parse::<f64>().map_err(|_| spec_error(spec, format!("'{}' is not a number", abbreviate(a.trim()))))
+        })
+        .collect::<Result<_>>()?;
+    if nums.iter().any(|v| !v.is_finite()) {
+        return Err(spec_error(spec, "values must be finite".into()));
+    }
+    Ok((name, nums))
+}
+
+/// Sizes in a shape spec must be > 0.
+pub(crate) fn positive_sizes(spec: &str, v: &[f64]) -> Result<()> {
+    if v.iter().all(|&x| x > 0.0) {
+        Ok(())
+    } else {
+        Err(spec_error(spec, "sizes must be > 0".into()))
     }
 }
 

@@ -7,7 +7,7 @@
 //! point and L = max |p_i − o|, which only scales torque.
 
 use super::convex::{cone_fit, hull_fit, ConeFit};
-use super::decide::ZERO_TARGET_REL;
+use super::decide::is_zero_norm;
 use super::geometry::MEMBER_TOL;
 use super::pyramid::pyramid_edges;
 use super::AdhesionModel;
@@ -148,7 +148,7 @@ impl SolidProblem {
     }
 
     fn zero(&self, b: &Wrench6, scale: f64) -> bool {
-        scale == 0.0 || b.norm() <= ZERO_TARGET_REL * scale
+        is_zero_norm(b.norm(), scale)
     }
 
     fn holds(&self, tuple: &[u32], pull: &(Wrench6, f64)) -> bool {

@@ -9,7 +9,9 @@
 //! the running weight: no lattice point then weighs more than a quantile step, so none is
 //! picked twice. Both are convex, so every contact is reachable.
 
+use super::shape::{named_numbers, positive_sizes, spec_error};
 use super::solid::{SolidContact, Vec3};
+use crate::Result;
 
 /// Lattice points per contact sampled on an ellipsoid, per unit of its axis ratio.
 const OVERSAMPLE: usize = 16;
@@ -36,27 +38,22 @@ pub enum SolidShape {
 }
 
 impl SolidShape {
-    /// Parse `sphere:R` or `ellipsoid:A,B,C` (positive, finite lengths).
-    pub fn parse(spec: &str) -> Result<SolidShape, String> {
-        let (kind, args) = spec.split_once(':').ok_or_else(|| format!("'{spec}': expected KIND:ARGS"))?;
-        let values: Vec<f64> = args
-            .split(',')
-            .map(|v| match v.trim().parse::<f64>() {
-                Ok(x) if x.is_finite() && x > 0.0 => Ok(x),
-                _ => Err(format!("'{spec}': '{}' is not a positive finite length", v.trim())),
-            })
-            .collect::<Result<_, _>>()?;
-        match (kind, values.as_slice()) {
+    /// Parse `sphere:R` or `ellipsoid:A,B,C` (positive, finite lengths), with the planar shapes'
+    /// number rules and messages ([`super::shape::Shape::parse`]).
+    pub fn parse(spec: &str) -> Result<SolidShape> {
+        let (name, nums) = named_numbers(spec, "expected NAME:ARGS (sphere:R, ellipsoid:A,B,C)")?;
+        positive_sizes(spec, &nums)?;
+        match (name, nums.as_slice()) {
             ("sphere", &[r]) => Ok(SolidShape::Sphere { r }),
             ("ellipsoid", &[a, b, c]) if a.max(b).max(c) <= MAX_AXIS_RATIO * a.min(b).min(c) => {
                 Ok(SolidShape::Ellipsoid { a, b, c })
             }
-            ("ellipsoid", &[_, _, _]) => {
-                Err(format!("'{spec}': the longest semi-axis may be at most {MAX_AXIS_RATIO} times the shortest"))
-            }
-            ("sphere", _) => Err(format!("'{spec}': a sphere takes one radius, sphere:R")),
-            ("ellipsoid", _) => Err(format!("'{spec}': an ellipsoid takes three semi-axes, ellipsoid:A,B,C")),
-            _ => Err(format!("'{spec}': unknown solid '{kind}' (sphere:R, ellipsoid:A,B,C)")),
+            ("ellipsoid", &[_, _, _]) => Err(spec_error(
+                spec,
+                format!("the longest semi-axis may be at most {MAX_AXIS_RATIO} times the shortest"),
+            )),
+            ("sphere" | "ellipsoid", v) => Err(spec_error(spec, format!("wrong number of values ({})", v.len()))),
+            _ => Err(spec_error(spec, format!("unknown solid '{name}' (sphere:R, ellipsoid:A,B,C)"))),
         }
     }
 

@@ -80,17 +80,6 @@ struct Diagonal {
     looped: bool,
 }
 
-impl Diagonal {
-    fn push(&mut self, edge: Option<(f64, f64)>) {
-        match edge {
-            Some(e) => self.edges.push(e),
-            // A gap first too: the list's ends must not join across it.
-            None if self.edges.last().is_none_or(|e| !e.1.is_nan()) => self.edges.push((0.0, f64::NAN)),
-            None => {}
-        }
-    }
-}
-
 /// (λ₂, λ'₂) from one pass over M2. A roll moves every finger by d, so the pair (i, i + δ)
 /// rolls to (i + d, i + δ + d): the runs of rolls are stretches of one diagonal δ of the pairs
 /// (element e of diagonal δ ≤ N/2 is the pair (e, e + δ mod N)). Diagonals are scanned
@@ -166,6 +155,15 @@ fn below(diagonal: &Diagonal, lift: f64, lambda: f64) -> bool {
 }
 
 impl Diagonal {
+    fn push(&mut self, edge: Option<(f64, f64)>) {
+        match edge {
+            Some(e) => self.edges.push(e),
+            // A gap first too: the list's ends must not join across it.
+            None if self.edges.last().is_none_or(|e| !e.1.is_nan()) => self.edges.push((0.0, f64::NAN)),
+            None => {}
+        }
+    }
+
     /// (C − λ·T, C, T) of one lap of a loop; 0s otherwise.
     fn lap(&self, lambda: f64) -> (f64, f64, f64) {
         if !self.looped {

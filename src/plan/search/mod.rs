@@ -365,7 +365,7 @@ impl<'a> Search<'a> {
     /// what the grasp's own run of rolls may save: nothing if it cannot roll towards the goal
     /// (`rolls`), else at most (μ − λ₂)·ρ* with ρ* = r / (λ'₂ − λ₂), since that run costs both
     /// λ₂·T and λ'₂·T − r at least. A grasp of one finger owes its next run no removal: μ·ρ − r.
-    fn h(&self, k: usize, theta: f64, rolls: bool) -> f64 {
+    fn h(&self, k: usize, theta: f64, rolls: impl FnOnce() -> bool) -> f64 {
         let rho = (self.goal - self.sign * theta).max(0.0);
         if rho == 0.0 {
             return 0.0;
@@ -374,7 +374,7 @@ impl<'a> Search<'a> {
         let own_run = match k {
             0 | 1 => self.lift,
             // λ_{≥2} is λ₂ here, since μ ≤ λ₃.
-            2 if rolls && self.mu > self.lambda_from[2] => {
+            2 if self.mu > self.lambda_from[2] && rolls() => {
                 let star = self.lift / (self.after_regrasp - self.lambda_from[2]);
                 (self.mu - self.lambda_from[2]) * rho.min(star)
             }
@@ -418,18 +418,11 @@ impl<'a> Search<'a> {
     /// costs at most that distance more. (So `b` is never needed: the search stays exact.) Under
     /// [`Objective::Regrasps`], fewer re-grasps so far also dominates.
     fn dominates(&self, a: &Node, b: &Node) -> bool {
-        let free = |n: &Node| {
-            let mut s = Small { v: [0; MAX_FINGERS], len: 0 };
-            for f in (0..self.fingers).filter(|&f| n.slots[f] == Slot::Free) {
-                s.v[s.len] = f as u32;
-                s.len += 1;
-            }
-            s
-        };
-        let (fa, fb) = (free(a), free(b));
+        let free = |n: &Node| Small::of((0..self.fingers as u32).filter(|&f| n.slots[f as usize] == Slot::Free));
+        let fb = free(b);
         let moved: f64 = if fb.len == 1 {
             // Fingers are alike once off their homes: match the one free finger of each.
-            (a.local[fa.v[0] as usize] - b.local[fb.v[0] as usize]).norm()
+            (a.local[free(a).v[0] as usize] - b.local[fb.v[0] as usize]).norm()
         } else {
             fb.as_slice().iter().map(|&f| (a.local[f as usize] - b.local[f as usize]).norm()).sum()
         };
@@ -444,8 +437,8 @@ impl<'a> Search<'a> {
     /// The configuration under which states are compared: with at most one finger free, which
     /// finger holds which contact does not matter (fingers are alike, and the free one, if any,
     /// is matched by [`Self::dominates`]), so the contacts are sorted.
-    fn key(&self, slots: &Slots) -> Slots {
-        let on = self.grasp(slots);
+    /// (`on`: the contacts of `slots`, [`Self::grasp`].)
+    fn key(&self, slots: &Slots, on: &Small) -> Slots {
         if self.fingers - on.len > 1 {
             return *slots;
         }
@@ -458,14 +451,7 @@ impl<'a> Search<'a> {
 
     /// The contacts of `slots`, in finger order (without allocating: this is on the hot path).
     fn grasp(&self, slots: &Slots) -> Small {
-        let mut on = Small { v: [0; MAX_FINGERS], len: 0 };
-        for slot in &slots[..self.fingers] {
-            if let Slot::Contact(i) = *slot {
-                on.v[on.len] = i;
-                on.len += 1;
-            }
-        }
-        on
+        Small::of(slots[..self.fingers].iter().filter_map(|s| if let Slot::Contact(i) = *s { Some(i) } else { None }))
     }
 
     /// What [`Self::dominates`] needs of the costs (g, re-grasps so far) of `a` and `b`, before
@@ -489,7 +475,8 @@ impl<'a> Search<'a> {
     /// [`Self::window`] ahead in rotation); kept states it dominates (as far behind) are dropped.
     fn push(&mut self, b: Node) {
         let t = self.sign * b.theta;
-        let key = self.key(&b.slots);
+        let on = self.grasp(&b.slots);
+        let key = self.key(&b.slots, &on);
         let labels = self.best.get(&key).map_or(&[][..], Vec::as_slice);
         // Candidates within the tolerance of `dominates` on either side of t.
         let from = labels.partition_point(|l| l.t < t - THETA_TOLERANCE);
@@ -511,8 +498,6 @@ impl<'a> Search<'a> {
         if !self.room() {
             return;
         }
-        let touching = self.grasp(&b.slots);
-        let rolls = touching.len == 2 && self.rolls_on(touching.as_slice());
         let node = self.nodes.len() as u32;
         let labels = self.best.entry(key).or_default();
         let capacity = labels.capacity();
@@ -525,7 +510,7 @@ impl<'a> Search<'a> {
         self.label_bytes = self.label_bytes + labels.capacity() * size_of::<Label>() - capacity * size_of::<Label>();
         self.open.push(Entry {
             major: self.major(&b),
-            f: b.g + self.h(touching.len, b.theta, rolls),
+            f: b.g + self.h(on.len, b.theta, || self.rolls_on(on.as_slice())),
             g: b.g,
             node: node as usize,
             places: false,
@@ -802,14 +787,14 @@ impl<'a> Search<'a> {
             let major = self.major(&self.nodes[n]);
             // Every placement leaves one finger more on the object (h at its least: as if the
             // new grasp rolls on).
-            let h = self.h(idx.len() + 1, theta, true);
+            let h = self.h(idx.len() + 1, theta, || true);
             self.open.push(Entry { major, f: g + cheapest + h, g, node: n, places: true });
         }
     }
 
     /// Whether `grasp` can roll towards the goal (a roll the search takes turns the way of its
-    /// direction, so only one direction can).
-    /// (What [`Self::roll`] would find, without allocating.)
+    /// direction, so only one direction can): what [`Self::roll`] would find, without
+    /// allocating, since [`Self::push`] asks it of every two-finger state.
     fn rolls_on(&self, grasp: &[u32]) -> bool {
         if grasp.len() < 2 || !grasp.iter().all(|&i| self.kin.turns_forward(i, self.towards)) {
             return false;
@@ -941,6 +926,16 @@ pub(in crate::plan) struct Small {
 }
 
 impl Small {
+    /// The first [`MAX_FINGERS`] items of `items`, in order.
+    fn of(items: impl Iterator<Item = u32>) -> Small {
+        let mut s = Small { v: [0; MAX_FINGERS], len: 0 };
+        for (slot, i) in s.v.iter_mut().zip(items) {
+            *slot = i;
+            s.len += 1;
+        }
+        s
+    }
+
     pub(in crate::plan) fn as_slice(&self) -> &[u32] {
         &self.v[..self.len]
     }
@@ -1180,9 +1175,10 @@ fn seeds(
         *r += 1;
     }
     order.sort_unstable();
-    let mut chosen: Vec<usize> =
-        (0..keep.min(candidates)).chain(order.into_iter().take(keep).map(|(_, x)| x)).collect();
-    chosen.sort_unstable();
-    chosen.dedup();
-    Ok((chosen.into_iter().map(|x| scored[x].1.clone()).collect(), candidates))
+    let mut chosen = vec![false; candidates];
+    for x in (0..keep.min(candidates)).chain(order.into_iter().take(keep).map(|(_, x)| x)) {
+        chosen[x] = true;
+    }
+    let starts = scored.into_iter().zip(chosen).filter_map(|(s, c)| c.then_some(s.1)).collect();
+    Ok((starts, candidates))
 }
