@@ -6,6 +6,7 @@ mod cli;
 mod cli_plan;
 mod cli_util;
 mod convex;
+mod frozen;
 mod hardening;
 mod oracle;
 mod parity;
