@@ -15,7 +15,7 @@ fn bench_maps(c: &mut Criterion) {
         let mut group = c.benchmark_group(format!("N=400 {label}"));
         group.sample_size(10);
         for (name, backend, words) in backends {
-            let filler = backend.prepare(&problem).unwrap();
+            let filler = backend.prepare((&problem).into()).unwrap();
             for id in [MapId::m(3), MapId::d(3)] {
                 let mut out = vec![0u32; words as usize];
                 // A tile from the middle of the map, where rows are long.

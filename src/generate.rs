@@ -4,8 +4,9 @@
 
 use crate::backend::{Backend, Filler};
 use crate::index::{MapId, Tile, TileIter};
-use crate::model::{domain, ContactSet, Params, Problem};
-use crate::store::{ContactColumns, MapWriter, Meta, Output};
+use crate::model::solid::Vec3;
+use crate::model::{Model, Object, Physics};
+use crate::store::{Columns, MapWriter, Meta, Output};
 use crate::{Error, Result};
 use std::collections::BTreeMap;
 use std::ops::ControlFlow;
@@ -16,37 +17,44 @@ pub use crate::index::MAX_K as MAX_FINGERS;
 
 /// What to generate.
 pub struct Request<'a> {
-    /// The contacts.
-    pub contacts: &'a ContactSet,
-    /// Physics parameters.
-    pub params: Params,
+    /// The contacts, planar or solid.
+    pub object: &'a Object,
+    /// Physics parameters, of the same dimension.
+    pub physics: Physics,
     /// Number of fingers K: maps M_1..M_K and D_2..D_K.
     pub fingers: usize,
     /// The shape spec the contacts came from, recorded in the metadata.
     pub shape: Option<String>,
+    /// A solid's torque reference point o (`--origin`), instead of its volume centroid or
+    /// mean contact.
+    pub origin: Option<Vec3>,
 }
 
 impl Request<'_> {
+    /// Check the request as a whole and build its wrench records.
+    pub fn model(&self) -> Result<Model> {
+        check_size(self.object.len(), self.fingers)?;
+        Model::new(self.object, &self.physics, self.origin)
+    }
+
     /// Check the request as a whole (parameters, finger count against N and storage).
     pub fn validate(&self) -> Result<()> {
-        self.params.validate()?;
-        check_size(self.contacts.len(), self.fingers)?;
-        let (_, l) = domain::frame(self.contacts).map_err(|m| Error::param("contacts", m))?;
-        domain::check_params(&self.params, l)
+        self.model().map(drop)
     }
 
     /// The metadata block for this request.
-    pub fn meta(&self, problem: &Problem) -> Meta {
+    pub fn meta(&self, model: &Model) -> Meta {
+        let (origin, torque_scale) = model.frame();
         Meta {
             tool_version: env!("CARGO_PKG_VERSION").to_string(),
-            n: self.contacts.len(),
+            n: self.object.len(),
             fingers: self.fingers,
-            params: self.params,
-            origin: [problem.origin.x, problem.origin.y],
-            torque_scale: problem.torque_scale,
-            contacts_hash: format!("{:016x}", self.contacts.hash()),
+            params: self.physics,
+            origin,
+            torque_scale,
+            contacts_hash: format!("{:016x}", self.object.hash()),
             shape: self.shape.clone(),
-            contacts: ContactColumns::from(self.contacts),
+            contacts: Columns::from(self.object),
         }
     }
 }
@@ -64,13 +72,12 @@ pub fn generate(
     progress: &dyn Fn(u64),
     interrupt: &AtomicBool,
 ) -> Result<Counts> {
-    req.validate()?;
-    let problem = Problem::new(req.contacts, req.params);
-    let n = problem.n();
+    let model = req.model()?;
+    let n = model.view().n();
     let maps: Vec<(MapId, std::ops::Range<u64>)> =
         MapId::all_for(req.fingers).into_iter().map(|id| (id, 0..id.word_count(n).expect("validated"))).collect();
-    let mut writer = MapWriter::create(dest, &req.meta(&problem), &maps)?;
-    let filler = backend.prepare(&problem)?;
+    let mut writer = MapWriter::create(dest, &req.meta(&model), &maps)?;
+    let filler = backend.prepare(model.view())?;
     let mut counts = Counts::new();
     let mut done = 0u64;
     for (id, words) in &maps {

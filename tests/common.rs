@@ -41,7 +41,7 @@ pub(crate) fn all_maps(problem: &Problem, fingers: usize) -> BTreeMap<MapId, Vec
 
 /// Every map of `fingers` fingers, by `backend`.
 pub(crate) fn all_maps_with(backend: &dyn Backend, problem: &Problem, fingers: usize) -> BTreeMap<MapId, Vec<u32>> {
-    let filler = backend.prepare(problem).unwrap();
+    let filler = backend.prepare(problem.into()).unwrap();
     MapId::all_for(fingers)
         .into_iter()
         .map(|id| {

@@ -4,7 +4,7 @@
 use crate::cli_util::{closed_stdout, command, fails, full_stdout, gaitmap, generate_args, ok, s};
 use gaitmap::backend::Cpu;
 use gaitmap::generate::{generate, Request};
-use gaitmap::model::{shape::Shape, Params};
+use gaitmap::model::{shape::Shape, Object, Params, Physics};
 use gaitmap::store::{MapFile, Output};
 use std::path::{Path, PathBuf};
 use std::process::Stdio;
@@ -447,7 +447,8 @@ fn maps_reopen_and_agree_across_the_documented_length_range() {
         let contacts = Shape::parse(&format!("circle:{}", 50.0 * scale)).unwrap().sample(30, 5.0 * scale).unwrap();
         let params =
             Params { mu: 0.3, pull_off: 0.0, adhesion_model: Default::default(), wext: [0.0; 3], radius: 5.0 * scale };
-        let req = Request { contacts: &contacts, params, fingers: 3, shape: None };
+        let object = Object::Plane(contacts.clone());
+        let req = Request { object: &object, physics: Physics::Plane(params), fingers: 3, shape: None, origin: None };
         let path = dir.path().join(format!("{scale}.gmap"));
         generate(&req, &Cpu::new(), &Output::new(&path, &[], false).unwrap(), &|_| {}, &AtomicBool::new(false))
             .unwrap();

@@ -14,5 +14,6 @@ mod planner;
 mod properties;
 mod shaders;
 mod solid;
+mod solid_cli;
 mod store;
 mod tiles;

@@ -133,7 +133,7 @@ pub(crate) fn certifies_almost_every_tuple(backend: &dyn Backend) {
     let contacts = Shape::parse("data/part.csv").unwrap().sample(90, 7.0).unwrap();
     for (fpo, wext) in [(0.0, [0.0; 3]), (1.5, [0.0; 3]), (0.0, [0.0, -1.0, 0.0])] {
         let problem = Problem::new(&contacts, params(0.3, fpo, wext, 7.0));
-        let filler = backend.prepare(&problem).unwrap();
+        let filler = backend.prepare((&problem).into()).unwrap();
         let stop = std::sync::atomic::AtomicBool::new(false);
         for id in MapId::all_for(3) {
             let tiles = TileIter::new(0..id.word_count(90).unwrap(), backend.tile_words());
@@ -168,7 +168,8 @@ pub(crate) fn beyond_32_bits(backend: &dyn Backend) {
     use gaitmap::index::MapId;
     let contacts = Shape::parse("ellipse:50,35").unwrap().sample(4096, 7.0).unwrap();
     let problem = Problem::new(&contacts, params(0.3, 1.0, [0.0; 3], 7.0));
-    let (a, b) = (backend.prepare(&problem).unwrap(), gaitmap::backend::Cpu::new().prepare(&problem).unwrap());
+    let (a, b) =
+        (backend.prepare((&problem).into()).unwrap(), gaitmap::backend::Cpu::new().prepare((&problem).into()).unwrap());
     for id in [MapId::m(3), MapId::d(3)] {
         let words = id.word_count(4096).unwrap();
         assert!(words * 32 > 1 << 33);

@@ -2,7 +2,7 @@
 
 use gaitmap::backend::Reference;
 use gaitmap::generate::{generate, Request};
-use gaitmap::model::{shape::Shape, AdhesionModel, ContactSet, Params, Problem};
+use gaitmap::model::{shape::Shape, AdhesionModel, ContactSet, Object, Params, Physics, Problem};
 use gaitmap::plan::{
     plan, validate, Action, FileMaps, Kinematics, MapSource, Objective, OnDemandMaps, Plan, PlanRequest,
     DEFAULT_MAX_MEMORY,
@@ -201,12 +201,13 @@ fn plans_validate_and_on_demand_equals_file() {
     let dir = tempfile::tempdir().unwrap();
     for (i, (contacts, p, rot)) in cases().into_iter().enumerate() {
         let path = dir.path().join(format!("{i}.gmap"));
-        let req = Request { contacts: &contacts, params: p, fingers: 3, shape: None };
+        let object = Object::Plane(contacts.clone());
+        let req = Request { object: &object, physics: Physics::Plane(p), fingers: 3, shape: None, origin: None };
         generate(&req, &Reference, &Output::new(&path, &[], false).unwrap(), &|_| {}, &AtomicBool::new(false)).unwrap();
         let file = MapFile::open(&path, true).unwrap();
         let maps = FileMaps::new(&file);
         // The file's stored o and L give the same kinematics as the contacts' own frame.
-        let kin = Kinematics::of_map(file.meta());
+        let kin = Kinematics::of_map(file.meta()).unwrap();
         let own = Kinematics::new(&contacts, p.radius);
         assert_eq!((kin.origin, kin.l, &kin.q), (own.origin, own.l, &own.q), "case {i}");
         let from_file = plan(&kin, &maps, &request(rot, true)).unwrap();
@@ -378,11 +379,12 @@ fn validate_recomputes_every_claim_and_never_panics() {
     let dir = tempfile::tempdir().unwrap();
     let (contacts, p) = part_problem();
     let path = dir.path().join("part.gmap");
-    let req = Request { contacts: &contacts, params: p, fingers: 3, shape: None };
+    let object = Object::Plane(contacts.clone());
+    let req = Request { object: &object, physics: Physics::Plane(p), fingers: 3, shape: None, origin: None };
     generate(&req, &Reference, &Output::new(&path, &[], false).unwrap(), &|_| {}, &AtomicBool::new(false)).unwrap();
     let file = MapFile::open(&path, true).unwrap();
     let maps = FileMaps::new(&file);
-    let kin = Kinematics::new(&file.meta().contacts.to_set(), p.radius);
+    let kin = Kinematics::new(&file.meta().planar("test").unwrap().contacts.to_set(), p.radius);
     let good = plan(&kin, &maps, &request(400.0, true)).unwrap();
     assert!(validate(&good, &kin, &maps).is_empty());
     let roll = good.steps.iter().position(|s| s.action == Action::Roll).unwrap();

@@ -4,7 +4,7 @@ use crate::common::{all_maps, random_params, random_part};
 use gaitmap::backend::Reference;
 use gaitmap::generate::{generate, Request};
 use gaitmap::index::MapId;
-use gaitmap::model::Problem;
+use gaitmap::model::{Object, Physics, Problem};
 use gaitmap::store::{npy, MapFile, Output};
 use gaitmap::Error;
 use std::path::{Path, PathBuf};
@@ -16,7 +16,8 @@ fn small_file(dir: &Path) -> (PathBuf, gaitmap::model::ContactSet, gaitmap::mode
     let mut params = random_params(&mut rng, true, true);
     params.radius = 4.0;
     let path = dir.join("m.gmap");
-    let req = Request { contacts: &contacts, params, fingers: 3, shape: None };
+    let object = Object::Plane(contacts.clone());
+    let req = Request { object: &object, physics: Physics::Plane(params), fingers: 3, shape: None, origin: None };
     generate(&req, &Reference, &Output::new(&path, &[], false).unwrap(), &|_| {}, &AtomicBool::new(false)).unwrap();
     (path, contacts, params)
 }
@@ -30,11 +31,12 @@ fn round_trip_is_exact_and_deterministic() {
     for (id, words) in &maps {
         assert_eq!(file.map(*id).unwrap().words, &words[..], "{id}");
     }
-    assert_eq!(file.meta().contacts.to_set(), contacts);
-    assert_eq!(file.meta().params, params);
+    assert_eq!(file.meta().planar("test").unwrap().contacts.to_set(), contacts);
+    assert_eq!(file.meta().params, Physics::Plane(params));
     // Same input ⇒ byte-identical file.
     let again = dir.path().join("again.gmap");
-    let req = Request { contacts: &contacts, params, fingers: 3, shape: None };
+    let object = Object::Plane(contacts.clone());
+    let req = Request { object: &object, physics: Physics::Plane(params), fingers: 3, shape: None, origin: None };
     generate(&req, &Reference, &Output::new(&again, &[], false).unwrap(), &|_| {}, &AtomicBool::new(false)).unwrap();
     assert_eq!(std::fs::read(&path).unwrap(), std::fs::read(&again).unwrap());
     // No temporary files are left behind.

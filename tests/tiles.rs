@@ -13,7 +13,7 @@ fn tiled_fill_equals_whole_fill() {
     params.radius = 4.0;
     let problem = Problem::new(&contacts, params);
     let whole = all_maps(&problem, 3);
-    let filler = Reference.prepare(&problem).unwrap();
+    let filler = Reference.prepare((&problem).into()).unwrap();
     for id in MapId::all_for(3) {
         let total = id.word_count(37).unwrap();
         for tile in [1u64, 3, 7, 64] {

@@ -14,7 +14,7 @@ pub use reference::Reference;
 pub use walk::{walk_equilibrium, walk_regrasp};
 
 use crate::index::{ones, Binomials, MapId, MAX_K};
-use crate::model::{decide, Problem};
+use crate::model::{decide, ModelRef, Problem};
 use crate::{Error, Result};
 
 /// A way of computing maps. [`Backend::prepare`] does the per-problem work once (tables,
@@ -27,8 +27,8 @@ pub trait Backend: Sync {
     /// responsive progress bar and bounded memory).
     fn tile_words(&self) -> u64;
 
-    /// Per-problem setup.
-    fn prepare<'a>(&self, problem: &'a Problem) -> Result<Box<dyn Filler + 'a>>;
+    /// Per-problem setup, for a planar part or a solid (`Problem` converts with `.into()`).
+    fn prepare<'a>(&self, model: ModelRef<'a>) -> Result<Box<dyn Filler + 'a>>;
 }
 
 /// Fills tiles of the maps of one prepared problem.
@@ -79,7 +79,7 @@ const MAX_COMPAT_BYTES: u64 = 4 << 30;
 
 /// M_1 for the fast backends: N bits, where the reference is as fast as anything.
 pub(crate) fn fill_singles(problem: &Problem, first_word: u64, out: &mut [u32]) -> Result<()> {
-    Reference.prepare(problem)?.fill(MapId::m(1), first_word, out)
+    Reference.prepare(problem.into())?.fill(MapId::m(1), first_word, out)
 }
 
 /// Decide every bit flagged in `unsure` (words from bit `first_bit` of map `id`) with the
@@ -108,6 +108,15 @@ pub(crate) fn resolve_unsure(
         }
     }
     count
+}
+
+/// [`select`] for `object`: `auto` takes the reference for a solid, the one backend with a
+/// path for solids so far.
+pub fn select_for(name: &str, adapter: Option<&str>, object: &crate::model::Object) -> Result<Box<dyn Backend>> {
+    match (name, object) {
+        ("auto", crate::model::Object::Space(_)) if adapter.is_none() => Ok(Box::new(Reference)),
+        _ => select(name, adapter),
+    }
 }
 
 /// The backends this build can offer, by `--backend` name.

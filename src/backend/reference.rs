@@ -1,9 +1,10 @@
-//! The reference backend: every tuple decided by [`crate::model::decide`] in f64. Tiles are
+//! The reference backend: every tuple decided by the model's definitions in f64 (planar:
+//! [`crate::model::decide`]; solids: [`crate::model::solid`]). Tiles are
 //! split across threads, but each tuple is the plain definition.
 
 use super::{walk_equilibrium, walk_regrasp, Backend, Filler};
 use crate::index::{Binomials, MapId, MapKind};
-use crate::model::{decide, Problem};
+use crate::model::ModelRef;
 use crate::Result;
 use rayon::prelude::*;
 
@@ -22,20 +23,20 @@ impl Backend for Reference {
         1 << 12
     }
 
-    fn prepare<'a>(&self, problem: &'a Problem) -> Result<Box<dyn Filler + 'a>> {
-        Ok(Box::new(ReferenceFiller { problem, binomials: Binomials::new(problem.n()) }))
+    fn prepare<'a>(&self, model: ModelRef<'a>) -> Result<Box<dyn Filler + 'a>> {
+        Ok(Box::new(ReferenceFiller { model, binomials: Binomials::new(model.n()) }))
     }
 }
 
 struct ReferenceFiller<'a> {
-    problem: &'a Problem,
+    model: ModelRef<'a>,
     binomials: Binomials,
 }
 
 impl Filler for ReferenceFiller<'_> {
     fn fill(&self, id: MapId, first_word: u64, out: &mut [u32]) -> Result<()> {
-        let (problem, binomials) = (self.problem, &self.binomials);
-        let n = problem.n();
+        let (model, binomials) = (self.model, &self.binomials);
+        let n = model.n();
         let bit_count = id.bit_count(n).expect("map size checked before generation");
         out.par_chunks_mut(CHUNK_WORDS).enumerate().for_each(|(c, words)| {
             let start = (first_word + (c * CHUNK_WORDS) as u64) * 32;
@@ -43,12 +44,12 @@ impl Filler for ReferenceFiller<'_> {
             let mut set = |bit: u64| words[((bit - start) / 32) as usize] |= 1 << (bit % 32);
             match id.kind {
                 MapKind::Equilibrium => walk_equilibrium(binomials, id.k, start..end, |bit, t| {
-                    if decide::equilibrium(problem, t) {
+                    if model.equilibrium(t) {
                         set(bit)
                     }
                 }),
                 MapKind::Regrasp => walk_regrasp(binomials, id.k, start..end, |bit, rest, rho| {
-                    if decide::regrasp(problem, rest, rho) {
+                    if model.regrasp(rest, rho) {
                         set(bit)
                     }
                 }),

@@ -9,7 +9,7 @@ use super::generate::Input;
 use gaitmap::backend;
 use gaitmap::generate::drive;
 use gaitmap::index::{MapId, TileIter};
-use gaitmap::model::Problem;
+use gaitmap::model::ModelRef;
 use gaitmap::{Error, Result};
 use serde_json::json;
 use std::collections::HashMap;
@@ -62,10 +62,10 @@ struct Run {
 }
 
 pub(crate) fn run(a: Args) -> Result<()> {
-    let (contacts, params, _) = a.input.contacts_and_params()?;
-    let req = gaitmap::generate::Request { contacts: &contacts, params, fingers: a.input.fingers, shape: None };
-    req.validate()?;
-    let n = contacts.len();
+    let (object, _) = a.input.object()?;
+    let req = a.input.request_for(&object, None)?;
+    let model = req.model()?;
+    let n = object.len();
     let maps: Vec<MapId> = match &a.maps {
         Some(list) => list.split(',').map(|m| m.trim().parse()).collect::<Result<_>>()?,
         None => MapId::all_for(req.fingers).into_iter().filter(|m| *m != MapId::m(1)).collect(),
@@ -78,19 +78,18 @@ pub(crate) fn run(a: Args) -> Result<()> {
     }
     let backends: Vec<Box<dyn backend::Backend>> =
         a.backends.split(',').map(|b| backend::select(b.trim(), a.adapter.as_deref())).collect::<Result<_>>()?;
-    let problem = Problem::new(&contacts, params);
     let mut report = serde_json::Map::new();
     let mut text = String::new();
     for id in &maps {
         let runs: Vec<Run> =
-            backends.iter().map(|b| measure(b.as_ref(), &problem, *id, a.seconds)).collect::<Result<_>>()?;
+            backends.iter().map(|b| measure(b.as_ref(), model.view(), *id, a.seconds)).collect::<Result<_>>()?;
         let rows = rows(&runs);
         if !a.json {
             text += &format!(
                 "{id}: {} tuples (N = {n}, µ = {}, f_po = {})\n",
                 id.bit_count(n).expect("validated"),
-                params.mu,
-                params.pull_off
+                req.physics.mu(),
+                req.physics.pull_off()
             );
             text += &table(&runs, &rows);
         }
@@ -98,19 +97,19 @@ pub(crate) fn run(a: Args) -> Result<()> {
     }
     if a.json {
         let out = json!({"n": n, "fingers": req.fingers, "threads": rayon::current_num_threads(),
-            "params": params, "maps": report});
+            "params": req.physics, "maps": report});
         text = format!("{out}\n");
     }
     super::print(&text)
 }
 
 /// Fill tiles of map `id` with `backend` in a spread-out order for at most `seconds`.
-fn measure(backend: &dyn backend::Backend, problem: &Problem, id: MapId, seconds: f64) -> Result<Run> {
-    let n = problem.n();
+fn measure(backend: &dyn backend::Backend, model: ModelRef<'_>, id: MapId, seconds: f64) -> Result<Run> {
+    let n = model.n();
     let (words, bit_count) = (id.word_count(n).expect("validated"), id.bit_count(n).expect("validated"));
     reset_peak_rss();
     let start = Instant::now();
-    let filler = backend.prepare(problem)?;
+    let filler = backend.prepare(model)?;
     let tiles: Vec<_> = TileIter::new(0..words, backend.tile_words()).collect();
     let mut hashes = HashMap::new();
     let mut bits = 0;

@@ -3,8 +3,8 @@
 use super::INTERRUPTED;
 use gaitmap::backend;
 use gaitmap::generate::{generate, total_bits, Request};
-use gaitmap::model::{AdhesionModel, Params};
-use gaitmap::{Error, Result};
+use gaitmap::model::Object;
+use gaitmap::Result;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 
@@ -16,46 +16,22 @@ pub(crate) struct Input {
     /// Number of fingers K: maps M_1..M_K and D_2..D_K.
     #[arg(long)]
     pub(crate) fingers: usize,
-    /// Friction coefficient µ.
-    #[arg(long, allow_negative_numbers = true)]
-    mu: f64,
-    /// Pull-off (adhesion) force f_po.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-    adhesion: f64,
-    /// Pull-off balance of D_k: exact (default) or eq7.
-    #[arg(long, default_value = "exact")]
-    adhesion_model: String,
-    /// External wrench FX,FY,TZ at the area centroid.
-    #[arg(long, default_value = "0,0,0", allow_hyphen_values = true)]
-    wext: String,
-    /// Finger radius r.
-    #[arg(long, allow_negative_numbers = true)]
-    radius: f64,
+    #[command(flatten)]
+    physics: super::source::PhysicsArgs,
 }
 
 impl Input {
-    /// Load or sample the contacts and validate everything into a request.
-    pub(crate) fn contacts_and_params(&self) -> Result<(gaitmap::model::ContactSet, Params, Option<String>)> {
-        let wext: Vec<f64> = self
-            .wext
-            .split(',')
-            .map(|v| {
-                v.trim()
-                    .parse::<f64>()
-                    .map_err(|_| Error::param("--wext", format!("'{v}' is not a number (expected FX,FY,TZ)")))
-            })
-            .collect::<Result<_>>()?;
-        let wext: [f64; 3] = wext.try_into().map_err(|_| Error::param("--wext", "expected three values FX,FY,TZ"))?;
-        let params = Params {
-            mu: self.mu,
-            pull_off: self.adhesion,
-            adhesion_model: self.adhesion_model.parse::<AdhesionModel>()?,
-            wext,
-            radius: self.radius,
-        };
-        params.validate()?;
-        let (contacts, shape) = self.source.load(self.radius, Some(self.fingers))?;
-        Ok((contacts, params, shape))
+    /// The contacts with the shape spec they were sampled from.
+    pub(crate) fn object(&self) -> Result<(Object, Option<String>)> {
+        self.source.load(self.physics.radius, Some(self.fingers))
+    }
+
+    /// The request for `object`, checked as a whole.
+    pub(crate) fn request_for<'a>(&self, object: &'a Object, shape: Option<String>) -> Result<Request<'a>> {
+        let (physics, origin) = self.physics.physics(object)?;
+        let req = Request { object, physics, fingers: self.fingers, shape, origin };
+        req.validate()?;
+        Ok(req)
     }
 
     /// The files this input reads.
@@ -81,11 +57,10 @@ pub(crate) struct Args {
 
 pub(crate) fn run(a: Args) -> Result<()> {
     let output = super::output(&a.output, &a.input.inputs())?;
-    let (contacts, params, shape) = a.input.contacts_and_params()?;
-    let req = Request { contacts: &contacts, params, fingers: a.input.fingers, shape };
-    req.validate()?;
-    let backend = backend::select(&a.backend, a.adapter.as_deref())?;
-    let bar = ProgressBar::new(total_bits(contacts.len(), req.fingers));
+    let (object, shape) = a.input.object()?;
+    let req = a.input.request_for(&object, shape)?;
+    let backend = backend::select_for(&a.backend, a.adapter.as_deref(), &object)?;
+    let bar = ProgressBar::new(total_bits(object.len(), req.fingers));
     bar.set_style(
         ProgressStyle::with_template(
             "{spinner} {msg} [{bar:40}] {percent}% {human_pos}/{human_len} tuples, {per_sec}, eta {eta}",

@@ -1,6 +1,7 @@
 //! `gaitmap stats`, `list` and `export`: reading map files.
 
 use gaitmap::index::MapId;
+use gaitmap::model::Physics;
 use gaitmap::store::{npy, MapFile};
 use gaitmap::{Error, Result};
 use std::io::Write;
@@ -30,16 +31,22 @@ pub(crate) fn stats(a: StatsArgs) -> Result<()> {
         format!("{out}\n")
     } else {
         let p = &meta.params;
+        let (wext, extra) = match p {
+            Physics::Plane(q) => (format!("{:?}", q.wext), String::new()),
+            Physics::Space(q) => (format!("{:?}", q.wext), format!(", m = {} pyramid edges, solid", q.edges)),
+        };
+        let model = match p {
+            Physics::Plane(q) => q.adhesion_model,
+            Physics::Space(q) => q.adhesion_model,
+        };
         let mut text = format!(
-            "{}: N = {}, K = {} fingers, µ = {}, f_po = {} ({:?}), w_ext = {:?}, r = {}\n",
+            "{}: N = {}, K = {} fingers, µ = {}, f_po = {} ({model:?}), w_ext = {wext}, r = {}{extra}\n",
             a.file.display(),
             meta.n,
             meta.fingers,
-            p.mu,
-            p.pull_off,
-            p.adhesion_model,
-            p.wext,
-            p.radius
+            p.mu(),
+            p.pull_off(),
+            p.radius()
         );
         for e in file.entries() {
             let c = file.map(e.id)?.count();

@@ -115,7 +115,7 @@ pub(crate) fn run(a: Args) -> Result<()> {
         };
         params.validate()?;
         // Loading checks the contacts against the input domain; the parameters need its L.
-        let (contacts, _) = a.source.load(radius, None)?;
+        let (contacts, _) = a.source.load_planar(radius, "the planner")?;
         let problem = Problem::new(&contacts, params);
         domain::check_params(&params, problem.torque_scale)?;
         let fingers = a.fingers.unwrap_or(3);
@@ -131,11 +131,11 @@ pub(crate) fn run(a: Args) -> Result<()> {
             .ok_or_else(|| Error::param("FILE", "give a map file, or --on-demand with a contact set"))?;
         let file = MapFile::open(path, !a.no_verify)?;
         let meta = file.meta();
-        let kin = Kinematics::of_map(meta);
+        let kin = Kinematics::of_map(meta)?;
         let maps = FileMaps::new(&file);
         let fingers = a.fingers.unwrap_or(meta.fingers);
         let plan = searching(&a, |report| plan::plan(&kin, &maps, &request(&a, fingers, report)))?;
-        (plan, meta.contacts.to_set(), kin, String::new())
+        (plan, meta.planar("the planner")?.contacts.to_set(), kin, String::new())
     };
     warn_overshoot(&plan);
     let json = serde_json::to_string_pretty(&plan).expect("serialises");
@@ -342,7 +342,7 @@ pub(crate) fn validate(a: ValidateArgs) -> Result<()> {
     })?;
     let file = MapFile::open(&a.file, !a.no_verify)?;
     let meta = file.meta();
-    let kin = Kinematics::of_map(meta);
+    let kin = Kinematics::of_map(meta)?;
     let maps = FileMaps::new(&file);
     let errs = plan::validate(&plan, &kin, &maps as &dyn MapSource);
     if errs.is_empty() {

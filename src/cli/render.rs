@@ -2,7 +2,7 @@
 
 use gaitmap::index::{MapId, MapKind};
 use gaitmap::render::{pair_map, PairPicture};
-use gaitmap::store::MapFile;
+use gaitmap::store::{Columns, MapFile};
 use gaitmap::{Error, Result};
 use std::path::PathBuf;
 
@@ -49,26 +49,30 @@ pub(crate) fn run(a: Args) -> Result<()> {
     if let Some(flag) = unused {
         return Err(Error::param(flag, format!("does not apply to {id} (M3 takes --fixed, D3 --removed)")));
     }
-    let reachable: Vec<bool> = meta.contacts.reachable.iter().map(|&r| r != 0).collect();
-    let mut pic = PairPicture {
-        title: String::new(),
-        s: &meta.contacts.s,
-        perimeter: meta.contacts.perimeter,
-        reachable: &reachable,
-        marked: None,
+    let reachable = meta.contacts.reachable();
+    // Axes: arc length along a contour; a solid's contacts in sample order.
+    let order: Vec<f64>;
+    let (s, perimeter) = match &meta.contacts {
+        Columns::Plane(c) => (&c.s, c.perimeter),
+        Columns::Space(_) => {
+            order = (0..n).map(|i| i as f64).collect();
+            (&order, n as f64)
+        }
     };
+    let (mu, f_po) = (meta.params.mu(), meta.params.pull_off());
+    let mut pic = PairPicture { title: String::new(), s, perimeter, reachable: &reachable, marked: None };
     let sorted = |mut v: Vec<u32>| {
         v.sort_unstable();
         v
     };
     let img = match (id.kind, id.k) {
         (MapKind::Equilibrium, 2) => {
-            pic.title = format!("M2, N = {n}, mu = {}, f_po = {}", meta.params.mu, meta.params.pull_off);
+            pic.title = format!("M2, N = {n}, mu = {mu}, f_po = {f_po}");
             pair_map(&pic, |i, j| view.contains(&sorted(vec![i as u32, j as u32])) == Some(true))
         }
         (MapKind::Equilibrium, 3) => {
             let f = check("--fixed", a.fixed)?;
-            pic.title = format!("M3 with finger 3 at {f}, N = {n}, mu = {}", meta.params.mu);
+            pic.title = format!("M3 with finger 3 at {f}, N = {n}, mu = {mu}");
             pic.marked = Some(f);
             pair_map(&pic, |i, j| {
                 i != f && j != f && view.contains(&sorted(vec![i as u32, j as u32, f as u32])) == Some(true)
@@ -76,7 +80,7 @@ pub(crate) fn run(a: Args) -> Result<()> {
         }
         (MapKind::Regrasp, 3) => {
             let rho = check("--removed", a.removed)?;
-            pic.title = format!("D3 removing {rho}, N = {n}, mu = {}, f_po = {}", meta.params.mu, meta.params.pull_off);
+            pic.title = format!("D3 removing {rho}, N = {n}, mu = {mu}, f_po = {f_po}");
             pic.marked = Some(rho);
             pair_map(&pic, |i, j| view.contains_regrasp(&sorted(vec![i as u32, j as u32]), rho as u32) == Some(true))
         }

@@ -1,11 +1,12 @@
 //! `gaitmap sample`.
 
-use gaitmap::model::{contacts_csv, shape::Shape};
+use gaitmap::model::{contacts_csv, shape::Shape, Object};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub(crate) struct Args {
-    /// circle:R, ellipse:A,B, superellipse:A,B,P, fourier:R,a1,b1,..., or a .csv/.svg polygon.
+    /// Planar: circle:R, ellipse:A,B, superellipse:A,B,P, fourier:R,a1,b1,..., or a .csv/.svg
+    /// polygon. Solid: sphere:R, ellipsoid:A,B,C.
     #[arg(long)]
     shape: String,
     /// Number of contacts N.
@@ -22,17 +23,24 @@ pub(crate) struct Args {
 pub(crate) fn run(a: Args) -> gaitmap::Result<()> {
     let inputs: Vec<&std::path::Path> = Shape::file_of(&a.shape).map(|(p, _)| p).into_iter().collect();
     let output = super::output(&a.output, &inputs)?;
-    let set = Shape::parse(&a.shape)?.sample(a.samples, a.radius)?;
+    let object = super::source::sample(&a.shape, a.samples, a.radius)?;
     let mut buf = Vec::new();
-    contacts_csv::write(&set, &mut buf).expect("writing to memory");
+    let what = match &object {
+        Object::Plane(set) => {
+            contacts_csv::write(set, &mut buf).expect("writing to memory");
+            format!("perimeter {:.6}", set.perimeter)
+        }
+        Object::Space(set) => {
+            contacts_csv::write_solid(set, &mut buf).expect("writing to memory");
+            "on a solid".to_string()
+        }
+    };
     super::write(&output, &buf)?;
-    let unreachable = set.contacts.iter().filter(|c| !c.reachable).count();
     eprintln!(
-        "{}: {} contacts, perimeter {:.6}, {} unreachable by a finger of radius {}",
+        "{}: {} contacts, {what}, {} unreachable by a finger of radius {}",
         a.output.display(),
-        set.len(),
-        set.perimeter,
-        unreachable,
+        object.len(),
+        object.unreachable(),
         a.radius
     );
     Ok(())

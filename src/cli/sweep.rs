@@ -2,9 +2,9 @@
 //! and a plot. Maps are counted tile by tile in memory; nothing is written but the results.
 
 use gaitmap::backend;
-use gaitmap::generate::{drive, popcount};
+use gaitmap::generate::{drive, popcount, Request};
 use gaitmap::index::{MapId, TileIter};
-use gaitmap::model::{domain, AdhesionModel, Params, Problem};
+use gaitmap::model::AdhesionModel;
 use gaitmap::store::Output;
 use gaitmap::{Error, Result};
 use std::ops::ControlFlow;
@@ -29,6 +29,8 @@ pub(crate) struct Args {
     /// exact or eq7.
     #[arg(long, default_value = "exact")]
     adhesion_model: String,
+    #[command(flatten)]
+    solid: super::source::SolidArgs,
     /// auto, gpu, cpu or reference.
     #[arg(long, default_value = "auto")]
     backend: String,
@@ -78,47 +80,45 @@ pub(crate) fn run(a: Args) -> Result<()> {
     if let Some(plot) = &plot {
         Output::check_distinct(&[&output, plot])?;
     }
-    let (contacts, _) = a.source.load(a.radius, Some(a.fingers))?;
-    // Every value is checked before any map is computed (loading checked the contacts).
-    gaitmap::generate::check_size(contacts.len(), a.fingers)?;
-    let (_, l) = contacts.frame();
-    for (&mu, &fpo) in mus.iter().flat_map(|m| fpos.iter().map(move |f| (m, f))) {
-        let params = Params { mu, pull_off: fpo, adhesion_model: model, wext: [0.0; 3], radius: a.radius };
-        params.validate()?;
-        domain::check_params(&params, l)?;
+    let (object, _) = a.source.load(a.radius, Some(a.fingers))?;
+    let model_at = |mu: f64, fpo: f64| {
+        let (physics, origin) = super::source::physics(&object, mu, fpo, model, None, a.radius, &a.solid)?;
+        Request { object: &object, physics, fingers: a.fingers, shape: None, origin }.model()
+    };
+    let values: Vec<(f64, f64)> = mus.iter().flat_map(|&mu| fpos.iter().map(move |&fpo| (mu, fpo))).collect();
+    // Every value is checked before any map is computed.
+    for &(mu, fpo) in &values {
+        model_at(mu, fpo)?;
     }
     let (swept, xs) = if mus.len() > 1 { ("mu", mus.clone()) } else { ("adhesion", fpos.clone()) };
-    let backend = backend::select(&a.backend, None)?;
+    let backend = backend::select_for(&a.backend, None, &object)?;
     let maps = MapId::all_for(a.fingers);
     let mut csv = format!("mu,adhesion,{}\n", maps.iter().map(|m| m.to_string()).collect::<Vec<_>>().join(","));
     let mut rows = Vec::new();
-    for &mu in &mus {
-        for &fpo in &fpos {
-            let params = Params { mu, pull_off: fpo, adhesion_model: model, wext: [0.0; 3], radius: a.radius };
-            let problem = Problem::new(&contacts, params);
-            let filler = backend.prepare(&problem)?;
-            let mut counts = Vec::new();
-            for id in &maps {
-                let mut c = 0u64;
-                let tiles = TileIter::new(0..id.word_count(contacts.len()).expect("validated"), backend.tile_words());
-                drive(filler.as_ref(), *id, tiles, &super::INTERRUPTED, |_, buf| {
-                    c += popcount(buf);
-                    Ok(ControlFlow::Continue(()))
-                })?;
-                counts.push(c);
-            }
-            csv += &format!("{mu},{fpo},{}\n", counts.iter().map(u64::to_string).collect::<Vec<_>>().join(","));
-            eprintln!(
-                "µ = {mu}, f_po = {fpo}: {}",
-                maps.iter().zip(&counts).map(|(m, c)| format!("|{m}| = {c}")).collect::<Vec<_>>().join(", ")
-            );
-            rows.push(counts);
+    for &(mu, fpo) in &values {
+        let model = model_at(mu, fpo)?;
+        let filler = backend.prepare(model.view())?;
+        let mut counts = Vec::new();
+        for id in &maps {
+            let mut c = 0u64;
+            let tiles = TileIter::new(0..id.word_count(object.len()).expect("validated"), backend.tile_words());
+            drive(filler.as_ref(), *id, tiles, &super::INTERRUPTED, |_, buf| {
+                c += popcount(buf);
+                Ok(ControlFlow::Continue(()))
+            })?;
+            counts.push(c);
         }
+        csv += &format!("{mu},{fpo},{}\n", counts.iter().map(u64::to_string).collect::<Vec<_>>().join(","));
+        eprintln!(
+            "µ = {mu}, f_po = {fpo}: {}",
+            maps.iter().zip(&counts).map(|(m, c)| format!("|{m}| = {c}")).collect::<Vec<_>>().join(", ")
+        );
+        rows.push(counts);
     }
     super::write(&output, csv.as_bytes())?;
     if let Some(plot) = &plot {
         let series = plot_series(&maps, &rows, mus.len(), &fpos);
-        let title = format!("counts vs {swept} (N = {}, r = {})", contacts.len(), a.radius);
+        let title = format!("counts vs {swept} (N = {}, r = {})", object.len(), a.radius);
         let img = gaitmap::render::line_plot(&title, swept, &xs, &series);
         let mut png = Vec::new();
         img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)

@@ -1,93 +1,154 @@
-//! The contact-set CSV of SPEC §1: `s,x,y,nx,ny[,reachable]` with a header, `#` comments.
-//! `gaitmap sample` also writes an extra `kappa` (curvature) column, which readers may omit.
+//! The contact-set CSVs, with a header and `#` comments:
+//! - planar (SPEC §1): `s,x,y,nx,ny[,reachable]`; `gaitmap sample` also writes an extra
+//!   `kappa` (curvature) column, which readers may omit;
+//! - solid (SPEC §5): `x,y,z,nx,ny,nz[,reachable]`, told apart by its `z` column.
 //!
 //! Decision (docs/MODEL.md): a normal whose length differs from 1 by more than 1e-6 is
 //! rejected, not silently normalised — it almost always means swapped or wrong columns.
 
-use super::{domain, textfile, Contact, ContactSet, Vec2};
+use super::solid::{SolidContact, SolidSet, Vec3};
+use super::{domain, textfile, Contact, ContactSet, Object, Vec2};
 use crate::{Error, Result};
 use std::io::Write;
 use std::path::Path;
 
-const REQUIRED: [&str; 5] = ["s", "x", "y", "nx", "ny"];
+const PLANAR: [&str; 5] = ["s", "x", "y", "nx", "ny"];
+const SOLID: [&str; 6] = ["x", "y", "z", "nx", "ny", "nz"];
+const PLANAR_HEADER: &str = "s,x,y,nx,ny[,reachable]";
+const SOLID_HEADER: &str = "x,y,z,nx,ny,nz[,reachable]";
 const NORMAL_TOL: f64 = 1e-6;
 /// Largest contact-set file read (about 20 million rows).
 pub const MAX_BYTES: u64 = 2 << 30;
 
-/// Read and validate a contact set.
+/// Read and validate a planar contact set.
 pub fn read(path: &Path) -> Result<ContactSet> {
     parse(&textfile::read(path, MAX_BYTES, textfile::MAX_LINE)?, path)
 }
 
-/// Parse contact-set CSV text; `path` is only used in messages.
-pub fn parse(text: &str, path: &Path) -> Result<ContactSet> {
-    let at = |line: usize, msg: String| Error::Parse { path: path.to_path_buf(), line, msg };
-    let mut lines = text.lines().enumerate().filter(|(_, l)| {
-        let t = l.trim();
-        !t.is_empty() && !t.starts_with('#')
-    });
-    let (hline, header) = lines.next().ok_or_else(|| Error::Input {
-        path: path.to_path_buf(),
-        msg: "empty file: expected a header s,x,y,nx,ny[,reachable]".into(),
-    })?;
-    let names: Vec<String> = header.split(',').map(|h| h.trim().to_ascii_lowercase()).collect();
-    let col = |name: &str| names.iter().position(|n| n == name);
-    let mut idx = [0usize; 5];
-    for (slot, name) in idx.iter_mut().zip(REQUIRED) {
-        *slot = col(name).ok_or_else(|| {
-            at(
-                hline + 1,
-                format!("header lacks column '{name}' (expected s,x,y,nx,ny[,reachable], found '{}')", header.trim()),
-            )
-        })?;
+/// Read and validate a contact set of either dimension, told apart by the header.
+pub fn read_any(path: &Path) -> Result<Object> {
+    let text = textfile::read(path, MAX_BYTES, textfile::MAX_LINE)?;
+    if Table::new(&text, path, PLANAR_HEADER)?.col("z").is_some() {
+        Ok(Object::Space(parse_solid(&text, path)?))
+    } else {
+        Ok(Object::Plane(parse(&text, path)?))
     }
-    let reach_col = col("reachable");
-    let kappa_col = col("kappa");
+}
+
+/// The header and data rows of a contact-set CSV.
+struct Table<'t> {
+    path: &'t Path,
+    hline: usize,
+    header: &'t str,
+    names: Vec<String>,
+    rows: Vec<(usize, &'t str)>,
+}
+
+impl<'t> Table<'t> {
+    fn new(text: &'t str, path: &'t Path, expected: &str) -> Result<Table<'t>> {
+        let mut lines = text.lines().enumerate().filter(|(_, l)| {
+            let t = l.trim();
+            !t.is_empty() && !t.starts_with('#')
+        });
+        let (hline, header) = lines.next().ok_or_else(|| Error::Input {
+            path: path.to_path_buf(),
+            msg: format!("empty file: expected a header {expected}"),
+        })?;
+        let names = header.split(',').map(|h| h.trim().to_ascii_lowercase()).collect();
+        Ok(Table { path, hline: hline + 1, header, names, rows: lines.map(|(i, l)| (i + 1, l)).collect() })
+    }
+
+    fn at(&self, line: usize, msg: String) -> Error {
+        Error::Parse { path: self.path.to_path_buf(), line, msg }
+    }
+
+    fn col(&self, name: &str) -> Option<usize> {
+        self.names.iter().position(|n| n == name)
+    }
+
+    /// Positions of the required columns.
+    fn required<const C: usize>(&self, names: [&str; C], expected: &str) -> Result<[usize; C]> {
+        let mut idx = [0; C];
+        for (slot, name) in idx.iter_mut().zip(names) {
+            *slot = self.col(name).ok_or_else(|| {
+                self.at(
+                    self.hline,
+                    format!("header lacks column '{name}' (expected {expected}, found '{}')", self.header.trim()),
+                )
+            })?;
+        }
+        Ok(idx)
+    }
+
+    /// The fields of row `line`, as many as the header's.
+    fn fields<'r>(&self, line: usize, row: &'r str) -> Result<Vec<&'r str>> {
+        let fields: Vec<&str> = row.split(',').map(str::trim).collect();
+        if fields.len() != self.names.len() {
+            let msg = format!("expected {} columns like the header, found {}", self.names.len(), fields.len());
+            return Err(self.at(line, msg));
+        }
+        Ok(fields)
+    }
+
+    /// A finite number in column `c`.
+    fn number(&self, line: usize, fields: &[&str], c: usize) -> Result<f64> {
+        let (f, name) = (fields[c], &self.names[c]);
+        let v: f64 = f.parse().map_err(|_| self.at(line, format!("column '{name}': '{f}' is not a number")))?;
+        if !v.is_finite() {
+            return Err(self.at(line, format!("column '{name}': '{f}' is not finite")));
+        }
+        Ok(v)
+    }
+
+    /// The optional `reachable` column (true when absent).
+    fn reachable(&self, line: usize, fields: &[&str]) -> Result<bool> {
+        match self.col("reachable").map(|c| fields[c]) {
+            None | Some("1" | "true") => Ok(true),
+            Some("0" | "false") => Ok(false),
+            Some(f) => Err(self.at(line, format!("column 'reachable': '{f}' (expected 0 or 1)"))),
+        }
+    }
+
+    /// The unit normal of a row, or why its length is not 1.
+    fn unit<const D: usize>(&self, line: usize, normal: [f64; D]) -> Result<f64> {
+        let len = normal.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if (len - 1.0).abs() > NORMAL_TOL {
+            let shown: Vec<String> = normal.iter().map(|&v| domain::show(v)).collect();
+            let msg = format!(
+                "normal ({}) has length {}, not 1 (give the outward unit normal)",
+                shown.join(", "),
+                domain::show(len)
+            );
+            return Err(self.at(line, msg));
+        }
+        Ok(len)
+    }
+
+    fn too_many(&self, line: usize, count: usize) -> Result<()> {
+        if count == domain::MAX_CONTACTS {
+            return Err(self.at(line, format!("more than {} contacts", domain::MAX_CONTACTS)));
+        }
+        Ok(())
+    }
+}
+
+/// Parse planar contact-set CSV text; `path` is only used in messages.
+pub fn parse(text: &str, path: &Path) -> Result<ContactSet> {
+    let table = Table::new(text, path, PLANAR_HEADER)?;
+    let idx = table.required(PLANAR, PLANAR_HEADER)?;
+    let kappa_col = table.col("kappa");
     let mut contacts: Vec<Contact> = Vec::new();
     let mut seen = std::collections::HashMap::new();
-    for (i, line) in lines {
-        let lineno = i + 1;
-        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-        if fields.len() != names.len() {
-            return Err(at(
-                lineno,
-                format!("expected {} columns like the header, found {}", names.len(), fields.len()),
-            ));
-        }
-        let num = |c: usize| -> Result<f64> {
-            let f = fields[c];
-            let v: f64 = f.parse().map_err(|_| at(lineno, format!("column '{}': '{f}' is not a number", names[c])))?;
-            if !v.is_finite() {
-                return Err(at(lineno, format!("column '{}': '{f}' is not finite", names[c])));
-            }
-            Ok(v)
-        };
-        let [s, x, y, nx, ny] = idx.map(num);
+    for &(lineno, line) in &table.rows {
+        let fields = table.fields(lineno, line)?;
+        let [s, x, y, nx, ny] = idx.map(|c| table.number(lineno, &fields, c));
         let (s, x, y, nx, ny) = (s?, x?, y?, nx?, ny?);
-        let len = (nx * nx + ny * ny).sqrt();
-        if (len - 1.0).abs() > NORMAL_TOL {
-            return Err(at(
-                lineno,
-                format!(
-                    "normal ({}, {}) has length {}, not 1 (give the outward unit normal)",
-                    domain::show(nx),
-                    domain::show(ny),
-                    domain::show(len)
-                ),
-            ));
-        }
-        let reachable = match reach_col {
-            None => true,
-            Some(c) => match fields[c] {
-                "1" | "true" => true,
-                "0" | "false" => false,
-                f => return Err(at(lineno, format!("column 'reachable': '{f}' (expected 0 or 1)"))),
-            },
-        };
-        let curvature = kappa_col.map_or(Ok(f64::NAN), num)?;
+        let len = table.unit(lineno, [nx, ny])?;
+        let reachable = table.reachable(lineno, &fields)?;
+        let curvature = kappa_col.map_or(Ok(f64::NAN), |c| table.number(lineno, &fields, c))?;
         if let Some(prev) = contacts.last() {
             if s <= prev.s {
-                return Err(at(
+                return Err(table.at(
                     lineno,
                     format!(
                         "s = {} does not increase over the previous row's s = {} (rows must be in arc-length order)",
@@ -97,14 +158,12 @@ pub fn parse(text: &str, path: &Path) -> Result<ContactSet> {
                 ));
             }
         }
-        let p = Vec2::new(x, y);
         if let Some(j) = seen.insert((x.to_bits(), y.to_bits()), contacts.len()) {
-            return Err(at(lineno, format!("point ({}, {}) repeats contact {j}", domain::show(x), domain::show(y))));
+            let msg = format!("point ({}, {}) repeats contact {j}", domain::show(x), domain::show(y));
+            return Err(table.at(lineno, msg));
         }
-        if contacts.len() == domain::MAX_CONTACTS {
-            return Err(at(lineno, format!("more than {} contacts", domain::MAX_CONTACTS)));
-        }
-        contacts.push(Contact { s, p, normal: Vec2::new(nx, ny) / len, curvature, reachable });
+        table.too_many(lineno, contacts.len())?;
+        contacts.push(Contact { s, p: Vec2::new(x, y), normal: Vec2::new(nx, ny) / len, curvature, reachable });
     }
     let input = |msg: String| Error::Input { path: path.to_path_buf(), msg };
     let (Some(first), Some(last)) = (contacts.first(), contacts.last()) else {
@@ -119,11 +178,45 @@ pub fn parse(text: &str, path: &Path) -> Result<ContactSet> {
     Ok(set)
 }
 
-/// Write a contact set (with the `kappa` column) to `w`.
+/// Parse solid contact-set CSV text (torque reference: the mean of the positions, unless the
+/// caller gives one); `path` is only used in messages.
+pub fn parse_solid(text: &str, path: &Path) -> Result<SolidSet> {
+    let table = Table::new(text, path, SOLID_HEADER)?;
+    let idx = table.required(SOLID, SOLID_HEADER)?;
+    let mut contacts: Vec<SolidContact> = Vec::new();
+    let mut seen = std::collections::HashMap::new();
+    for &(lineno, line) in &table.rows {
+        let fields = table.fields(lineno, line)?;
+        let [x, y, z, nx, ny, nz] = idx.map(|c| table.number(lineno, &fields, c));
+        let (p, normal) = (Vec3::new(x?, y?, z?), Vec3::new(nx?, ny?, nz?));
+        let len = table.unit(lineno, normal.into())?;
+        if let Some(j) = seen.insert(p.map(f64::to_bits), contacts.len()) {
+            let shown: Vec<String> = p.iter().map(|&v| domain::show(v)).collect();
+            return Err(table.at(lineno, format!("point ({}) repeats contact {j}", shown.join(", "))));
+        }
+        table.too_many(lineno, contacts.len())?;
+        contacts.push(SolidContact { p, normal: normal / len, reachable: table.reachable(lineno, &fields)? });
+    }
+    let set = SolidSet { contacts, centroid: None };
+    set.frame(None).map_err(|msg| Error::Input { path: path.to_path_buf(), msg })?;
+    Ok(set)
+}
+
+/// Write a planar contact set (with the `kappa` column) to `w`.
 pub fn write(set: &ContactSet, mut w: impl Write) -> std::io::Result<()> {
     writeln!(w, "s,x,y,nx,ny,reachable,kappa")?;
     for c in &set.contacts {
         writeln!(w, "{},{},{},{},{},{},{}", c.s, c.p.x, c.p.y, c.normal.x, c.normal.y, c.reachable as u8, c.curvature)?;
+    }
+    Ok(())
+}
+
+/// Write a solid contact set to `w`.
+pub fn write_solid(set: &SolidSet, mut w: impl Write) -> std::io::Result<()> {
+    writeln!(w, "x,y,z,nx,ny,nz,reachable")?;
+    for c in &set.contacts {
+        let (p, n) = (c.p, c.normal);
+        writeln!(w, "{},{},{},{},{},{},{}", p.x, p.y, p.z, n.x, n.y, n.z, c.reachable as u8)?;
     }
     Ok(())
 }

@@ -133,16 +133,25 @@ pub fn check_radius(r: f64, l: f64) -> crate::Result<()> {
 
 /// Check parameters against a contact set of extent `l`.
 pub fn check_params(params: &Params, l: f64) -> crate::Result<()> {
-    let param = crate::Error::param;
-    check_radius(params.radius, l)?;
     let [fx, fy, tz] = params.wext;
-    let forces = [
-        ("--adhesion", "", params.pull_off),
-        ("--wext", "", fx),
-        ("--wext", "", fy),
-        ("--wext", " (torque / L)", tz / l),
-    ];
-    for (name, what, v) in forces {
+    check_physics(params.mu, params.pull_off, params.radius, &[fx, fy], &[tz], l)
+}
+
+/// Check µ, f_po, r and the force and torque components of w_ext (torques are divided by L,
+/// as in the wrench) against a part of extent `l`: the checks of both dimensions.
+pub fn check_physics(
+    mu: f64,
+    pull_off: f64,
+    radius: f64,
+    forces: &[f64],
+    torques: &[f64],
+    l: f64,
+) -> crate::Result<()> {
+    let param = crate::Error::param;
+    check_radius(radius, l)?;
+    let wext =
+        forces.iter().map(|&f| ("--wext", "", f)).chain(torques.iter().map(|&t| ("--wext", " (torque / L)", t / l)));
+    for (name, what, v) in std::iter::once(("--adhesion", "", pull_off)).chain(wext) {
         if v != 0.0 && !(v.abs() >= FORCE.0 && v.abs() <= FORCE.1) {
             return Err(param(
                 name,
@@ -155,8 +164,8 @@ pub fn check_params(params: &Params, l: f64) -> crate::Result<()> {
             ));
         }
     }
-    if params.mu > MAX_MU {
-        let msg = format!("{} (at most {}; the cone is a half-plane long before)", show(params.mu), show(MAX_MU));
+    if mu > MAX_MU {
+        let msg = format!("{} (at most {}; the cone is a half-plane long before)", show(mu), show(MAX_MU));
         return Err(param("--mu", msg));
     }
     Ok(())

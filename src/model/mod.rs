@@ -1,5 +1,6 @@
-//! The planar model of SPEC §1: contacts on a contour, friction cones with adhesion, grasp
-//! wrenches, and the definitions of the equilibrium maps M_k and re-grasping maps D_k.
+//! The model of SPEC §1 and §5: contacts on a contour or a surface, friction cones with
+//! adhesion, grasp wrenches, and the definitions of the equilibrium maps M_k and re-grasping
+//! maps D_k; [`Object`], [`Physics`] and [`Model`] front both dimensions.
 //!
 //! The model knows nothing of backends or files: it turns a contact set and parameters into
 //! per-contact wrench records ([`Problem`]) and decides single tuples ([`decide`]).
@@ -9,6 +10,7 @@ pub mod convex;
 pub mod decide;
 pub mod domain;
 pub mod geometry;
+mod object;
 mod params;
 pub mod polyline;
 mod problem;
@@ -20,6 +22,7 @@ pub mod solid_shape;
 pub mod textfile;
 
 pub use decide::{equilibrium, feasible, regrasp};
+pub use object::{Model, ModelRef, Object, Physics};
 pub use params::{AdhesionModel, Params};
 pub use problem::{norm3, ContactRecord, Problem};
 

@@ -28,6 +28,7 @@ impl std::str::FromStr for AdhesionModel {
 
 /// Friction, adhesion, external wrench and finger size.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Params {
     /// Coulomb friction coefficient µ ≥ 0.
     pub mu: f64,
@@ -45,21 +46,26 @@ pub struct Params {
 impl Params {
     /// Check every value; the message names the command-line flag.
     pub fn validate(&self) -> Result<()> {
-        finite_nonneg("--mu", self.mu)?;
-        finite_nonneg("--adhesion", self.pull_off)?;
-        if !(self.radius.is_finite() && self.radius > 0.0) {
-            return Err(Error::param("--radius", format!("{} (must be a finite number > 0)", self.radius)));
-        }
-        if self.wext.iter().any(|v| !v.is_finite()) {
-            return Err(Error::param("--wext", "components must be finite numbers"));
-        }
-        Ok(())
+        check_values(self.mu, self.pull_off, self.radius, &self.wext)
     }
 
     /// True when b = 0 for every tuple: no adhesion and no external wrench.
     pub fn unloaded(&self) -> bool {
         self.pull_off == 0.0 && self.wext == [0.0; 3]
     }
+}
+
+/// µ and f_po finite and ≥ 0, r finite and > 0, w_ext finite: the checks of both dimensions.
+pub(crate) fn check_values(mu: f64, pull_off: f64, radius: f64, wext: &[f64]) -> Result<()> {
+    finite_nonneg("--mu", mu)?;
+    finite_nonneg("--adhesion", pull_off)?;
+    if !(radius.is_finite() && radius > 0.0) {
+        return Err(Error::param("--radius", format!("{radius} (must be a finite number > 0)")));
+    }
+    if wext.iter().any(|v| !v.is_finite()) {
+        return Err(Error::param("--wext", "components must be finite numbers"));
+    }
+    Ok(())
 }
 
 fn finite_nonneg(name: &str, v: f64) -> Result<()> {

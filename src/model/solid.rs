@@ -10,8 +10,10 @@ use super::convex::{cone_fit, hull_fit, ConeFit};
 use super::decide::is_zero_norm;
 use super::geometry::MEMBER_TOL;
 use super::pyramid::pyramid_edges;
-use super::AdhesionModel;
+use super::{domain, AdhesionModel};
+use crate::{Error, Result};
 use nalgebra::{SVector, Vector3};
+use serde::{Deserialize, Serialize};
 
 /// A point or direction in space.
 pub type Vec3 = Vector3<f64>;
@@ -29,12 +31,121 @@ pub struct SolidContact {
     pub reachable: bool,
 }
 
-/// The physics of a spatial problem (SPEC §1 and §5).
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// The contacts of one solid, in sample order (index = row number).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SolidSet {
+    /// The contacts.
+    pub contacts: Vec<SolidContact>,
+    /// The volume centroid, where it is known (analytic solids, meshes): the torque reference
+    /// point o. A contacts-only file has none, and o is the mean of the contact positions.
+    pub centroid: Option<Vec3>,
+}
+
+/// Largest friction-pyramid edge count m (`--cone-edges`).
+pub const MAX_CONE_EDGES: usize = 64;
+
+impl SolidSet {
+    /// Number of contacts N.
+    pub fn len(&self) -> usize {
+        self.contacts.len()
+    }
+
+    /// True when there are no contacts.
+    pub fn is_empty(&self) -> bool {
+        self.contacts.is_empty()
+    }
+
+    /// The torque frame (o, L) of SPEC §5 — o = `origin`, else the volume centroid, else the
+    /// mean of the positions; L = max |p_i − o| — or why the set is outside the input domain
+    /// (docs/MODEL.md): the planar limits on counts, coordinates, extent and offset, points
+    /// that span space, and normals that mostly point away from o.
+    pub fn frame(&self, origin: Option<Vec3>) -> std::result::Result<(Vec3, f64), String> {
+        let n = self.len();
+        if n < 4 {
+            return Err(format!("need at least 4 contacts on a solid, found {n}"));
+        }
+        if n > domain::MAX_CONTACTS {
+            return Err(format!("{n} contacts (at most {})", domain::MAX_CONTACTS));
+        }
+        let show = |v: &Vec3| format!("({}, {}, {})", domain::show(v.x), domain::show(v.y), domain::show(v.z));
+        if let Some((i, c)) = self.contacts.iter().enumerate().find(|(_, c)| c.p.amax() > domain::MAX_COORD) {
+            return Err(format!(
+                "contact {i} at {} is outside |x|, |y|, |z| ≤ {}",
+                show(&c.p),
+                domain::show(domain::MAX_COORD)
+            ));
+        }
+        let mean = self.contacts.iter().fold(Vec3::zeros(), |a, c| a + c.p) / n as f64;
+        let o = origin.or(self.centroid).unwrap_or(mean);
+        if o.amax() > domain::MAX_COORD {
+            return Err(format!(
+                "the torque reference point {} is outside |x|, |y|, |z| ≤ {}",
+                show(&o),
+                domain::show(domain::MAX_COORD)
+            ));
+        }
+        let l = self.contacts.iter().map(|c| (c.p - o).norm()).fold(0.0, f64::max);
+        if !(l >= domain::EXTENT.0 && l <= domain::EXTENT.1) {
+            return Err(format!(
+                "the solid's extent L = {} is outside [{}, {}]; rescale the units",
+                domain::show(l),
+                domain::show(domain::EXTENT.0),
+                domain::show(domain::EXTENT.1)
+            ));
+        }
+        let far = self.contacts.iter().map(|c| c.p.norm()).fold(o.norm(), f64::max);
+        if far > domain::MAX_OFFSET * l {
+            return Err(format!(
+                "the solid (extent {}) lies {} from the coordinate origin; move it closer (at most {} times its extent)",
+                domain::show(l),
+                domain::show(far),
+                domain::show(domain::MAX_OFFSET)
+            ));
+        }
+        // The spread's smallest principal extent: points on a plane or a line are no solid.
+        let spread = self.contacts.iter().fold(nalgebra::Matrix3::zeros(), |a, c| {
+            let d = c.p - mean;
+            a + d * d.transpose()
+        }) / n as f64;
+        let thinnest = spread.symmetric_eigenvalues().min().max(0.0).sqrt();
+        if thinnest < domain::MIN_AREA * l {
+            return Err(format!(
+                "the contacts lie in a plane or on a line (thinnest spread {} for an extent of {}): sample the \
+                 whole surface of a solid",
+                domain::show(thinnest),
+                domain::show(l)
+            ));
+        }
+        let inward = self.contacts.iter().filter(|c| c.normal.dot(&(c.p - mean)) < 0.0).count();
+        if 2 * inward > n {
+            return Err(format!(
+                "the normals point into the solid at {inward} of {n} contacts; give outward unit normals (negate nx, \
+                 ny and nz)"
+            ));
+        }
+        Ok((o, l))
+    }
+
+    /// Stable 64-bit content hash (xxh3) of the contact data, as [`super::ContactSet::hash`].
+    pub fn hash(&self) -> u64 {
+        let mut bytes = Vec::with_capacity(self.len() * 56);
+        for c in &self.contacts {
+            for v in c.p.iter().chain(c.normal.iter()).chain([&(c.reachable as u8 as f64)]) {
+                bytes.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+        xxhash_rust::xxh3::xxh3_64(&bytes)
+    }
+}
+
+/// The physics of a spatial problem (SPEC §1 and §5), as map files record it.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SolidParams {
     /// Friction coefficient µ.
     pub mu: f64,
     /// Pull-off force f_po ≥ 0.
+    #[serde(rename = "adhesion")]
     pub pull_off: f64,
     /// How D_k counts the remaining fingers' pull-off.
     pub adhesion_model: AdhesionModel,
@@ -43,7 +154,24 @@ pub struct SolidParams {
     /// Finger sphere radius r.
     pub radius: f64,
     /// Edges m of each friction pyramid.
+    #[serde(rename = "cone_edges")]
     pub edges: usize,
+}
+
+impl SolidParams {
+    /// Check every value alone, as [`super::Params::validate`] does; then against a set of
+    /// extent `l` ([`domain::check_physics`]).
+    pub fn validate(&self, l: f64) -> Result<()> {
+        super::params::check_values(self.mu, self.pull_off, self.radius, &self.wext)?;
+        if !(3..=MAX_CONE_EDGES).contains(&self.edges) {
+            return Err(Error::param(
+                "--cone-edges",
+                format!("{} (a pyramid has 3..={MAX_CONE_EDGES} edges)", self.edges),
+            ));
+        }
+        let w = self.wext;
+        domain::check_physics(self.mu, self.pull_off, self.radius, &w[..3], &w[3..], l)
+    }
 }
 
 /// The wrench data of one contact, computed once.
@@ -68,6 +196,10 @@ pub struct SolidProblem {
     pub records: Vec<SolidRecord>,
     /// w_ext in wrench coordinates, (F, T / L).
     pub wext: Wrench6,
+    /// The torque reference point o.
+    pub origin: Vec3,
+    /// L = max |p_i − o|, which only scales torque.
+    pub torque_scale: f64,
 }
 
 impl SolidProblem {
@@ -93,7 +225,7 @@ impl SolidProblem {
             .collect();
         let w = params.wext;
         let wext = Wrench6::from_column_slice(&[w[0], w[1], w[2], w[3] / l, w[4] / l, w[5] / l]);
-        SolidProblem { params, records, wext }
+        SolidProblem { params, records, wext, origin, torque_scale: l }
     }
 
     /// Distinct, both reachable, and the finger spheres do not overlap (|c_i − c_j| ≥ 2r, with

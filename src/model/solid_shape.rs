@@ -9,12 +9,15 @@
 //! the running weight: no lattice point then weighs more than a quantile step, so none is
 //! picked twice. Both are convex, so every contact is reachable.
 
+use super::domain;
 use super::shape::{named_numbers, positive_sizes, spec_error};
-use super::solid::{SolidContact, Vec3};
-use crate::Result;
+use super::solid::{SolidContact, SolidSet, Vec3};
+use crate::{Error, Result};
 
 /// Lattice points per contact sampled on an ellipsoid, per unit of its axis ratio.
 const OVERSAMPLE: usize = 16;
+/// Most points of an ellipsoid's finer lattice (about ten seconds of sampling).
+pub const MAX_LATTICE: u64 = 1 << 30;
 /// Largest ratio of an ellipsoid's axes (the finer lattice grows with it).
 pub const MAX_AXIS_RATIO: f64 = 1000.0;
 
@@ -38,6 +41,12 @@ pub enum SolidShape {
 }
 
 impl SolidShape {
+    /// Whether `spec` names a solid (so that commands taking `--shape` can tell the two
+    /// dimensions apart by the name alone).
+    pub fn names_solid(spec: &str) -> bool {
+        ["sphere:", "ellipsoid:"].iter().any(|p| spec.trim_start().starts_with(p))
+    }
+
     /// Parse `sphere:R` or `ellipsoid:A,B,C` (positive, finite lengths), with the planar shapes'
     /// number rules and messages ([`super::shape::Shape::parse`]).
     pub fn parse(spec: &str) -> Result<SolidShape> {
@@ -57,6 +66,41 @@ impl SolidShape {
         }
     }
 
+    /// `n` contacts on the surface with the volume centroid (the coordinate origin), for
+    /// 4 ≤ n ≤ [`domain::MAX_CONTACTS`] and a finer lattice of at most [`MAX_LATTICE`] points.
+    pub fn sample_set(&self, n: usize) -> Result<SolidSet> {
+        if !(4..=domain::MAX_CONTACTS).contains(&n) {
+            return Err(Error::param(
+                "--samples",
+                format!("{n} (a solid takes 4..={} contacts)", domain::MAX_CONTACTS),
+            ));
+        }
+        if let SolidShape::Ellipsoid { .. } = self {
+            if self.lattice_points(n) > MAX_LATTICE {
+                return Err(Error::param(
+                    "--samples",
+                    format!(
+                        "{n} contacts on this ellipsoid need a lattice of {} points (at most {MAX_LATTICE}): fewer \
+                         samples or a rounder ellipsoid",
+                        self.lattice_points(n)
+                    ),
+                ));
+            }
+        }
+        Ok(SolidSet { contacts: self.sample(n), centroid: Some(Vec3::zeros()) })
+    }
+
+    /// Points of the finer lattice an ellipsoid's `n` contacts are picked from.
+    fn lattice_points(&self, n: usize) -> u64 {
+        match *self {
+            SolidShape::Sphere { .. } => n as u64,
+            SolidShape::Ellipsoid { a, b, c } => {
+                let ratio = (a.max(b).max(c) / a.min(b).min(c)).ceil() as u64;
+                n as u64 * OVERSAMPLE as u64 * ratio
+            }
+        }
+    }
+
     /// `n` contacts on the surface, in lattice order (from +z to −z).
     pub fn sample(&self, n: usize) -> Vec<SolidContact> {
         match *self {
@@ -64,8 +108,7 @@ impl SolidShape {
                 (0..n).map(|i| lattice(i, n)).map(|u| SolidContact { p: u * r, normal: u, reachable: true }).collect()
             }
             SolidShape::Ellipsoid { a, b, c } => {
-                let ratio = (a.max(b).max(c) / a.min(b).min(c)).ceil() as usize;
-                let fine = n * OVERSAMPLE * ratio;
+                let fine = self.lattice_points(n) as usize;
                 let stretch = |u: &Vec3| Vec3::new(u.x / a, u.y / b, u.z / c).norm();
                 let total: f64 = (0..fine).map(|i| stretch(&lattice(i, fine))).sum();
                 let (mut run, mut out) = (0.0, Vec::with_capacity(n));

@@ -38,10 +38,11 @@ impl Kinematics {
         Self::with_frame(contacts, radius, origin, l)
     }
 
-    /// Kinematics of the contact set a map file embeds, about the o and L stored with it.
-    pub fn of_map(meta: &Meta) -> Self {
-        let [x, y] = meta.origin;
-        Self::with_frame(&meta.contacts.to_set(), meta.params.radius, Vec2::new(x, y), meta.torque_scale)
+    /// Kinematics of the contact set a planar map file embeds, about the o and L stored with
+    /// it; an error for a solid's file.
+    pub fn of_map(meta: &Meta) -> crate::Result<Self> {
+        let planar = meta.planar("the planner")?;
+        Ok(Self::with_frame(&planar.contacts.to_set(), planar.params.radius, planar.origin, meta.torque_scale))
     }
 
     /// Kinematics about the given torque reference `origin` and scale `l`.

@@ -89,7 +89,7 @@ impl<'a> OnDemandMaps<'a> {
     /// (M2 up front for N ≤ [`DENSE_PAIRS_N`]); `interrupt` stops that fill with
     /// [`crate::Error::Interrupted`].
     pub fn new(problem: &'a Problem, fingers: usize, interrupt: Option<&AtomicBool>) -> Result<Self> {
-        let filler = Cpu::new().prepare(problem)?;
+        let filler = Cpu::new().prepare(problem.into())?;
         let words = MapId::m(2).word_count(problem.n()).filter(|_| problem.n() <= DENSE_PAIRS_N);
         let mut pairs = vec![0u32; words.unwrap_or(0) as usize];
         for (t, chunk) in pairs.chunks_mut(PAIR_TILE).enumerate() {

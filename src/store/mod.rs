@@ -24,7 +24,7 @@ pub mod output;
 mod reader;
 mod writer;
 
-pub use meta::{ContactColumns, Meta};
+pub use meta::{Columns, ContactColumns, Meta, Planar, SolidColumns};
 pub use output::{Output, OutputDir, StagedDir};
 pub use reader::{MapFile, MapView};
 pub use writer::MapWriter;

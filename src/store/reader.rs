@@ -110,16 +110,27 @@ impl MapFile {
 }
 
 /// The stored contacts, parameters, o and L must be what gaitmap writes: inside the input
-/// domain, with o and L those of the contacts (readers use them as stored).
+/// domain, of one dimension, with L (and the planar o) those of the contacts (readers use them
+/// as stored).
 fn check_frame(meta: &Meta) -> std::result::Result<(), String> {
-    let set = meta.contacts.to_set();
-    let (o, l) = crate::model::domain::frame(&set)?;
-    meta.params.validate().map_err(|e| e.to_string())?;
-    crate::model::domain::check_params(&meta.params, l).map_err(|e| e.to_string())?;
-    let [x, y] = meta.origin;
-    let off = (crate::model::Vec2::new(x, y) - o).norm();
-    if !(off <= 1e-9 * l && (meta.torque_scale - l).abs() <= 1e-9 * l) {
-        return Err(format!("stored o = ({x}, {y}), L = {} do not match the contacts' own", meta.torque_scale));
+    use crate::model::{domain, Physics};
+    use crate::store::Columns;
+    let (o, l) = match (&meta.contacts, &meta.params, meta.origin.as_slice()) {
+        (Columns::Plane(c), Physics::Plane(params), &[x, y]) => {
+            let (o, l) = domain::frame(&c.to_set())?;
+            params.validate().map_err(|e| e.to_string())?;
+            domain::check_params(params, l).map_err(|e| e.to_string())?;
+            ((crate::model::Vec2::new(x, y) - o).norm(), l)
+        }
+        (Columns::Space(c), Physics::Space(params), &[x, y, z]) => {
+            let (_, l) = c.to_set().frame(Some(crate::model::solid::Vec3::new(x, y, z)))?;
+            params.validate(l).map_err(|e| e.to_string())?;
+            (0.0, l)
+        }
+        _ => return Err("the contacts, parameters and origin are of different dimensions".into()),
+    };
+    if !(o <= 1e-9 * l && (meta.torque_scale - l).abs() <= 1e-9 * l) {
+        return Err(format!("stored o = {:?}, L = {} do not match the contacts' own", meta.origin, meta.torque_scale));
     }
     Ok(())
 }

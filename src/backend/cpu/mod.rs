@@ -17,7 +17,7 @@ mod lanes;
 use super::tables::Tables;
 use super::{Backend, Filler};
 use crate::index::{next_colex, ones, Binomials, MapId, MapKind, MAX_K};
-use crate::model::{decide, Problem};
+use crate::model::{decide, ModelRef, Problem};
 use crate::Result;
 use lanes::{certify, values, LaneGens, Lanes, RowGens, V3Ref, L, MAX_VALUES, V3};
 use rayon::prelude::*;
@@ -62,8 +62,8 @@ impl Backend for Cpu {
         1 << 18
     }
 
-    fn prepare<'a>(&self, problem: &'a Problem) -> Result<Box<dyn Filler + 'a>> {
-        Ok(Box::new(CpuFiller::new(problem, self.band)?))
+    fn prepare<'a>(&self, model: ModelRef<'a>) -> Result<Box<dyn Filler + 'a>> {
+        Ok(Box::new(CpuFiller::new(model.planar(self.name())?, self.band)?))
     }
 }
 

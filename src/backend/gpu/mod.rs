@@ -12,7 +12,7 @@ mod filler;
 mod slot;
 
 use super::{Backend, Filler};
-use crate::model::Problem;
+use crate::model::ModelRef;
 use crate::{Error, Result};
 use engine::Engine;
 use filler::GpuFiller;
@@ -117,7 +117,7 @@ impl Backend for Gpu {
         self.engine.max_words * 4
     }
 
-    fn prepare<'a>(&self, problem: &'a Problem) -> Result<Box<dyn Filler + 'a>> {
-        Ok(Box::new(GpuFiller::new(self.engine.clone(), problem)?))
+    fn prepare<'a>(&self, model: ModelRef<'a>) -> Result<Box<dyn Filler + 'a>> {
+        Ok(Box::new(GpuFiller::new(self.engine.clone(), model.planar(self.name())?)?))
     }
 }

@@ -1,0 +1,259 @@
+//! Solids through the whole pipeline (SPEC §5): `sample` writes the solid CSV, `generate`
+//! tells the dimension from the header or the shape name and writes maps whose every bit is the
+//! spatial model's answer, the readers accept them, planar-only commands and flags refuse
+//! them clearly, and bad solid inputs or map files that lie about themselves are rejected.
+
+use crate::cli_util::{fails, ok, s};
+use gaitmap::index::{MapId, MapKind};
+use gaitmap::model::solid::{SolidParams, SolidProblem, Vec3};
+use gaitmap::model::{contacts_csv, AdhesionModel, Object, Physics};
+use gaitmap::store::{Columns, MapFile, MapWriter, Meta, Output};
+use std::path::Path;
+
+/// Every bit of every map of `file` against the model built here from its own contacts.
+fn check_every_bit(file: &MapFile, problem: &SolidProblem) {
+    for e in file.entries() {
+        let view = file.map(e.id).unwrap();
+        let mut t = vec![0u32; e.id.k];
+        for bit in 0..e.bit_count {
+            file_tuple(file, e.id, bit, &mut t);
+            let want = match e.id.kind {
+                MapKind::Equilibrium => problem.equilibrium(&t),
+                MapKind::Regrasp => problem.regrasp(&t[..e.id.k - 1], t[e.id.k - 1]),
+            };
+            assert_eq!(view.bit(bit), Some(want), "{} bit {bit} {t:?}", e.id);
+        }
+    }
+}
+
+fn file_tuple(file: &MapFile, id: MapId, bit: u64, t: &mut [u32]) {
+    let b = gaitmap::index::Binomials::new(file.meta().n);
+    b.tuple_of(id, bit, t);
+}
+
+#[test]
+fn sampled_solids_generate_maps_the_model_agrees_with() {
+    let dir = tempfile::tempdir().unwrap();
+    let (csv, gmap) = (dir.path().join("e.csv"), dir.path().join("e.gmap"));
+    ok(&["sample", "--shape", "ellipsoid:10,7,5", "--samples", "24", "--radius", "1", "-o", s(&csv)]);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert!(text.starts_with("x,y,z,nx,ny,nz,reachable\n"), "{}", &text[..40]);
+    let Object::Space(set) = contacts_csv::read_any(&csv).unwrap() else { panic!("a solid's CSV reads as planar") };
+    assert_eq!(set.len(), 24);
+    // From the CSV: o = the given origin, w_ext with every component, adhesion.
+    let args = ["--fingers", "3", "--mu", "0.4", "--adhesion", "0.7", "--radius", "1", "--cone-edges", "6"];
+    let wext = ["--wext", "0.1,-0.2,0.3,0.5,-0.4,0.2", "--origin", "0.5,-1,0.25"];
+    ok(&[&["generate", "--contacts", s(&csv)], &args[..], &wext, &["-o", s(&gmap)]].concat());
+    let file = MapFile::open(&gmap, true).unwrap();
+    assert!(file.meta().is_solid());
+    assert_eq!(file.meta().origin, [0.5, -1.0, 0.25]);
+    let params = SolidParams {
+        mu: 0.4,
+        pull_off: 0.7,
+        adhesion_model: AdhesionModel::Exact,
+        wext: [0.1, -0.2, 0.3, 0.5, -0.4, 0.2],
+        radius: 1.0,
+        edges: 6,
+    };
+    assert_eq!(file.meta().params, Physics::Space(params));
+    let problem = SolidProblem::new(&set.contacts, params, Vec3::new(0.5, -1.0, 0.25));
+    check_every_bit(&file, &problem);
+    let counts: serde_json::Value = serde_json::from_str(&ok(&["stats", s(&gmap), "--json"])).unwrap();
+    assert_eq!(counts["params"]["cone_edges"], 6);
+    assert!(counts["counts"]["M3"].as_u64().unwrap() > 0, "{counts}");
+    // From the shape: o = the volume centroid, the origin.
+    let sampled = dir.path().join("s.gmap");
+    ok(&[
+        "generate",
+        "--shape",
+        "ellipsoid:10,7,5",
+        "--samples",
+        "24",
+        "--fingers",
+        "2",
+        "--mu",
+        "0.4",
+        "--radius",
+        "1",
+        "-o",
+        s(&sampled),
+    ]);
+    let file = MapFile::open(&sampled, true).unwrap();
+    assert_eq!(file.meta().origin, [0.0; 3]);
+    assert_eq!(file.meta().shape.as_deref(), Some("ellipsoid:10,7,5"));
+    let problem = SolidProblem::new(
+        &set.contacts,
+        SolidParams { pull_off: 0.0, wext: [0.0; 6], edges: 8, ..params },
+        Vec3::zeros(),
+    );
+    check_every_bit(&file, &problem);
+}
+
+/// Maps of `fingers` fingers on `samples` contacts of a sphere of radius 10 (µ = 0.5, r = 1).
+fn sphere_map(dir: &Path, samples: &str, fingers: &str) -> std::path::PathBuf {
+    let gmap = dir.join("s.gmap");
+    let args = ["--shape", "sphere:10", "--samples", samples, "--fingers", fingers, "--mu", "0.5", "--radius", "1"];
+    ok(&[&["generate"], &args[..], &["-o", s(&gmap)]].concat());
+    gmap
+}
+
+#[test]
+fn readers_take_solid_files_and_planar_tools_refuse_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let gmap = sphere_map(dir.path(), "30", "3");
+    let stats = ok(&["stats", s(&gmap)]);
+    assert!(stats.contains("m = 8 pyramid edges, solid"), "{stats}");
+    let m2 = ok(&["list", s(&gmap), "--map", "M2"]);
+    assert!(!m2.is_empty() && m2.lines().all(|l| l.split(' ').count() == 2), "{m2}");
+    let png = dir.path().join("m2.png");
+    ok(&["render", s(&gmap), "--map", "M2", "-o", s(&png)]);
+    assert!(std::fs::metadata(&png).unwrap().len() > 0);
+    fails(&["plan", s(&gmap), "--rotate", "90"], &["planar maps only"]);
+    let (disc, plan) = (dir.path().join("disc.gmap"), dir.path().join("plan.json"));
+    ok(&[
+        "generate",
+        "--shape",
+        "ellipse:20,12",
+        "--samples",
+        "40",
+        "--fingers",
+        "3",
+        "--mu",
+        "0.5",
+        "--radius",
+        "3",
+        "-o",
+        s(&disc),
+    ]);
+    ok(&["plan", s(&disc), "--rotate", "20", "-o", s(&plan)]);
+    fails(&["validate-plan", s(&plan), s(&gmap)], &["planar maps only"]);
+    let base = ["--shape", "sphere:10", "--samples", "30", "--fingers", "3", "--mu", "0.5", "--radius", "1"];
+    let out = dir.path().join("x.gmap");
+    for backend in ["cpu", "gpu"] {
+        let err =
+            crate::cli_util::gaitmap(&[&["generate"], &base[..], &["--backend", backend, "-o", s(&out)]].concat());
+        let msg = String::from_utf8_lossy(&err.stderr);
+        assert!(!err.status.success() && !msg.contains("panicked"), "{msg}");
+        assert!(msg.contains("no path for solids yet") || msg.contains("adapter"), "{msg}");
+    }
+    fails(&[&["generate"], &base[..], &["--wext", "1,2,3", "-o", s(&out)]].concat(), &["--wext", "6 values"]);
+    fails(&[&["generate"], &base[..], &["--cone-edges", "2", "-o", s(&out)]].concat(), &["--cone-edges", "3..=64"]);
+    fails(&[&["generate"], &base[..], &["--origin", "1,nan,0", "-o", s(&out)]].concat(), &["--origin", "finite"]);
+    fails(&[&["generate"], &base[..], &["--origin", "1e300,0,0", "-o", s(&out)]].concat(), &["torque reference"]);
+    let five =
+        ["generate", "--shape", "sphere:10", "--samples", "30", "--fingers", "5", "--mu", "0.5", "--radius", "1"];
+    fails(&[&five[..], &["-o", s(&out)]].concat(), &["--fingers", "1..=4"]);
+    let planar = ["--shape", "circle:10", "--samples", "30", "--fingers", "3", "--mu", "0.5", "--radius", "1"];
+    fails(
+        &[&["generate"], &planar[..], &["--cone-edges", "8", "-o", s(&out)]].concat(),
+        &["--cone-edges", "solids only"],
+    );
+    fails(&[&["generate"], &planar[..], &["--origin", "0,0,0", "-o", s(&out)]].concat(), &["--origin", "solids only"]);
+    fails(&["sample", "--shape", "sphere:10", "--samples", "3", "--radius", "1", "-o", s(&out)], &["--samples", "4.."]);
+    fails(
+        &["sample", "--shape", "ellipsoid:1000,1,1", "--samples", "100000", "--radius", "1", "-o", s(&out)],
+        &["lattice"],
+    );
+    assert!(!out.exists());
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> std::path::PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn bad_solid_contact_files_get_clear_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let tetra = "x,y,z,nx,ny,nz\n1,1,1,0.57735027,0.57735027,0.57735027\n-1,-1,1,-0.57735027,-0.57735027,0.57735027\n\
+                 -1,1,-1,-0.57735027,0.57735027,-0.57735027\n1,-1,-1,0.57735027,-0.57735027,-0.57735027\n";
+    let good = write(dir.path(), "good.csv", tetra);
+    assert!(matches!(contacts_csv::read_any(&good).unwrap(), Object::Space(s) if s.len() == 4));
+    let cases: [(&str, String, &[&str]); 7] = [
+        ("nz.csv", tetra.replace(",nz", ""), &["header lacks column 'nz'"]),
+        ("long.csv", tetra.replace("1,1,1,0.57735027", "1,1,1,0.9"), &[":2:", "length"]),
+        ("repeat.csv", tetra.replace("1,-1,-1,", "1,1,1,"), &[":5:", "repeats contact 0"]),
+        ("few.csv", tetra.lines().take(4).collect::<Vec<_>>().join("\n"), &["at least 4 contacts"]),
+        (
+            "flat.csv",
+            "x,y,z,nx,ny,nz\n0,0,0,0,0,1\n1,0,0,0,0,1\n0,1,0,0,0,1\n1,1,0,0,0,1\n2,3,0,0,0,1\n".into(),
+            &["lie in a plane"],
+        ),
+        (
+            "inward.csv",
+            tetra
+                .lines()
+                .map(|l| l.replace("0.57735027", "-0.57735027").replace("--", ""))
+                .collect::<Vec<_>>()
+                .join("\n"),
+            &["point into the solid"],
+        ),
+        ("inf.csv", tetra.replace("-1,-1,1,", "-1,-1,inf,"), &[":3:", "not finite"]),
+    ];
+    for (name, text, needles) in cases {
+        let path = write(dir.path(), name, &text);
+        let msg = contacts_csv::read_any(&path).unwrap_err().to_string();
+        assert!(msg.contains(name), "{name}: {msg}");
+        for n in needles {
+            assert!(msg.contains(n), "{name}: '{n}' not in {msg}");
+        }
+    }
+}
+
+/// A copy of `src` with its metadata changed by `edit` (checksums made right again).
+fn forged(src: &Path, dir: &Path, edit: impl FnOnce(&mut Meta)) -> std::path::PathBuf {
+    let file = MapFile::open(src, true).unwrap();
+    let mut meta = file.meta().clone();
+    edit(&mut meta);
+    let maps: Vec<_> = file.entries().iter().map(|e| (e.id, e.first_word..e.first_word + e.word_count)).collect();
+    let path = dir.join("forged.gmap");
+    let out = Output::new(&path, &[], true).unwrap();
+    let mut w = MapWriter::create(&out, &meta, &maps).unwrap();
+    for e in file.entries() {
+        w.write_words(file.map(e.id).unwrap().words).unwrap();
+    }
+    w.finish().unwrap();
+    path
+}
+
+#[test]
+fn solid_files_that_lie_about_themselves_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let gmap = sphere_map(dir.path(), "12", "2");
+    let planar_params = gaitmap::model::Params {
+        mu: 0.5,
+        pull_off: 0.0,
+        adhesion_model: AdhesionModel::Exact,
+        wext: [0.0; 3],
+        radius: 1.0,
+    };
+    type Lie = Box<dyn FnOnce(&mut Meta)>;
+    let lies: [(&str, Lie); 5] = [
+        ("different dimensions", Box::new(move |m| m.params = Physics::Plane(planar_params))),
+        ("different dimensions", Box::new(|m| m.origin = vec![0.0, 0.0])),
+        ("do not match", Box::new(|m| m.torque_scale *= 2.0)),
+        (
+            "--cone-edges",
+            Box::new(|m| {
+                if let Physics::Space(p) = &mut m.params {
+                    p.edges = 2
+                }
+            }),
+        ),
+        (
+            "inconsistent",
+            Box::new(|m| {
+                if let Columns::Space(c) = &mut m.contacts {
+                    c.nz.pop();
+                }
+            }),
+        ),
+    ];
+    for (needle, edit) in lies {
+        let path = forged(&gmap, dir.path(), edit);
+        let err = MapFile::open(&path, true).err().expect("a lying file must not open").to_string();
+        assert!(err.contains(needle) && err.contains("forged.gmap"), "'{needle}' not in {err}");
+        fails(&["stats", s(&path)], &[needle]);
+    }
+}
