@@ -8,6 +8,7 @@ mod cli_util;
 mod convex;
 mod frozen;
 mod hardening;
+mod mesh;
 mod oracle;
 mod parity;
 mod planner;

@@ -279,16 +279,16 @@ fn loaded_grasps_and_both_adhesion_models_agree_with_an_lp() {
 #[test]
 fn sampled_solids_lie_on_their_surfaces_spread_by_area() {
     use gaitmap::model::solid_shape::SolidShape;
-    let sphere = SolidShape::parse("sphere:10").unwrap().sample(2000);
+    let sphere = SolidShape::parse("sphere:10").unwrap().sample(2000, 1.0).unwrap().contacts;
     assert_eq!(sphere.len(), 2000);
     for c in &sphere {
         assert!((c.p.norm() - 10.0).abs() <= 1e-12 && (c.normal - c.p / 10.0).norm() <= 1e-12 && c.reachable);
     }
     let (a, b, cz) = (30.0, 20.0, 8.0);
     let shape = SolidShape::parse("ellipsoid:30,20,8").unwrap();
-    let points = shape.sample(3000);
+    let points = shape.sample(3000, 1.0).unwrap().contacts;
     assert_eq!(points.len(), 3000);
-    assert_eq!(points, shape.sample(3000), "sampling is deterministic");
+    assert_eq!(points, shape.sample(3000, 1.0).unwrap().contacts, "sampling is deterministic");
     for c in &points {
         let level = (c.p.x / a).powi(2) + (c.p.y / b).powi(2) + (c.p.z / cz).powi(2);
         let normal = Vec3::new(c.p.x / (a * a), c.p.y / (b * b), c.p.z / (cz * cz)).normalize();

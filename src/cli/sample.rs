@@ -1,12 +1,12 @@
 //! `gaitmap sample`.
 
-use gaitmap::model::{contacts_csv, shape::Shape, Object};
+use gaitmap::model::{contacts_csv, Object};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub(crate) struct Args {
     /// Planar: circle:R, ellipse:A,B, superellipse:A,B,P, fourier:R,a1,b1,..., or a .csv/.svg
-    /// polygon. Solid: sphere:R, ellipsoid:A,B,C.
+    /// polygon. Solid: sphere:R, ellipsoid:A,B,C, superquadric:A,B,C,E1,E2, or a .obj/.stl mesh.
     #[arg(long)]
     shape: String,
     /// Number of contacts N.
@@ -21,7 +21,7 @@ pub(crate) struct Args {
 }
 
 pub(crate) fn run(a: Args) -> gaitmap::Result<()> {
-    let inputs: Vec<&std::path::Path> = Shape::file_of(&a.shape).map(|(p, _)| p).into_iter().collect();
+    let inputs: Vec<&std::path::Path> = super::source::shape_file(&a.shape).into_iter().collect();
     let output = super::output(&a.output, &inputs)?;
     let object = super::source::sample(&a.shape, a.samples, a.radius)?;
     let mut buf = Vec::new();
@@ -41,7 +41,7 @@ pub(crate) fn run(a: Args) -> gaitmap::Result<()> {
         a.output.display(),
         object.len(),
         object.unreachable(),
-        a.radius
+        gaitmap::model::domain::show(a.radius)
     );
     Ok(())
 }

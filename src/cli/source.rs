@@ -1,6 +1,7 @@
 //! Where a command's contacts come from — a contact-set CSV (planar or solid, by its header)
 //! or a shape sampled on the fly — and the physics flags, read in the contacts' dimension.
 
+use gaitmap::model::mesh::Mesh;
 use gaitmap::model::solid::{SolidParams, Vec3};
 use gaitmap::model::solid_shape::SolidShape;
 use gaitmap::model::{contacts_csv, shape::Shape, AdhesionModel, Object, Params, Physics};
@@ -29,7 +30,7 @@ impl ContactSource {
 
     /// The files this source reads (outputs must differ from them).
     pub(crate) fn inputs(&self) -> Vec<&Path> {
-        let shape = self.shape.as_deref().and_then(Shape::file_of).map(|(p, _)| p);
+        let shape = self.shape.as_deref().and_then(shape_file);
         self.contacts.as_deref().into_iter().chain(shape).collect()
     }
 
@@ -58,13 +59,25 @@ impl ContactSource {
     }
 }
 
-/// `n` contacts of the shape `spec`, planar or solid by its name.
+/// The file a shape spec reads, if any (outputs must differ from it).
+pub(crate) fn shape_file(spec: &str) -> Option<&Path> {
+    if Mesh::names_mesh(spec) {
+        Some(Path::new(spec))
+    } else {
+        Shape::file_of(spec).map(|(p, _)| p)
+    }
+}
+
+/// `n` contacts of the shape `spec`, planar or solid by its name (a mesh by its extension).
 pub(crate) fn sample(spec: &str, n: usize, radius: f64) -> Result<Object> {
-    if SolidShape::names_solid(spec) {
-        if !(radius.is_finite() && radius > 0.0) {
-            return Err(Error::param("--radius", format!("{radius} (must be a finite number > 0)")));
-        }
-        Ok(Object::Space(SolidShape::parse(spec)?.sample_set(n)?))
+    let solid = SolidShape::names_solid(spec) || Mesh::names_mesh(spec);
+    if solid && !(radius.is_finite() && radius > 0.0) {
+        return Err(Error::param("--radius", format!("{radius} (must be a finite number > 0)")));
+    }
+    if Mesh::names_mesh(spec) {
+        Ok(Object::Space(Mesh::read(Path::new(spec))?.sample(n, radius)?))
+    } else if solid {
+        Ok(Object::Space(SolidShape::parse(spec)?.sample(n, radius)?))
     } else {
         Ok(Object::Plane(Shape::parse(spec)?.sample(n, radius)?))
     }

@@ -10,6 +10,7 @@ pub mod convex;
 pub mod decide;
 pub mod domain;
 pub mod geometry;
+pub mod mesh;
 mod object;
 mod params;
 pub mod polyline;
