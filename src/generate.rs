@@ -83,14 +83,20 @@ pub fn generate(
     for (id, words) in &maps {
         let bit_count = id.bit_count(n).expect("validated");
         let mut members = 0u64;
-        drive(filler.as_ref(), *id, TileIter::new(words.clone(), backend.tile_words()), interrupt, |tile, buf| {
-            members += popcount(buf);
-            writer.write_words(buf)?;
-            let bits = tile.bits(bit_count);
-            done += bits.end - bits.start;
-            progress(done);
-            Ok(ControlFlow::Continue(()))
-        })?;
+        drive(
+            filler.as_ref(),
+            *id,
+            TileIter::new(words.clone(), crate::backend::tile_words(backend, filler.as_ref())),
+            interrupt,
+            |tile, buf| {
+                members += popcount(buf);
+                writer.write_words(buf)?;
+                let bits = tile.bits(bit_count);
+                done += bits.end - bits.start;
+                progress(done);
+                Ok(ControlFlow::Continue(()))
+            },
+        )?;
         counts.insert(id.to_string(), members);
     }
     writer.finish()?;

@@ -16,5 +16,6 @@ mod properties;
 mod shaders;
 mod solid;
 mod solid_cli;
+mod solid_parity;
 mod store;
 mod tiles;

@@ -136,7 +136,8 @@ pub(crate) fn certifies_almost_every_tuple(backend: &dyn Backend) {
         let filler = backend.prepare((&problem).into()).unwrap();
         let stop = std::sync::atomic::AtomicBool::new(false);
         for id in MapId::all_for(3) {
-            let tiles = TileIter::new(0..id.word_count(90).unwrap(), backend.tile_words());
+            let tiles =
+                TileIter::new(0..id.word_count(90).unwrap(), gaitmap::backend::tile_words(backend, filler.as_ref()));
             drive(filler.as_ref(), id, tiles, &stop, |_, _| Ok(std::ops::ControlFlow::Continue(()))).unwrap();
         }
         let unsure = filler.report().unwrap()["unsure"].as_u64().unwrap();

@@ -129,13 +129,18 @@ fn readers_take_solid_files_and_planar_tools_refuse_them() {
     fails(&["validate-plan", s(&plan), s(&gmap)], &["planar maps only"]);
     let base = ["--shape", "sphere:10", "--samples", "30", "--fingers", "3", "--mu", "0.5", "--radius", "1"];
     let out = dir.path().join("x.gmap");
-    for backend in ["cpu", "gpu"] {
-        let err =
-            crate::cli_util::gaitmap(&[&["generate"], &base[..], &["--backend", backend, "-o", s(&out)]].concat());
-        let msg = String::from_utf8_lossy(&err.stderr);
-        assert!(!err.status.success() && !msg.contains("panicked"), "{msg}");
-        assert!(msg.contains("no path for solids yet") || msg.contains("adapter"), "{msg}");
+    // The CPU backend and auto write the reference's file; the GPU has no path for solids.
+    let reference = dir.path().join("ref.gmap");
+    ok(&[&["generate"], &base[..], &["--backend", "reference", "-o", s(&reference)]].concat());
+    for backend in ["cpu", "auto"] {
+        ok(&[&["generate"], &base[..], &["--backend", backend, "-o", s(&out)]].concat());
+        assert!(std::fs::read(&out).unwrap() == std::fs::read(&reference).unwrap(), "{backend}");
     }
+    std::fs::remove_file(&out).unwrap();
+    let err = crate::cli_util::gaitmap(&[&["generate"], &base[..], &["--backend", "gpu", "-o", s(&out)]].concat());
+    let msg = String::from_utf8_lossy(&err.stderr);
+    assert!(!err.status.success() && !msg.contains("panicked"), "{msg}");
+    assert!(msg.contains("no path for solids yet") || msg.contains("adapter"), "{msg}");
     fails(&[&["generate"], &base[..], &["--wext", "1,2,3", "-o", s(&out)]].concat(), &["--wext", "6 values"]);
     fails(&[&["generate"], &base[..], &["--cone-edges", "2", "-o", s(&out)]].concat(), &["--cone-edges", "3..=64"]);
     fails(&[&["generate"], &base[..], &["--origin", "1,nan,0", "-o", s(&out)]].concat(), &["--origin", "finite"]);

@@ -37,6 +37,12 @@ pub trait Filler: Sync {
     /// zeroed by the caller; bits past the map's end must stay zero.
     fn fill(&self, id: MapId, first_word: u64, out: &mut [u32]) -> Result<()>;
 
+    /// A tile size of its own, in words, where the backend's ([`Backend::tile_words`]) would
+    /// make tiles of this problem too slow to stop promptly.
+    fn tile_words(&self) -> Option<u64> {
+        None
+    }
+
     /// Backend-specific timings and counters so far (the GPU splits upload, kernel, readback
     /// and CPU resolution time), for `gaitmap bench`.
     fn report(&self) -> Option<serde_json::Value> {
@@ -44,12 +50,21 @@ pub trait Filler: Sync {
     }
 }
 
+/// The tile size to drive `filler` of `backend` with.
+pub fn tile_words(backend: &dyn Backend, filler: &dyn Filler) -> u64 {
+    filler.tile_words().unwrap_or(backend.tile_words())
+}
+
 /// The compatibility bit matrix shared by the fast backends: bit j of row i (rows of
 /// `stride` = ⌈N/32⌉ words) is set when contacts i and j can be touched together, by the
 /// reference's own f64 test.
 pub(crate) fn compat_matrix(problem: &Problem) -> Result<(Vec<u32>, usize)> {
+    compat_bits(problem.n(), |i, j| problem.compatible(i, j))
+}
+
+/// The compatibility bit matrix of `n` contacts under `compatible`, of either dimension.
+pub(crate) fn compat_bits(n: usize, compatible: impl Fn(u32, u32) -> bool + Sync) -> Result<(Vec<u32>, usize)> {
     use rayon::prelude::*;
-    let n = problem.n();
     let stride = n.div_ceil(32);
     let bytes = (n as u64) * (stride as u64) * 4;
     if bytes > MAX_COMPAT_BYTES {
@@ -66,7 +81,7 @@ pub(crate) fn compat_matrix(problem: &Problem) -> Result<(Vec<u32>, usize)> {
     let mut compat = vec![0u32; n * stride];
     compat.par_chunks_mut(stride).enumerate().for_each(|(i, row)| {
         for j in 0..n {
-            if problem.compatible(i as u32, j as u32) {
+            if compatible(i as u32, j as u32) {
                 row[j / 32] |= 1 << (j % 32);
             }
         }
@@ -110,11 +125,11 @@ pub(crate) fn resolve_unsure(
     count
 }
 
-/// [`select`] for `object`: `auto` takes the reference for a solid, the one backend with a
-/// path for solids so far.
+/// [`select`] for `object`: `auto` takes the CPU backend for a solid (the GPU has no path for
+/// solids yet).
 pub fn select_for(name: &str, adapter: Option<&str>, object: &crate::model::Object) -> Result<Box<dyn Backend>> {
     match (name, object) {
-        ("auto", crate::model::Object::Space(_)) if adapter.is_none() => Ok(Box::new(Reference)),
+        ("auto", crate::model::Object::Space(_)) if adapter.is_none() => Ok(Box::new(Cpu::new())),
         _ => select(name, adapter),
     }
 }

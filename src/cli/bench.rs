@@ -110,7 +110,7 @@ fn measure(backend: &dyn backend::Backend, model: ModelRef<'_>, id: MapId, secon
     reset_peak_rss();
     let start = Instant::now();
     let filler = backend.prepare(model)?;
-    let tiles: Vec<_> = TileIter::new(0..words, backend.tile_words()).collect();
+    let tiles: Vec<_> = TileIter::new(0..words, backend::tile_words(backend, filler.as_ref())).collect();
     let mut hashes = HashMap::new();
     let mut bits = 0;
     drive(filler.as_ref(), id, spread(tiles.len()).map(|i| tiles[i]), &super::INTERRUPTED, |t, buf| {
@@ -176,6 +176,16 @@ fn table(runs: &[Run], rows: &[serde_json::Value]) -> String {
     for r in runs {
         let Some(d) = &r.detail else { continue };
         let f = |k: &str| d[k].as_f64().unwrap_or(0.0);
+        if d.get("separated").is_some() {
+            text += &format!(
+                "  {}: {} tests fitted as the reference fits them, {} decided without a fit ({:.1}%)\n",
+                r.backend,
+                d["unsure"],
+                d["separated"],
+                100.0 * f("certified_fraction")
+            );
+            continue;
+        }
         if d.get("adapter").is_none() {
             text += &format!("  {}: {} tuples left to the reference\n", r.backend, d["unsure"]);
             continue;

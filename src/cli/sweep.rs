@@ -101,7 +101,10 @@ pub(crate) fn run(a: Args) -> Result<()> {
         let mut counts = Vec::new();
         for id in &maps {
             let mut c = 0u64;
-            let tiles = TileIter::new(0..id.word_count(object.len()).expect("validated"), backend.tile_words());
+            let tiles = TileIter::new(
+                0..id.word_count(object.len()).expect("validated"),
+                backend::tile_words(backend.as_ref(), filler.as_ref()),
+            );
             drive(filler.as_ref(), *id, tiles, &super::INTERRUPTED, |_, buf| {
                 c += popcount(buf);
                 Ok(ControlFlow::Continue(()))

@@ -185,7 +185,7 @@ impl<'a> ModelRef<'a> {
             ModelRef::Plane(p) => Ok(p),
             ModelRef::Space(_) => Err(Error::Backend {
                 backend: backend.into(),
-                msg: "has no path for solids yet; use --backend reference (auto picks it for solids)".into(),
+                msg: "has no path for solids yet; use --backend cpu or reference (auto picks cpu for solids)".into(),
             }),
         }
     }

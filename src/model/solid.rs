@@ -236,7 +236,8 @@ impl SolidProblem {
         i != j && a.reachable && b.reachable && (a.centre - b.centre).norm_squared() >= d * d * (1.0 - 1e-12)
     }
 
-    fn feasible(&self, tuple: &[u32]) -> bool {
+    /// Whether a finger can be on every contact of `tuple` at once.
+    pub fn feasible(&self, tuple: &[u32]) -> bool {
         match tuple {
             [i] => self.records[*i as usize].reachable,
             _ => (0..tuple.len()).all(|a| (a + 1..tuple.len()).all(|b| self.compatible(tuple[a], tuple[b]))),
@@ -246,15 +247,39 @@ impl SolidProblem {
     /// I ∈ M_k: there are c_i in the pyramids with Σ G_i c_i = b_M = −w_ext + f_po Σ G_i n_i
     /// (not all zero when b_M = 0).
     pub fn equilibrium(&self, tuple: &[u32]) -> bool {
-        self.feasible(tuple) && self.holds(tuple, &self.pulls(tuple))
+        self.feasible(tuple) && self.fit(tuple, self.equilibrium_test(tuple)).0
     }
 
     /// (R, ρ) ∈ D_k: R ∈ M_{k−1}, ρ compatible with R, and R holds the object against ρ's
     /// pull-off (and, under the exact model, its own).
     pub fn regrasp(&self, rest: &[u32], removed: u32) -> bool {
-        if rest.contains(&removed) || !self.equilibrium(rest) || !rest.iter().all(|&i| self.compatible(i, removed)) {
-            return false;
+        self.regrasp_shape(rest, removed)
+            && self.equilibrium(rest)
+            && self.regrasp_test(rest, removed).is_none_or(|t| self.fit(rest, t).0)
+    }
+
+    /// ρ ∉ R and ρ compatible with every finger of R: the parts of (R, ρ) ∈ D_k that do not
+    /// depend on R holding.
+    pub fn regrasp_shape(&self, rest: &[u32], removed: u32) -> bool {
+        !rest.contains(&removed) && rest.iter().all(|&i| self.compatible(i, removed))
+    }
+
+    /// The test I ∈ M_k asks of a feasible tuple.
+    pub fn equilibrium_test(&self, tuple: &[u32]) -> Test {
+        if self.params.pull_off > 0.0 && self.params.wext == [0.0; 6] {
+            return Test::Witnessed;
         }
+        let (b, scale) = self.target(&self.pulls(tuple));
+        if self.zero(&b, scale) {
+            Test::Hull
+        } else {
+            Test::Cone(b.normalize())
+        }
+    }
+
+    /// The test (R, ρ) ∈ D_k asks of R once R holds, or `None` when the target b_D is zero (R
+    /// then holds against it trivially).
+    pub fn regrasp_test(&self, rest: &[u32], removed: u32) -> Option<Test> {
         let own = match self.params.adhesion_model {
             AdhesionModel::Exact => self.pulls(rest),
             AdhesionModel::Eq7 => (Wrench6::zeros(), 0.0),
@@ -262,7 +287,46 @@ impl SolidProblem {
         let rho = &self.records[removed as usize].push;
         let pull = (own.0 + rho, own.1 + rho.norm());
         let (b, scale) = self.target(&pull);
-        self.zero(&b, scale) || self.reaches(rest, &b)
+        (!self.zero(&b, scale)).then(|| Test::Cone(b.normalize()))
+    }
+
+    /// Decide `test` on the edge wrenches of `tuple` by the reference fit, within the membership
+    /// tolerance; a fit that cannot be certified (non-finite wrenches) is no member. With a
+    /// "no", a unit direction that the fit found nearly separating (fast paths reuse it as a
+    /// candidate certificate for the next tuple; nothing relies on it).
+    pub fn fit(&self, tuple: &[u32], test: Test) -> (bool, Option<Wrench6>) {
+        let gens = self.generators(tuple);
+        match test {
+            Test::Witnessed => (true, None),
+            // The origin in the convex hull of the edge wrenches (forces not all zero), by the
+            // lifted distance (≤ the hull distance, and equal to it to 10⁻¹⁸ relative here).
+            Test::Hull => {
+                let fit: ConeFit<7> = hull_fit(&gens);
+                let held = fit.certified && fit.distance <= MEMBER_TOL;
+                (held, (!held).then(|| Wrench6::from_fn(|r, _| fit.residual[r]).normalize()))
+            }
+            Test::Cone(b) => {
+                let fit = cone_fit(&gens, &b);
+                let held = fit.certified && fit.distance <= MEMBER_TOL;
+                (held, (!held).then(|| fit.residual.normalize()))
+            }
+        }
+    }
+
+    /// Whether unit direction `y` proves that `test` fails on `tuple`, whatever the fit would
+    /// find: for the hull, every edge wrench has g·y ≤ −10⁻⁶ (the hull then lies at least that
+    /// far from the origin, and the lifted distance at least 10⁻⁶/√2); for a cone, every g·y
+    /// ≤ −10⁻¹² and b̂·y ≥ 10⁻⁶ (every point c of the cone has c·y < 0, so |b̂ − c| ≥ b̂·y).
+    /// Rounding the 6-term dot products of unit vectors costs about 10⁻¹⁵, far inside both
+    /// margins, and the fit's reported distance is never below the true one by more, so the
+    /// reference answers "no" whenever this says so.
+    pub fn separates(&self, tuple: &[u32], test: &Test, y: &Wrench6) -> bool {
+        let (bound, target) = match test {
+            Test::Witnessed => return false,
+            Test::Hull => (-SEPARATION, true),
+            Test::Cone(b) => (-1e-12, b.dot(y) >= SEPARATION),
+        };
+        target && tuple.iter().all(|&i| self.records[i as usize].edges.iter().all(|g| g.dot(y) <= bound))
     }
 
     /// Σ G_i n_i and Σ |G_i n_i| over `tuple`.
@@ -283,26 +347,23 @@ impl SolidProblem {
         is_zero_norm(b.norm(), scale)
     }
 
-    fn holds(&self, tuple: &[u32], pull: &(Wrench6, f64)) -> bool {
-        let (b, scale) = self.target(pull);
-        if self.zero(&b, scale) {
-            // The origin in the convex hull of the edge wrenches (forces not all zero), by the
-            // lifted distance (≤ the hull distance, and equal to it to 10⁻¹⁸ relative here).
-            let fit: ConeFit<7> = hull_fit(&self.generators(tuple));
-            fit.certified && fit.distance <= MEMBER_TOL
-        } else {
-            self.reaches(tuple, &b)
-        }
-    }
-
-    /// b ∈ cone of the tuple's edge wrenches, within the membership tolerance (unit target).
-    /// A fit that cannot be certified (non-finite wrenches) is no member.
-    fn reaches(&self, tuple: &[u32], b: &Wrench6) -> bool {
-        let fit = cone_fit(&self.generators(tuple), &b.normalize());
-        fit.certified && fit.distance <= MEMBER_TOL
-    }
-
     fn generators(&self, tuple: &[u32]) -> Vec<Wrench6> {
         tuple.iter().flat_map(|&i| self.records[i as usize].edges.iter().copied()).collect()
     }
+}
+
+/// The margin of a separating direction ([`SolidProblem::separates`]).
+const SEPARATION: f64 = 1e-6;
+
+/// What deciding a tuple asks of its edge wrenches.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Test {
+    /// Nothing: with adhesion and no external wrench, b_M = f_po Σ G_i n_i is held by the
+    /// contact forces c_i = f_po n_i, each on its pyramid's axis (not all zero, so also when
+    /// b_M = 0). Exact, with no tolerance, so no fit is asked.
+    Witnessed,
+    /// The origin in their convex hull (b = 0, forces not all zero).
+    Hull,
+    /// The unit target b̂ in their cone.
+    Cone(Wrench6),
 }

@@ -13,6 +13,7 @@
 #![allow(clippy::needless_range_loop)]
 
 mod lanes;
+mod solid;
 
 use super::tables::Tables;
 use super::{Backend, Filler};
@@ -63,7 +64,10 @@ impl Backend for Cpu {
     }
 
     fn prepare<'a>(&self, model: ModelRef<'a>) -> Result<Box<dyn Filler + 'a>> {
-        Ok(Box::new(CpuFiller::new(model.planar(self.name())?, self.band)?))
+        match model {
+            ModelRef::Plane(problem) => Ok(Box::new(CpuFiller::new(problem, self.band)?)),
+            ModelRef::Space(problem) => Ok(Box::new(solid::SolidFiller::new(problem)?)),
+        }
     }
 }
 
