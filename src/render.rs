@@ -319,8 +319,8 @@ pub fn line_plot(title: &str, xlabel: &str, xs: &[f64], series: &[(String, Vec<f
     text(&mut img, left as u32, 12, title);
     for (s, (name, ys)) in series.iter().enumerate() {
         let c = colours[s % colours.len()];
-        let max = ys.iter().cloned().fold(0.0, f64::max).max(1.0);
-        let pts: Vec<(f64, f64)> = xs.iter().zip(ys).map(|(&x, &y)| (px(x), py(y / max))).collect();
+        let max = ys.iter().cloned().fold(0.0, f64::max);
+        let pts: Vec<(f64, f64)> = xs.iter().zip(ys).map(|(&x, &y)| (px(x), py(y / max.max(1.0)))).collect();
         for p in pts.windows(2) {
             line(&mut img, p[0], p[1], c);
         }

@@ -37,7 +37,8 @@ pub(crate) struct Args {
     /// Output CSV.
     #[arg(short, long)]
     output: PathBuf,
-    /// Also draw the counts of M2, M3 and D3 against the swept parameter.
+    /// Also draw the counts of M2, M3, D3 and D4 (where the maps have them) against the swept
+    /// parameter.
     #[arg(long)]
     plot: Option<PathBuf>,
 }
@@ -131,12 +132,12 @@ pub(crate) fn run(a: Args) -> Result<()> {
     Ok(())
 }
 
-/// The plotted lines: M2, M3 and D3 against the swept parameter. Rows run µ-major, so with
+/// The plotted lines: M2, M3, D3 and D4 (those the maps have) against the swept parameter. Rows run µ-major, so with
 /// both µ and f_po swept each f_po value is a line of its own against µ.
 fn plot_series(maps: &[MapId], rows: &[Vec<u64>], mus: usize, fpos: &[f64]) -> Vec<(String, Vec<f64>)> {
     let lines = if mus > 1 { fpos.len() } else { 1 };
     let mut series = Vec::new();
-    for name in ["M2", "M3", "D3"] {
+    for name in ["M2", "M3", "D3", "D4"] {
         let Some(col) = maps.iter().position(|m| m.to_string() == name) else { continue };
         for (j, fpo) in fpos.iter().enumerate().take(lines) {
             let label = if lines > 1 { format!("{name}, f_po = {fpo}") } else { name.to_string() };
