@@ -334,3 +334,65 @@ pub fn line_plot(title: &str, xlabel: &str, xs: &[f64], series: &[(String, Vec<f
     }
     img
 }
+
+/// A solid's sampled surface, seen orthographically from a fixed direction: one disc per
+/// contact, farthest first, shaded by its normal (the far side dimmed, unreachable contacts
+/// orange), the contacts of `grasp` in red with their finger spheres of `radius` outlined.
+pub fn surface(
+    title: &str,
+    points: &[[f64; 3]],
+    normals: &[[f64; 3]],
+    reachable: &[bool],
+    grasp: &[usize],
+    radius: f64,
+) -> RgbImage {
+    let side = 640u32;
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let unit = |v: [f64; 3]| {
+        let l = dot(v, v).sqrt();
+        v.map(|x| x / l)
+    };
+    // Towards the viewer w; screen axes u (horizontal, ⟂ z) and v = w × u (up).
+    let w = unit([1.0, -1.6, 1.1]);
+    let u = unit([-w[1], w[0], 0.0]);
+    let v = [w[1] * u[2] - w[2] * u[1], w[2] * u[0] - w[0] * u[2], w[0] * u[1] - w[1] * u[0]];
+    let light = unit([w[0] + 0.3, w[1], w[2] + 0.8]);
+    let centres: Vec<[f64; 3]> =
+        grasp.iter().map(|&i| std::array::from_fn(|d| points[i][d] + radius * normals[i][d])).collect();
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    let extents = points.iter().map(|p| (p, 0.0)).chain(centres.iter().map(|c| (c, radius)));
+    for (p, grow) in extents {
+        for (d, axis) in [u, v].iter().enumerate() {
+            lo[d] = lo[d].min(dot(*p, *axis) - grow);
+            hi[d] = hi[d].max(dot(*p, *axis) + grow);
+        }
+    }
+    let margin = 40.0;
+    let scale = (side as f64 - 2.0 * margin) / (hi[0] - lo[0]).max(hi[1] - lo[1]).max(f64::MIN_POSITIVE);
+    let at = |p: [f64; 3]| {
+        let (x, y) = (dot(p, u) - (lo[0] + hi[0]) / 2.0, dot(p, v) - (lo[1] + hi[1]) / 2.0);
+        (side as f64 / 2.0 + x * scale, side as f64 / 2.0 + 10.0 - y * scale)
+    };
+    let mut img = RgbImage::from_pixel(side, side, WHITE);
+    let mut order: Vec<usize> = (0..points.len()).collect();
+    order.sort_by(|&a, &b| dot(points[a], w).total_cmp(&dot(points[b], w)));
+    let spacing = ((side as f64 - 2.0 * margin) / (points.len() as f64).sqrt() / 3.0).clamp(2.0, 6.0);
+    for i in order {
+        let facing = dot(normals[i], w);
+        let shade = if facing < 0.0 { 0.25 } else { 0.35 + 0.65 * dot(normals[i], light).max(0.0) };
+        let base = if reachable[i] { [70.0, 110.0, 190.0] } else { [230.0, 140.0, 40.0] };
+        let c = base.map(|b| (255.0 - (255.0 - b) * shade).round() as u8);
+        let (x, y) = at(points[i]);
+        disc(&mut img, x, y, if facing < 0.0 { spacing * 0.6 } else { spacing }, Rgb(c));
+    }
+    for (k, &i) in grasp.iter().enumerate() {
+        let (x, y) = at(points[i]);
+        disc(&mut img, x, y, spacing + 1.5, MARK);
+        let (cx, cy) = at(centres[k]);
+        circle(&mut img, cx, cy, radius * scale, MARK);
+        text(&mut img, (cx + radius * scale + 4.0).max(0.0) as u32, cy.max(0.0) as u32, &format!("{}", i));
+    }
+    text(&mut img, 12, 12, title);
+    text(&mut img, 12, side - 20, "blue: contacts (shaded by normal), orange: unreachable, red: the grasp");
+    img
+}

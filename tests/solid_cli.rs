@@ -108,6 +108,17 @@ fn readers_take_solid_files_and_planar_tools_refuse_them() {
     let png = dir.path().join("m2.png");
     ok(&["render", s(&gmap), "--map", "M2", "-o", s(&png)]);
     assert!(std::fs::metadata(&png).unwrap().len() > 0);
+    let surface = dir.path().join("surface.png");
+    let m3 = ok(&["list", s(&gmap), "--map", "M3"]);
+    let grasp = m3.lines().next().unwrap().replace(' ', ",");
+    ok(&["render", s(&gmap), "--surface", "--grasp", &grasp, "-o", s(&surface)]);
+    let img = image::open(&surface).unwrap().to_rgb8();
+    assert_eq!(img.dimensions(), (640, 640));
+    let red = img.pixels().filter(|p| p.0 == [200, 30, 30]).count();
+    let blue = img.pixels().filter(|p| p.0[2] > p.0[0] + 40).count();
+    assert!(red > 100 && blue > 1000, "grasp {red} and contact {blue} pixels");
+    fails(&["render", s(&gmap), "--surface", "--grasp", "1,1", "-o", s(&surface)], &["--grasp", "distinct"]);
+    fails(&["render", s(&gmap), "--surface", "--grasp", "0,30", "-o", s(&surface)], &["--grasp", "0..29"]);
     fails(&["plan", s(&gmap), "--rotate", "90"], &["planar maps only"]);
     let (disc, plan) = (dir.path().join("disc.gmap"), dir.path().join("plan.json"));
     ok(&[
@@ -127,6 +138,7 @@ fn readers_take_solid_files_and_planar_tools_refuse_them() {
     ]);
     ok(&["plan", s(&disc), "--rotate", "20", "-o", s(&plan)]);
     fails(&["validate-plan", s(&plan), s(&gmap)], &["planar maps only"]);
+    fails(&["render", s(&disc), "--surface", "-o", s(&surface)], &["--surface", "solids"]);
     let base = ["--shape", "sphere:10", "--samples", "30", "--fingers", "3", "--mu", "0.5", "--radius", "1"];
     let out = dir.path().join("x.gmap");
     // The CPU backend and auto write the reference's file; the GPU has no path for solids.

@@ -2,7 +2,7 @@
 
 use gaitmap::index::{MapId, MapKind};
 use gaitmap::render::{pair_map, PairPicture};
-use gaitmap::store::{Columns, MapFile};
+use gaitmap::store::{Columns, MapFile, Output};
 use gaitmap::{Error, Result};
 use std::path::PathBuf;
 
@@ -11,8 +11,15 @@ pub(crate) struct Args {
     /// Map file.
     file: PathBuf,
     /// M2 (the whole map), M3 with --fixed, or D3 with --removed.
-    #[arg(long)]
-    map: String,
+    #[arg(long, required_unless_present = "surface")]
+    map: Option<String>,
+    /// Solids: draw the sampled surface instead, with the finger spheres of --grasp.
+    #[arg(long, conflicts_with_all = ["map", "fixed", "removed"])]
+    surface: bool,
+    /// With --surface: a grasp to draw, as contact indices I,J,... (its membership in M_k is
+    /// read from the file and given in the title).
+    #[arg(long, requires = "surface", value_delimiter = ',')]
+    grasp: Vec<usize>,
     /// For D3: the contact index of the removed finger ρ.
     #[arg(long)]
     removed: Option<usize>,
@@ -28,9 +35,12 @@ pub(crate) struct Args {
 }
 
 pub(crate) fn run(a: Args) -> Result<()> {
-    let id: MapId = a.map.parse()?;
     let output = super::output(&a.output, &[&a.file])?;
     let file = MapFile::open(&a.file, !a.no_verify)?;
+    if a.surface {
+        return surface(&a, &file, &output);
+    }
+    let id: MapId = a.map.as_deref().expect("clap requires --map without --surface").parse()?;
     let view = file.map(id)?;
     let meta = file.meta();
     let n = meta.n;
@@ -91,10 +101,50 @@ pub(crate) fn run(a: Args) -> Result<()> {
             ))
         }
     };
+    save(&a, &output, &img)
+}
+
+fn save(a: &Args, output: &Output, img: &image::RgbImage) -> Result<()> {
     let mut png = Vec::new();
     img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
         .map_err(|e| Error::param("--output", format!("PNG encoding failed: {e}")))?;
-    super::write(&output, &png)?;
+    super::write(output, &png)?;
     eprintln!("wrote {} ({}×{})", a.output.display(), img.width(), img.height());
     Ok(())
+}
+
+/// `--surface`: a solid's contacts seen from a fixed direction, with a grasp's finger spheres.
+fn surface(a: &Args, file: &MapFile, output: &Output) -> Result<()> {
+    let meta = file.meta();
+    let Columns::Space(c) = &meta.contacts else {
+        return Err(Error::param("--surface", "applies to solids; a planar file has its slices (--map)"));
+    };
+    let n = meta.n;
+    if let Some(&bad) = a.grasp.iter().find(|&&i| i >= n) {
+        return Err(Error::param("--grasp", format!("{bad} (the file has contacts 0..{})", n - 1)));
+    }
+    let mut tuple: Vec<u32> = a.grasp.iter().map(|&i| i as u32).collect();
+    tuple.sort_unstable();
+    if tuple.windows(2).any(|w| w[0] == w[1]) {
+        return Err(Error::param("--grasp", "contacts must be distinct"));
+    }
+    let status = match tuple.len() {
+        0 => String::new(),
+        k => match file.map(MapId::m(k)) {
+            Ok(view) if view.contains(&tuple) == Some(true) => format!(", grasp in M{k}"),
+            Ok(_) => format!(", grasp not in M{k}"),
+            Err(_) => format!(", M{k} not in the file"),
+        },
+    };
+    let points: Vec<[f64; 3]> = (0..n).map(|i| [c.x[i], c.y[i], c.z[i]]).collect();
+    let normals: Vec<[f64; 3]> = (0..n).map(|i| [c.nx[i], c.ny[i], c.nz[i]]).collect();
+    let title = format!(
+        "N = {n}, r = {}, mu = {}, f_po = {}{status}",
+        meta.params.radius(),
+        meta.params.mu(),
+        meta.params.pull_off()
+    );
+    let img =
+        gaitmap::render::surface(&title, &points, &normals, &meta.contacts.reachable(), &a.grasp, meta.params.radius());
+    save(a, output, &img)
 }
