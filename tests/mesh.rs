@@ -159,6 +159,9 @@ fn malformed_meshes_are_refused_with_the_reason() {
         let msg = Mesh::read(&path).err().unwrap_or_else(|| panic!("{name} read")).to_string();
         assert!(msg.contains(name) && msg.contains(needle), "{name}: '{needle}' not in {msg}");
     }
+    // Groups index their own copies of shared corners; equal positions are one vertex.
+    let grouped = write(dir.path(), "grouped.obj", &format!("{v}g a\nf 1 3 2\nf 1 2 4\ng b\n{v}f 6 7 8\nf 5 8 7\n"));
+    assert_eq!(Mesh::read(&grouped).unwrap().sample(20, 0.1).unwrap(), set);
     // An STL of the same tetrahedron reads as the OBJ does.
     let stl = dir.path().join("t.stl");
     let tri = |a: [f32; 3], b: [f32; 3], c: [f32; 3]| stl_io::Triangle {

@@ -169,10 +169,28 @@ fn three_and_four_finger_grasps_agree_with_an_lp() {
             SolidContact { p, normal, reachable: true }
         })
         .collect();
-    let p = SolidProblem::new(&contacts, params(0.3, 0.0, 6), Vec3::zeros());
+    agree_with_the_lp(&contacts, 0.3, 6, 2);
+}
+
+/// Held-out contact sets from the samplers the LP test above did not see: the bundled peanut
+/// mesh (with unreachable contacts at r = 3) and a box-like superquadric (flat faces).
+#[test]
+fn grasps_on_meshes_and_superquadrics_agree_with_an_lp() {
+    use gaitmap::model::mesh::Mesh;
+    use gaitmap::model::solid_shape::SolidShape;
+    let peanut = Mesh::read(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/data/peanut.obj"))).unwrap();
+    agree_with_the_lp(&peanut.sample(40, 3.0).unwrap().contacts, 0.5, 8, 3);
+    let boxy = SolidShape::parse("superquadric:9,7,5,0.3,0.3").unwrap().sample(36, 1.0).unwrap();
+    agree_with_the_lp(&boxy.contacts, 0.4, 4, 4);
+}
+
+/// Random feasible three- and four-finger tuples of `contacts` decided as the LP decides them
+/// (no adhesion, so the torque reference does not matter), with members and non-members both.
+fn agree_with_the_lp(contacts: &[SolidContact], mu: f64, m: usize, seed: u64) {
+    let p = SolidProblem::new(contacts, params(mu, 0.0, m), Vec3::zeros());
     let n = contacts.len() as u32;
     let (mut members, mut checked) = (0, 0);
-    let mut rng = fastrand::Rng::with_seed(2);
+    let mut rng = fastrand::Rng::with_seed(seed);
     for _ in 0..1500 {
         let k = rng.usize(3..=4);
         let mut t: Vec<u32> = Vec::new();
@@ -189,7 +207,7 @@ fn three_and_four_finger_grasps_agree_with_an_lp() {
             continue;
         }
         let member = p.equilibrium(&t);
-        assert_eq!(member, lp_holds(&contacts, &t, 0.3, 6), "{t:?}");
+        assert_eq!(member, lp_holds(contacts, &t, mu, m), "{t:?}");
         members += member as usize;
         checked += 1;
     }

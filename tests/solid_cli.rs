@@ -187,7 +187,7 @@ fn bad_solid_contact_files_get_clear_errors() {
                  -1,1,-1,-0.57735027,0.57735027,-0.57735027\n1,-1,-1,0.57735027,-0.57735027,-0.57735027\n";
     let good = write(dir.path(), "good.csv", tetra);
     assert!(matches!(contacts_csv::read_any(&good).unwrap(), Object::Space(s) if s.len() == 4));
-    let cases: [(&str, String, &[&str]); 7] = [
+    let cases: [(&str, String, &[&str]); 9] = [
         ("nz.csv", tetra.replace(",nz", ""), &["header lacks column 'nz'"]),
         ("long.csv", tetra.replace("1,1,1,0.57735027", "1,1,1,0.9"), &[":2:", "length"]),
         ("repeat.csv", tetra.replace("1,-1,-1,", "1,1,1,"), &[":5:", "repeats contact 0"]),
@@ -207,6 +207,8 @@ fn bad_solid_contact_files_get_clear_errors() {
             &["point into the solid"],
         ),
         ("inf.csv", tetra.replace("-1,-1,1,", "-1,-1,inf,"), &[":3:", "not finite"]),
+        ("twice.csv", tetra.replace("x,y,z,nx,ny,nz", "x,y,z,nx,ny,nz,x"), &[":1:", "repeats column 'x'"]),
+        ("mesh.obj", "v 0 0 0\n".into(), &["is a mesh", "--shape"]),
     ];
     for (name, text, needles) in cases {
         let path = write(dir.path(), name, &text);
@@ -246,7 +248,38 @@ fn solid_files_that_lie_about_themselves_are_refused() {
         radius: 1.0,
     };
     type Lie = Box<dyn FnOnce(&mut Meta)>;
-    let lies: [(&str, Lie); 5] = [
+    let space = |m: &mut Meta| match &mut m.contacts {
+        Columns::Space(c) => c.clone(),
+        Columns::Plane(_) => unreachable!("a solid's file"),
+    };
+    let set = |m: &mut Meta, c| m.contacts = Columns::Space(c);
+    let lies: [(&str, Lie); 10] = [
+        ("hash", Box::new(|m| m.contacts_hash = "0000000000000000".into())),
+        ("K = 3 fingers", Box::new(|m| m.fingers = 3)),
+        (
+            "normal",
+            Box::new(move |m| {
+                let mut c = space(m);
+                c.nx[0] = 0.9;
+                set(m, c)
+            }),
+        ),
+        (
+            "reachable = 2",
+            Box::new(move |m| {
+                let mut c = space(m);
+                c.reachable[1] = 2;
+                set(m, c)
+            }),
+        ),
+        (
+            "repeats",
+            Box::new(move |m| {
+                let mut c = space(m);
+                (c.x[1], c.y[1], c.z[1]) = (c.x[0], c.y[0], c.z[0]);
+                set(m, c)
+            }),
+        ),
         ("different dimensions", Box::new(move |m| m.params = Physics::Plane(planar_params))),
         ("different dimensions", Box::new(|m| m.origin = vec![0.0, 0.0])),
         ("do not match", Box::new(|m| m.torque_scale *= 2.0)),

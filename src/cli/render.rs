@@ -18,7 +18,7 @@ pub(crate) struct Args {
     surface: bool,
     /// With --surface: a grasp to draw, as contact indices I,J,... (its membership in M_k is
     /// read from the file and given in the title).
-    #[arg(long, requires = "surface", value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',')]
     grasp: Vec<usize>,
     /// For D3: the contact index of the removed finger ρ.
     #[arg(long)]
@@ -39,6 +39,9 @@ pub(crate) fn run(a: Args) -> Result<()> {
     let file = MapFile::open(&a.file, !a.no_verify)?;
     if a.surface {
         return surface(&a, &file, &output);
+    }
+    if !a.grasp.is_empty() {
+        return Err(Error::param("--grasp", "applies with --surface"));
     }
     let id: MapId = a.map.as_deref().expect("clap requires --map without --surface").parse()?;
     let view = file.map(id)?;

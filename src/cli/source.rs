@@ -74,10 +74,14 @@ pub(crate) fn sample(spec: &str, n: usize, radius: f64) -> Result<Object> {
     if solid && !(radius.is_finite() && radius > 0.0) {
         return Err(Error::param("--radius", format!("{radius} (must be a finite number > 0)")));
     }
-    if Mesh::names_mesh(spec) {
-        Ok(Object::Space(Mesh::read(Path::new(spec))?.sample(n, radius)?))
-    } else if solid {
-        Ok(Object::Space(SolidShape::parse(spec)?.sample(n, radius)?))
+    if solid {
+        let set = match Mesh::names_mesh(spec) {
+            true => Mesh::read(Path::new(spec))?.sample(n, radius)?,
+            false => SolidShape::parse(spec)?.sample(n, radius)?,
+        };
+        // What `generate` would refuse is refused here too, before a file is written.
+        set.frame(None).map_err(|m| Error::param("--shape", format!("the sampled contacts: {m}")))?;
+        Ok(Object::Space(set))
     } else {
         Ok(Object::Plane(Shape::parse(spec)?.sample(n, radius)?))
     }

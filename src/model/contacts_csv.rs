@@ -27,6 +27,10 @@ pub fn read(path: &Path) -> Result<ContactSet> {
 
 /// Read and validate a contact set of either dimension, told apart by the header.
 pub fn read_any(path: &Path) -> Result<Object> {
+    if super::mesh::Mesh::names_mesh(&path.to_string_lossy()) {
+        let msg = "is a mesh, not a contact set: sample it with --shape FILE --samples N".into();
+        return Err(Error::Input { path: path.to_path_buf(), msg });
+    }
     let text = textfile::read(path, MAX_BYTES, textfile::MAX_LINE)?;
     if Table::new(&text, path, PLANAR_HEADER)?.col("z").is_some() {
         Ok(Object::Space(parse_solid(&text, path)?))
@@ -54,7 +58,11 @@ impl<'t> Table<'t> {
             path: path.to_path_buf(),
             msg: format!("empty file: expected a header {expected}"),
         })?;
-        let names = header.split(',').map(|h| h.trim().to_ascii_lowercase()).collect();
+        let names: Vec<String> = header.split(',').map(|h| h.trim().to_ascii_lowercase()).collect();
+        if let Some(twice) = names.iter().enumerate().find(|(i, n)| names[..*i].contains(n)).map(|(_, n)| n) {
+            let msg = format!("header repeats column '{twice}' ('{}')", header.trim());
+            return Err(Error::Parse { path: path.to_path_buf(), line: hline + 1, msg });
+        }
         Ok(Table { path, hline: hline + 1, header, names, rows: lines.map(|(i, l)| (i + 1, l)).collect() })
     }
 

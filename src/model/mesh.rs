@@ -56,12 +56,13 @@ impl Mesh {
         let lower = path.to_string_lossy().to_ascii_lowercase();
         let (vertices, triangles) = if lower.ends_with(".stl") {
             let mesh = stl_io::read_stl(&mut std::io::Cursor::new(&bytes))
-                .map_err(|e| input(format!("not a readable STL file: {e}")))?;
+                .map_err(|e| input(format!("not a readable STL file (truncated, or not STL): {e}")))?;
             let v = mesh.vertices.iter().map(|v| Vec3::new(v.0[0].into(), v.0[1].into(), v.0[2].into())).collect();
             let t = mesh.faces.iter().map(|f| f.vertices.map(|i| i as u32)).collect();
             (v, t)
         } else {
-            let options = tobj::LoadOptions { single_index: true, triangulate: true, ..Default::default() };
+            let options =
+                tobj::LoadOptions { single_index: true, triangulate: true, ignore_points: true, ignore_lines: true };
             let (models, _) = tobj::load_obj_buf(&mut std::io::Cursor::new(&bytes), &options, |_| {
                 Err(tobj::LoadError::OpenFileFailed)
             })
@@ -72,7 +73,7 @@ impl Mesh {
                 v.extend(m.mesh.positions.chunks_exact(3).map(|p| Vec3::new(p[0], p[1], p[2])));
                 t.extend(m.mesh.indices.chunks_exact(3).map(|i| [base + i[0], base + i[1], base + i[2]]));
             }
-            (v, t)
+            weld(v, t)
         };
         Mesh::new(vertices, triangles).map_err(input)
     }
@@ -212,6 +213,25 @@ impl Mesh {
         parry3d_f64::shape::TriMesh::new(points, self.triangles.clone())
             .map_err(|e| Error::param("--shape", format!("the mesh cannot be indexed for distance queries: {e:?}")))
     }
+}
+
+/// Vertices at exactly the same position made one (OBJ groups and objects each index their own
+/// copies of shared corners; stl_io welds STL files alike).
+fn weld(vertices: Vec<Vec3>, triangles: Vec<[u32; 3]>) -> (Vec<Vec3>, Vec<[u32; 3]>) {
+    let mut first: HashMap<[u64; 3], u32> = HashMap::with_capacity(vertices.len());
+    let mut kept = Vec::with_capacity(vertices.len());
+    let index: Vec<u32> = vertices
+        .iter()
+        .map(|v| {
+            *first.entry([v.x, v.y, v.z].map(|c| (c + 0.0).to_bits())).or_insert_with(|| {
+                kept.push(*v);
+                kept.len() as u32 - 1
+            })
+        })
+        .collect();
+    let triangles =
+        triangles.into_iter().map(|t| t.map(|i| index.get(i as usize).copied().unwrap_or(u32::MAX))).collect();
+    (kept, triangles)
 }
 
 /// Weighted sample elimination: drop the most crowded of `points` (ties: the lower index) until

@@ -108,8 +108,11 @@ impl Shape {
             Some((path, false)) => return Ok(Shape::Polygon(Polygon::from_csv(path)?)),
             None => {}
         }
-        let (name, nums) =
-            named_numbers(spec, "expected NAME:ARGS (circle, ellipse, superellipse, fourier) or a .csv/.svg file")?;
+        let (name, nums) = named_numbers(
+            spec,
+            "expected NAME:ARGS (circle, ellipse, superellipse, fourier) or a .csv/.svg file; solids: sphere:R, \
+                 ellipsoid:A,B,C, superquadric:A,B,C,E1,E2 or a .obj/.stl mesh",
+        )?;
         let positive = |v: &[f64]| positive_sizes(spec, v);
         let shape = match (name, nums.len()) {
             ("circle", 1) => {

@@ -156,6 +156,14 @@ impl From<&Object> for Columns {
 }
 
 impl Columns {
+    /// Rebuild the contacts.
+    pub fn to_object(&self) -> Object {
+        match self {
+            Columns::Plane(c) => Object::Plane(c.to_set()),
+            Columns::Space(c) => Object::Space(c.to_set()),
+        }
+    }
+
     /// Number of contacts.
     pub fn len(&self) -> usize {
         match self {
@@ -191,6 +199,7 @@ impl Columns {
 /// time, so the same input gives a byte-identical file. Planar files read and write exactly
 /// as before solids existed (tests/frozen.rs).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Meta {
     /// gaitmap version that wrote the file.
     pub tool_version: String,

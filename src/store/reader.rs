@@ -68,7 +68,17 @@ impl MapFile {
             return Err(bad("inconsistent metadata".into()));
         }
         check_frame(&meta).map_err(|m| bad(format!("metadata outside the input domain: {m}")))?;
+        check_contacts(&meta).map_err(|m| bad(format!("inconsistent metadata: {m}")))?;
         let entries = read_table(b, &header, meta.n).map_err(bad)?;
+        let maps: Vec<MapId> = entries.iter().map(|e| e.id).collect();
+        if maps != MapId::all_for(meta.fingers) {
+            let names: Vec<String> = maps.iter().map(|m| m.to_string()).collect();
+            return Err(bad(format!(
+                "inconsistent metadata: K = {} fingers, but the file holds {}",
+                meta.fingers,
+                names.join(", ")
+            )));
+        }
         if verify {
             for e in &entries {
                 let bytes = &b[e.offset as usize..(e.offset + e.word_count * 4) as usize];
@@ -131,6 +141,45 @@ fn check_frame(meta: &Meta) -> std::result::Result<(), String> {
     };
     if !(o <= 1e-9 * l && (meta.torque_scale - l).abs() <= 1e-9 * l) {
         return Err(format!("stored o = {:?}, L = {} do not match the contacts' own", meta.origin, meta.torque_scale));
+    }
+    Ok(())
+}
+
+/// The embedded contacts must be what a contact file may hold (unit normals, reachable 0 or 1,
+/// no point twice, planar arc lengths increasing) and match the stored hash.
+fn check_contacts(meta: &Meta) -> std::result::Result<(), String> {
+    use crate::store::Columns;
+    let unit = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>().sqrt() - 1.0).abs() <= 1e-6;
+    let object = meta.contacts.to_object();
+    let (reachable, points): (&[u8], Vec<[u64; 3]>) = match &meta.contacts {
+        Columns::Plane(c) => {
+            if let Some(i) = (0..c.len()).find(|&i| !unit(&[c.nx[i], c.ny[i]])) {
+                return Err(format!("contact {i} has a normal of length other than 1"));
+            }
+            if let Some(i) =
+                (1..c.len()).find(|&i| c.s[i].partial_cmp(&c.s[i - 1]) != Some(std::cmp::Ordering::Greater))
+            {
+                return Err(format!("contact {i}'s arc length does not increase"));
+            }
+            (&c.reachable, (0..c.len()).map(|i| [c.x[i].to_bits(), c.y[i].to_bits(), 0]).collect())
+        }
+        Columns::Space(c) => {
+            if let Some(i) = (0..c.x.len()).find(|&i| !unit(&[c.nx[i], c.ny[i], c.nz[i]])) {
+                return Err(format!("contact {i} has a normal of length other than 1"));
+            }
+            (&c.reachable, (0..c.x.len()).map(|i| [c.x[i], c.y[i], c.z[i]].map(f64::to_bits)).collect())
+        }
+    };
+    if let Some(i) = reachable.iter().position(|&r| r > 1) {
+        return Err(format!("contact {i} has reachable = {} (0 or 1)", reachable[i]));
+    }
+    let mut seen = std::collections::HashSet::with_capacity(points.len());
+    if let Some(i) = points.iter().position(|p| !seen.insert(*p)) {
+        return Err(format!("contact {i} repeats an earlier one"));
+    }
+    let hash = format!("{:016x}", object.hash());
+    if meta.contacts_hash != hash {
+        return Err(format!("the contacts hash to {hash}, not to the stored {}", meta.contacts_hash));
     }
     Ok(())
 }
