@@ -6,7 +6,7 @@ use crate::backend::{Backend, Filler};
 use crate::index::{MapId, Tile, TileIter};
 use crate::model::solid::Vec3;
 use crate::model::{Model, Object, Physics};
-use crate::store::{Columns, MapWriter, Meta, Output};
+use crate::store::{check_contacts, Columns, MapWriter, Meta, Output};
 use crate::{Error, Result};
 use std::collections::BTreeMap;
 use std::ops::ControlFlow;
@@ -76,7 +76,10 @@ pub fn generate(
     let n = model.view().n();
     let maps: Vec<(MapId, std::ops::Range<u64>)> =
         MapId::all_for(req.fingers).into_iter().map(|id| (id, 0..id.word_count(n).expect("validated"))).collect();
-    let mut writer = MapWriter::create(dest, &req.meta(&model), &maps)?;
+    let meta = req.meta(&model);
+    // What a reader would refuse is never written (library callers build their own contacts).
+    check_contacts(&meta).map_err(|m| Error::param("contacts", m))?;
+    let mut writer = MapWriter::create(dest, &meta, &maps)?;
     let filler = backend.prepare(model.view())?;
     let mut counts = Counts::new();
     let mut done = 0u64;

@@ -163,6 +163,18 @@ fn targets_inside_thin_wedges_are_found_inside() {
     assert!(fit.certified && fit.distance <= ZERO_RESIDUAL && cone_distance(&[g1, g2], &q) <= 1e-12, "{fit:?}");
 }
 
+/// A target reached only through generators that nearly cancel (coefficients ~10⁸) is not
+/// certified: its recomputed residual would round by about the margin of the CPU backend's
+/// separation certificates. A plain fit of the same target is.
+#[test]
+fn fits_whose_generators_cancel_are_not_certified() {
+    let (a, b) = (V3::new(1.0, 0.0, 0.0), V3::new(-1.0, 1e-8, 0.0).normalize());
+    let fit = cone_fit(&[a, b], &V3::new(0.0, 1.0, 0.0));
+    assert!(fit.distance < 1e-6 && !fit.certified, "{fit:?}");
+    let plain = cone_fit(&[a, V3::new(0.0, 1.0, 0.0)], &V3::new(0.0, 1.0, 0.0));
+    assert!(plain.certified && plain.distance <= ZERO_RESIDUAL, "{plain:?}");
+}
+
 #[test]
 fn non_finite_inputs_are_not_certified() {
     let g = V6::from_fn(|r, _| r as f64);

@@ -119,6 +119,8 @@ fn a_superquadric_with_unit_exponents_is_the_ellipsoid() {
         assert!(analytic.dot(&c.normal) > 0.995, "{:?}: normal {:?} against {analytic:?}", c.p, c.normal);
     }
     assert!(set.centroid.unwrap().norm() < 1e-9);
+    let huge = SolidShape::parse("superquadric:10,7,5,1,1").unwrap().sample(2_000_000, 1.0).unwrap_err().to_string();
+    assert!(huge.contains("a superquadric takes 4..=1048576"), "refused before tessellating: {huge}");
     for bad in ["superquadric:1,1,1,1", "superquadric:1,1,1,0.05,1", "superquadric:1,1,1,1,4", "superquadric:1,1,0,1,1"]
     {
         assert!(SolidShape::parse(bad).is_err(), "{bad}");

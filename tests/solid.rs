@@ -9,7 +9,7 @@ use gaitmap::model::AdhesionModel;
 use microlp::{ComparisonOp, OptimizationDirection};
 
 fn params(mu: f64, pull_off: f64, edges: usize) -> SolidParams {
-    SolidParams { mu, pull_off, adhesion_model: AdhesionModel::Exact, wext: [0.0; 6], radius: 1.0, edges }
+    SolidParams { mu, pull_off, adhesion_model: AdhesionModel::Exact, wext: [0.0; 6], radius: 1.0, edges, torsion: 0.0 }
 }
 
 /// N contacts on a sphere of radius 10 at the origin, spread by the golden angle.
@@ -21,6 +21,18 @@ fn sphere(n: usize) -> Vec<SolidContact> {
             let s = (1.0 - z * z).sqrt();
             let u = Vec3::new(s * (golden * i as f64).cos(), s * (golden * i as f64).sin(), z);
             SolidContact { p: u * 10.0, normal: u, reachable: true }
+        })
+        .collect()
+}
+
+/// An ellipsoid-like spread: the sphere's contacts stretched by 1.5 along x and by `z` along z,
+/// normals recomputed.
+fn squashed(n: usize, z: f64) -> Vec<SolidContact> {
+    sphere(n)
+        .into_iter()
+        .map(|c| {
+            let p = Vec3::new(c.p.x * 1.5, c.p.y, c.p.z * z);
+            SolidContact { p, normal: Vec3::new(p.x / 2.25, p.y, p.z / (z * z)).normalize(), reachable: true }
         })
         .collect()
 }
@@ -160,16 +172,7 @@ fn lp_holds(contacts: &[SolidContact], tuple: &[u32], mu: f64, m: usize) -> bool
 
 #[test]
 fn three_and_four_finger_grasps_agree_with_an_lp() {
-    // An ellipsoid-like spread: the sphere's contacts squashed, normals recomputed.
-    let contacts: Vec<SolidContact> = sphere(36)
-        .into_iter()
-        .map(|c| {
-            let p = Vec3::new(c.p.x * 1.5, c.p.y, c.p.z * 0.7);
-            let normal = Vec3::new(p.x / 2.25, p.y, p.z / 0.49).normalize();
-            SolidContact { p, normal, reachable: true }
-        })
-        .collect();
-    agree_with_the_lp(&contacts, 0.3, 6, 2);
+    agree_with_the_lp(&squashed(36, 0.7), 0.3, 6, 2);
 }
 
 /// Held-out contact sets from the samplers the LP test above did not see: the bundled peanut
@@ -250,7 +253,7 @@ fn loaded_grasps_and_both_adhesion_models_agree_with_an_lp() {
     let (mut members, mut removable, mut checked, mut unsure) = (0, 0, 0, 0);
     for model in [AdhesionModel::Exact, AdhesionModel::Eq7] {
         let (mu, f_po, m) = (0.5, 0.4, 6);
-        let prm = SolidParams { mu, pull_off: f_po, adhesion_model: model, wext, radius: 1.0, edges: m };
+        let prm = SolidParams { mu, pull_off: f_po, adhesion_model: model, wext, radius: 1.0, edges: m, torsion: 0.0 };
         let p = SolidProblem::new(&contacts, prm, Vec3::zeros());
         let target = |pulling: &[u32]| {
             let mut b = [-wext[0], -wext[1], -wext[2], -wext[3] / l, -wext[4] / l, -wext[5] / l];
@@ -346,4 +349,75 @@ fn sampled_solids_lie_on_their_surfaces_spread_by_area() {
     {
         assert!(SolidShape::parse(bad).is_err(), "{bad} parsed");
     }
+}
+
+/// Soft fingers: the torsion generators only add to the cones, so the maps grow with γ; they
+/// let two fingers resist a torque about the line through them, so with adhesion D3 is no longer
+/// empty; and dry three-finger grasps with torsion agree with an LP that writes the moment
+/// ±γ·n about each normal out from the raw contacts.
+#[test]
+fn soft_fingers_add_torsion() {
+    let contacts = squashed(40, 0.6);
+    let with = |torsion: f64, pull_off: f64| {
+        SolidProblem::new(&contacts, SolidParams { torsion, ..params(0.4, pull_off, 8) }, Vec3::zeros())
+    };
+    let (point, soft) = (with(0.0, 1.0), with(0.5, 1.0));
+    let n = contacts.len() as u32;
+    let (mut d3_point, mut d3_soft) = (0, 0);
+    for i in 0..n {
+        for j in i + 1..n {
+            for rho in (0..n).filter(|&r| r != i && r != j) {
+                d3_point += point.regrasp(&[i, j], rho) as usize;
+                d3_soft += soft.regrasp(&[i, j], rho) as usize;
+                assert!(!point.regrasp(&[i, j], rho) || soft.regrasp(&[i, j], rho));
+            }
+        }
+    }
+    assert_eq!(d3_point, 0, "point contacts cannot resist the twist about their line");
+    assert!(d3_soft > 100, "soft fingers can: {d3_soft}");
+    let (dry_point, dry_soft) = (with(0.0, 0.0), with(0.5, 0.0));
+    let mut rng = fastrand::Rng::with_seed(7);
+    let (mut grown, mut checked) = (0, 0);
+    for _ in 0..600 {
+        let mut t = [rng.u32(0..n), rng.u32(0..n), rng.u32(0..n)];
+        t.sort_unstable();
+        if t[0] == t[1] || t[1] == t[2] || !dry_soft.feasible(&t) {
+            continue;
+        }
+        let (a, b) = (dry_point.equilibrium(&t), dry_soft.equilibrium(&t));
+        assert!(!a || b, "{t:?}: torsion only adds");
+        assert_eq!(b, lp_holds_soft(&contacts, &t, 0.4, 8, 0.5), "{t:?}");
+        grown += (b && !a) as usize;
+        checked += 1;
+    }
+    assert!(grown > 5 && checked > 300, "{grown} of {checked} grew");
+}
+
+/// [`lp_holds`] with soft fingers: each contact adds the moment τ_i·n_i/L with |τ_i| ≤ γ·f_n,i
+/// (f_n,i = Σ_j α_ij, the edges' normal components being 1), as two non-negative variables: the
+/// soft-finger set written from its definition, not from gaitmap's generators.
+fn lp_holds_soft(contacts: &[SolidContact], tuple: &[u32], mu: f64, m: usize, gamma: f64) -> bool {
+    let l = 10.0;
+    let mut lp = microlp::Problem::new(OptimizationDirection::Minimize);
+    let cols = pyramid_columns(&mut lp, contacts, tuple, mu, m, l);
+    let mut rows: Vec<Vec<(microlp::Variable, f64)>> =
+        (0..6).map(|r| cols.iter().map(|(x, w)| (*x, w[r])).collect()).collect();
+    for (k, &i) in tuple.iter().enumerate() {
+        let n = -contacts[i as usize].normal;
+        let (plus, minus) = (lp.add_var(0.0, (0.0, f64::INFINITY)), lp.add_var(0.0, (0.0, f64::INFINITY)));
+        for r in 0..3 {
+            rows[3 + r].push((plus, n[r] / l));
+            rows[3 + r].push((minus, -n[r] / l));
+        }
+        // τ₊ + τ₋ ≤ γ·f_n of this contact.
+        let mut cap: Vec<_> = cols[k * m..(k + 1) * m].iter().map(|(x, _)| (*x, -gamma)).collect();
+        cap.extend([(plus, 1.0), (minus, 1.0)]);
+        lp.add_constraint(&cap, ComparisonOp::Le, 0.0);
+    }
+    for row in rows {
+        lp.add_constraint(&row, ComparisonOp::Eq, 0.0);
+    }
+    let row: Vec<_> = cols.iter().map(|(x, _)| (*x, 1.0)).collect();
+    lp.add_constraint(&row, ComparisonOp::Eq, 1.0);
+    lp.solve().is_ok()
 }

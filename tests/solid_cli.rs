@@ -45,7 +45,7 @@ fn sampled_solids_generate_maps_the_model_agrees_with() {
     let wext = ["--wext", "0.1,-0.2,0.3,0.5,-0.4,0.2", "--origin", "0.5,-1,0.25"];
     ok(&[&["generate", "--contacts", s(&csv)], &args[..], &wext, &["-o", s(&gmap)]].concat());
     let file = MapFile::open(&gmap, true).unwrap();
-    assert!(file.meta().is_solid());
+    assert!(matches!(file.meta().contacts, Columns::Space(_)));
     assert_eq!(file.meta().origin, [0.5, -1.0, 0.25]);
     let params = SolidParams {
         mu: 0.4,
@@ -54,6 +54,7 @@ fn sampled_solids_generate_maps_the_model_agrees_with() {
         wext: [0.1, -0.2, 0.3, 0.5, -0.4, 0.2],
         radius: 1.0,
         edges: 6,
+        torsion: 0.0,
     };
     assert_eq!(file.meta().params, Physics::Space(params));
     let problem = SolidProblem::new(&set.contacts, params, Vec3::new(0.5, -1.0, 0.25));

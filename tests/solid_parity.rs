@@ -71,6 +71,7 @@ fn cpu_matches_the_reference_on_solids() {
                 wext: if round >= 2 { std::array::from_fn(|_| rng.f64() - 0.5) } else { [0.0; 6] },
                 radius: 0.5,
                 edges: [4, 8, 6, 12][round],
+                torsion: [0.0, 0.5, 0.0, 0.2][round],
             };
             total += same_bits(name, set, params, *fingers);
         }

@@ -129,7 +129,7 @@ pub(crate) fn resolve_unsure(
 /// solids yet).
 pub fn select_for(name: &str, adapter: Option<&str>, object: &crate::model::Object) -> Result<Box<dyn Backend>> {
     match (name, object) {
-        ("auto", crate::model::Object::Space(_)) if adapter.is_none() => Ok(Box::new(Cpu::new())),
+        ("auto", crate::model::Object::Space(_)) => Ok(Box::new(Cpu::new())),
         _ => select(name, adapter),
     }
 }

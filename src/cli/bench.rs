@@ -76,8 +76,11 @@ pub(crate) fn run(a: Args) -> Result<()> {
     if !(a.seconds.is_finite() && a.seconds > 0.0) {
         return Err(Error::param("--seconds", format!("{} (must be a finite number > 0)", a.seconds)));
     }
-    let backends: Vec<Box<dyn backend::Backend>> =
-        a.backends.split(',').map(|b| backend::select(b.trim(), a.adapter.as_deref())).collect::<Result<_>>()?;
+    let backends: Vec<Box<dyn backend::Backend>> = a
+        .backends
+        .split(',')
+        .map(|b| backend::select_for(b.trim(), a.adapter.as_deref(), &object))
+        .collect::<Result<_>>()?;
     let mut report = serde_json::Map::new();
     let mut text = String::new();
     for id in &maps {

@@ -33,7 +33,10 @@ pub(crate) fn stats(a: StatsArgs) -> Result<()> {
         let p = &meta.params;
         let (wext, extra) = match p {
             Physics::Plane(q) => (format!("{:?}", q.wext), String::new()),
-            Physics::Space(q) => (format!("{:?}", q.wext), format!(", m = {} pyramid edges, solid", q.edges)),
+            Physics::Space(q) => {
+                let soft = if q.torsion > 0.0 { format!(", torsion γ = {}", q.torsion) } else { String::new() };
+                (format!("{:?}", q.wext), format!(", m = {} pyramid edges{soft}, solid", q.edges))
+            }
         };
         let model = match p {
             Physics::Plane(q) => q.adhesion_model,

@@ -32,7 +32,9 @@ pub(crate) fn run(a: Args) -> gaitmap::Result<()> {
         }
         Object::Space(set) => {
             contacts_csv::write_solid(set, &mut buf).expect("writing to memory");
-            "on a solid".to_string()
+            let o = set.centroid.unwrap_or_default();
+            let [x, y, z] = [o.x, o.y, o.z].map(gaitmap::model::domain::show);
+            format!("on a solid with its volume centroid at {x},{y},{z} (for --origin)")
         }
     };
     super::write(&output, &buf)?;

@@ -2,7 +2,7 @@
 //! or a shape sampled on the fly — and the physics flags, read in the contacts' dimension.
 
 use gaitmap::model::mesh::Mesh;
-use gaitmap::model::solid::{SolidParams, Vec3};
+use gaitmap::model::solid::{SolidParams, SolidSet, Vec3};
 use gaitmap::model::solid_shape::SolidShape;
 use gaitmap::model::{contacts_csv, shape::Shape, AdhesionModel, Object, Params, Physics};
 use gaitmap::{Error, Result};
@@ -79,8 +79,12 @@ pub(crate) fn sample(spec: &str, n: usize, radius: f64) -> Result<Object> {
             true => Mesh::read(Path::new(spec))?.sample(n, radius)?,
             false => SolidShape::parse(spec)?.sample(n, radius)?,
         };
-        // What `generate` would refuse is refused here too, before a file is written.
-        set.frame(None).map_err(|m| Error::param("--shape", format!("the sampled contacts: {m}")))?;
+        // What `generate` would refuse, from the shape or from the CSV (without the centroid),
+        // is refused here too, before a file is written.
+        let csv = SolidSet { centroid: None, ..set.clone() };
+        for s in [&set, &csv] {
+            s.frame(None).map_err(|m| Error::param("--shape", format!("the sampled contacts: {m}")))?;
+        }
         Ok(Object::Space(set))
     } else {
         Ok(Object::Plane(Shape::parse(spec)?.sample(n, radius)?))
@@ -120,6 +124,10 @@ pub(crate) struct SolidArgs {
     /// the mean contact position of a contacts file).
     #[arg(long, allow_hyphen_values = true)]
     pub(crate) origin: Option<String>,
+    /// Solids: soft fingers with torsional friction γ, a length: a moment about the contact
+    /// normal of at most γ times the normal force (default 0, point contacts).
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) torsion: Option<f64>,
 }
 
 /// Default friction-pyramid edge count.
@@ -128,7 +136,8 @@ const CONE_EDGES: usize = 8;
 impl SolidArgs {
     /// Refuse the solid-only flags for a planar part.
     pub(crate) fn check_planar(&self) -> Result<()> {
-        for (name, given) in [("--cone-edges", self.cone_edges.is_some()), ("--origin", self.origin.is_some())] {
+        let given = [self.cone_edges.is_some(), self.origin.is_some(), self.torsion.is_some()];
+        for (name, given) in ["--cone-edges", "--origin", "--torsion"].into_iter().zip(given) {
             if given {
                 return Err(Error::param(name, "applies to solids only"));
             }
@@ -182,7 +191,8 @@ pub(crate) fn physics(
         Object::Space(_) => {
             let wext = wext.map_or(Ok([0.0; 6]), |w| numbers("--wext", w, "FX,FY,FZ,TX,TY,TZ"))?;
             let (edges, origin) = solid.edges_and_origin()?;
-            (Physics::Space(SolidParams { mu, pull_off, adhesion_model, wext, radius, edges }), origin)
+            let torsion = solid.torsion.unwrap_or(0.0);
+            (Physics::Space(SolidParams { mu, pull_off, adhesion_model, wext, radius, edges, torsion }), origin)
         }
     })
 }

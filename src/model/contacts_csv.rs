@@ -20,11 +20,6 @@ const NORMAL_TOL: f64 = 1e-6;
 /// Largest contact-set file read (about 20 million rows).
 pub const MAX_BYTES: u64 = 2 << 30;
 
-/// Read and validate a planar contact set.
-pub fn read(path: &Path) -> Result<ContactSet> {
-    parse(&textfile::read(path, MAX_BYTES, textfile::MAX_LINE)?, path)
-}
-
 /// Read and validate a contact set of either dimension, told apart by the header.
 pub fn read_any(path: &Path) -> Result<Object> {
     if super::mesh::Mesh::names_mesh(&path.to_string_lossy()) {
@@ -32,20 +27,21 @@ pub fn read_any(path: &Path) -> Result<Object> {
         return Err(Error::Input { path: path.to_path_buf(), msg });
     }
     let text = textfile::read(path, MAX_BYTES, textfile::MAX_LINE)?;
-    if Table::new(&text, path, PLANAR_HEADER)?.col("z").is_some() {
+    let header = text.lines().map(str::trim).find(|l| !l.is_empty() && !l.starts_with('#')).unwrap_or("");
+    if header.split(',').any(|h| h.trim().eq_ignore_ascii_case("z")) {
         Ok(Object::Space(parse_solid(&text, path)?))
     } else {
         Ok(Object::Plane(parse(&text, path)?))
     }
 }
 
-/// The header and data rows of a contact-set CSV.
+/// The header of a contact-set CSV, and its text for the data rows.
 struct Table<'t> {
     path: &'t Path,
+    text: &'t str,
     hline: usize,
     header: &'t str,
     names: Vec<String>,
-    rows: Vec<(usize, &'t str)>,
 }
 
 impl<'t> Table<'t> {
@@ -63,7 +59,13 @@ impl<'t> Table<'t> {
             let msg = format!("header repeats column '{twice}' ('{}')", header.trim());
             return Err(Error::Parse { path: path.to_path_buf(), line: hline + 1, msg });
         }
-        Ok(Table { path, hline: hline + 1, header, names, rows: lines.map(|(i, l)| (i + 1, l)).collect() })
+        Ok(Table { path, text, hline: hline + 1, header, names })
+    }
+
+    /// The data rows after the header, with their 1-based line numbers.
+    fn rows(&self) -> impl Iterator<Item = (usize, &'t str)> + 't {
+        let t = self.text.lines().enumerate().skip(self.hline);
+        t.filter(|(_, l)| !l.trim().is_empty() && !l.trim().starts_with('#')).map(|(i, l)| (i + 1, l))
     }
 
     fn at(&self, line: usize, msg: String) -> Error {
@@ -147,7 +149,7 @@ pub fn parse(text: &str, path: &Path) -> Result<ContactSet> {
     let kappa_col = table.col("kappa");
     let mut contacts: Vec<Contact> = Vec::new();
     let mut seen = std::collections::HashMap::new();
-    for &(lineno, line) in &table.rows {
+    for (lineno, line) in table.rows() {
         let fields = table.fields(lineno, line)?;
         let [s, x, y, nx, ny] = idx.map(|c| table.number(lineno, &fields, c));
         let (s, x, y, nx, ny) = (s?, x?, y?, nx?, ny?);
@@ -193,7 +195,7 @@ pub fn parse_solid(text: &str, path: &Path) -> Result<SolidSet> {
     let idx = table.required(SOLID, SOLID_HEADER)?;
     let mut contacts: Vec<SolidContact> = Vec::new();
     let mut seen = std::collections::HashMap::new();
-    for &(lineno, line) in &table.rows {
+    for (lineno, line) in table.rows() {
         let fields = table.fields(lineno, line)?;
         let [x, y, z, nx, ny, nz] = idx.map(|c| table.number(lineno, &fields, c));
         let (p, normal) = (Vec3::new(x?, y?, z?), Vec3::new(nx?, ny?, nz?));

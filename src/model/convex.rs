@@ -33,6 +33,12 @@ pub const KKT_TOL: f64 = 1e-9;
 /// steps, so no angle test could certify it anyway.
 pub const ZERO_RESIDUAL: f64 = 1e-11;
 
+/// Largest Σ α_j |g_j| of a certified fit, relative to |q| (at least 1). The residual recomputed
+/// from α rounds by about ε times this weight, so the reported distance is within 10⁻¹⁰ of the
+/// true distance of α's point; a fit whose generators cancel harder than this (internal forces
+/// a million times the load) is numerically meaningless, and is not certified.
+pub const MAX_WEIGHT: f64 = 1e6;
+
 /// Outer iterations allowed per generator (Lawson and Hanson's 3n, with room).
 const ITERATIONS_PER_GENERATOR: usize = 4;
 
@@ -116,11 +122,13 @@ pub fn cone_fit<const W: usize>(gens: &[SVector<f64, W>], q: &SVector<f64, W>) -
     }
     let r = residual(gens, q, &x);
     let (length, y) = (r.norm(), r.normalize());
-    let certified = length <= ZERO_RESIDUAL
-        || (0..n).all(|j| {
-            let w = cosine(&gens[j], &y);
-            w <= KKT_TOL && (x[j] == 0.0 || w >= -KKT_TOL)
-        });
+    let weight: f64 = gens.iter().zip(&x).map(|(g, a)| a * g.norm()).sum();
+    let certified = weight <= MAX_WEIGHT * q.norm().max(1.0)
+        && (length <= ZERO_RESIDUAL
+            || (0..n).all(|j| {
+                let w = cosine(&gens[j], &y);
+                w <= KKT_TOL && (x[j] == 0.0 || w >= -KKT_TOL)
+            }));
     ConeFit { alpha: x, distance: length, residual: r, certified }
 }
 

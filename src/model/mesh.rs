@@ -59,7 +59,8 @@ impl Mesh {
                 .map_err(|e| input(format!("not a readable STL file (truncated, or not STL): {e}")))?;
             let v = mesh.vertices.iter().map(|v| Vec3::new(v.0[0].into(), v.0[1].into(), v.0[2].into())).collect();
             let t = mesh.faces.iter().map(|f| f.vertices.map(|i| i as u32)).collect();
-            (v, t)
+            // stl_io welds on f32 bits, which keeps −0 and +0 apart.
+            weld(v, t)
         } else {
             let options =
                 tobj::LoadOptions { single_index: true, triangulate: true, ignore_points: true, ignore_lines: true };
@@ -215,8 +216,8 @@ impl Mesh {
     }
 }
 
-/// Vertices at exactly the same position made one (OBJ groups and objects each index their own
-/// copies of shared corners; stl_io welds STL files alike).
+/// Vertices at exactly the same position made one, −0 and +0 alike (OBJ groups and objects
+/// each index their own copies of shared corners).
 fn weld(vertices: Vec<Vec3>, triangles: Vec<[u32; 3]>) -> (Vec<Vec3>, Vec<[u32; 3]>) {
     let mut first: HashMap<[u64; 3], u32> = HashMap::with_capacity(vertices.len());
     let mut kept = Vec::with_capacity(vertices.len());

@@ -156,6 +156,14 @@ pub struct SolidParams {
     /// Edges m of each friction pyramid.
     #[serde(rename = "cone_edges")]
     pub edges: usize,
+    /// Soft fingers: torsional friction γ (a length), a moment τ about the normal with
+    /// |τ| ≤ γ·f_n; 0 for point contacts (`--torsion`).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub torsion: f64,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 impl SolidParams {
@@ -163,6 +171,11 @@ impl SolidParams {
     /// extent `l` ([`domain::check_physics`]).
     pub fn validate(&self, l: f64) -> Result<()> {
         super::params::check_values(self.mu, self.pull_off, self.radius, &self.wext)?;
+        if !(self.torsion.is_finite() && self.torsion >= 0.0 && self.torsion <= domain::RADIUS.1 * l) {
+            let msg =
+                format!("{} (a length ≥ 0, at most {} times the extent)", domain::show(self.torsion), domain::RADIUS.1);
+            return Err(Error::param("--torsion", msg));
+        }
         if !(3..=MAX_CONE_EDGES).contains(&self.edges) {
             return Err(Error::param(
                 "--cone-edges",
@@ -214,10 +227,7 @@ impl SolidProblem {
         let records = contacts
             .iter()
             .map(|c| SolidRecord {
-                edges: pyramid_edges(&c.normal, params.mu, params.edges)
-                    .into_iter()
-                    .map(|e| wrench(c.p, e).normalize())
-                    .collect(),
+                edges: contact_edges(c, &params, &wrench, l),
                 push: wrench(c.p, -c.normal),
                 centre: c.p + c.normal * params.radius,
                 reachable: c.reachable,
@@ -350,6 +360,34 @@ impl SolidProblem {
     fn generators(&self, tuple: &[u32]) -> Vec<Wrench6> {
         tuple.iter().flat_map(|&i| self.records[i as usize].edges.iter().copied()).collect()
     }
+}
+
+/// A contact's edge wrenches, normalised: (e_j, (p − o) × e_j / L) for each pyramid edge e_j;
+/// for a soft finger (γ > 0) instead each edge twice, with the moment ±γ·n about the normal
+/// added. Their cone is exactly the pyramid model of a soft finger: a combination puts the force
+/// Σ α_j e_j, whose normal part is f_n = Σ α_j (every edge has n-component 1), with a torsion
+/// anywhere in [−γ·f_n, γ·f_n].
+fn contact_edges(
+    c: &SolidContact,
+    params: &SolidParams,
+    wrench: &dyn Fn(Vec3, Vec3) -> Wrench6,
+    l: f64,
+) -> Vec<Wrench6> {
+    let edges = pyramid_edges(&c.normal, params.mu, params.edges);
+    if params.torsion == 0.0 {
+        return edges.into_iter().map(|e| wrench(c.p, e).normalize()).collect();
+    }
+    let twist = -c.normal * (params.torsion / l);
+    edges
+        .into_iter()
+        .flat_map(|e| {
+            let w = wrench(c.p, e);
+            [1.0, -1.0].map(|sign| {
+                let t = twist * sign;
+                Wrench6::from_column_slice(&[w[0], w[1], w[2], w[3] + t.x, w[4] + t.y, w[5] + t.z]).normalize()
+            })
+        })
+        .collect()
 }
 
 /// The margin of a separating direction ([`SolidProblem::separates`]).

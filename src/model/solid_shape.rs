@@ -96,7 +96,8 @@ impl SolidShape {
         }
     }
 
-    /// `n` contacts on the surface with the volume centroid (the coordinate origin), for
+    /// `n` contacts on the surface with the volume centroid (the coordinate origin; for a
+    /// superquadric its tessellation's, the origin up to rounding), for
     /// 4 ≤ n ≤ [`domain::MAX_CONTACTS`] and a finer lattice of at most [`MAX_LATTICE`] points;
     /// reachability for fingers of `radius` (every contact of a convex solid; a superquadric is
     /// sampled on its tessellation, [`SolidShape::tessellate`]).
@@ -124,7 +125,11 @@ impl SolidShape {
         domain::check_radius(radius, extent)?;
         let contacts = match *self {
             SolidShape::Superquadric { .. } => {
-                return self.tessellate(n).map_err(|m| Error::param("--shape", m))?.sample(n, radius)
+                if n > super::mesh::MAX_SAMPLES {
+                    let most = super::mesh::MAX_SAMPLES;
+                    return Err(Error::param("--samples", format!("{n} (a superquadric takes 4..={most} contacts)")));
+                }
+                return self.tessellate(n).map_err(|m| Error::param("--shape", m))?.sample(n, radius);
             }
             SolidShape::Sphere { r } => {
                 (0..n).map(|i| lattice(i, n)).map(|u| SolidContact { p: u * r, normal: u, reachable: true }).collect()
@@ -174,7 +179,7 @@ impl SolidShape {
     fn lattice_points(&self, n: usize) -> u64 {
         match *self {
             SolidShape::Sphere { .. } => n as u64,
-            SolidShape::Superquadric { .. } => 32 * n as u64,
+            SolidShape::Superquadric { .. } => n as u64,
             SolidShape::Ellipsoid { a, b, c } => {
                 let ratio = (a.max(b).max(c) / a.min(b).min(c)).ceil() as u64;
                 n as u64 * OVERSAMPLE as u64 * ratio

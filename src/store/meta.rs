@@ -242,9 +242,4 @@ impl Meta {
             _ => Err(Error::param("map file", format!("{what} works on planar maps only; this file is of a solid"))),
         }
     }
-
-    /// Whether the file is of a solid.
-    pub fn is_solid(&self) -> bool {
-        matches!(self.contacts, Columns::Space(_))
-    }
 }

@@ -26,6 +26,7 @@ mod writer;
 
 pub use meta::{Columns, ContactColumns, Meta, Planar, SolidColumns};
 pub use output::{Output, OutputDir, StagedDir};
+pub(crate) use reader::check_contacts;
 pub use reader::{MapFile, MapView};
 pub use writer::MapWriter;
 

@@ -147,7 +147,7 @@ fn check_frame(meta: &Meta) -> std::result::Result<(), String> {
 
 /// The embedded contacts must be what a contact file may hold (unit normals, reachable 0 or 1,
 /// no point twice, planar arc lengths increasing) and match the stored hash.
-fn check_contacts(meta: &Meta) -> std::result::Result<(), String> {
+pub(crate) fn check_contacts(meta: &Meta) -> std::result::Result<(), String> {
     use crate::store::Columns;
     let unit = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>().sqrt() - 1.0).abs() <= 1e-6;
     let object = meta.contacts.to_object();
