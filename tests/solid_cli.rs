@@ -116,7 +116,7 @@ fn readers_take_solid_files_and_planar_tools_refuse_them() {
     let img = image::open(&surface).unwrap().to_rgb8();
     assert_eq!(img.dimensions(), (640, 640));
     let red = img.pixels().filter(|p| p.0 == [200, 30, 30]).count();
-    let blue = img.pixels().filter(|p| p.0[2] > p.0[0] + 40).count();
+    let blue = img.pixels().filter(|p| i32::from(p.0[2]) > i32::from(p.0[0]) + 40).count();
     assert!(red > 100 && blue > 1000, "grasp {red} and contact {blue} pixels");
     fails(&["render", s(&gmap), "--surface", "--grasp", "1,1", "-o", s(&surface)], &["--grasp", "distinct"]);
     fails(&["render", s(&gmap), "--surface", "--grasp", "0,30", "-o", s(&surface)], &["--grasp", "0..29"]);
