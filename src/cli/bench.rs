@@ -179,13 +179,13 @@ fn table(runs: &[Run], rows: &[serde_json::Value]) -> String {
     for r in runs {
         let Some(d) = &r.detail else { continue };
         let f = |k: &str| d[k].as_f64().unwrap_or(0.0);
-        if d.get("separated").is_some() {
+        if d.get("without_fit").is_some() {
             text += &format!(
                 "  {}: {} tests fitted as the reference fits them, {} decided without a fit ({:.1}%)\n",
                 r.backend,
-                d["unsure"],
-                d["separated"],
-                100.0 * f("certified_fraction")
+                d["fitted"],
+                d["without_fit"],
+                100.0 * f("without_fit_fraction")
             );
             continue;
         }

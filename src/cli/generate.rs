@@ -26,12 +26,11 @@ impl Input {
         self.source.load(self.physics.radius, Some(self.fingers))
     }
 
-    /// The request for `object`, checked as a whole.
+    /// The request for `object` (its flags checked one by one; [`Request::model`] checks the
+    /// whole).
     pub(crate) fn request_for<'a>(&self, object: &'a Object, shape: Option<String>) -> Result<Request<'a>> {
         let (physics, origin) = self.physics.physics(object)?;
-        let req = Request { object, physics, fingers: self.fingers, shape, origin };
-        req.validate()?;
-        Ok(req)
+        Ok(Request { object, physics, fingers: self.fingers, shape, origin })
     }
 
     /// The files this input reads.
@@ -59,6 +58,7 @@ pub(crate) fn run(a: Args) -> Result<()> {
     let output = super::output(&a.output, &a.input.inputs())?;
     let (object, shape) = a.input.object()?;
     let req = a.input.request_for(&object, shape)?;
+    req.validate()?;
     let backend = backend::select_for(&a.backend, a.adapter.as_deref(), &object)?;
     let bar = ProgressBar::new(total_bits(object.len(), req.fingers));
     bar.set_style(

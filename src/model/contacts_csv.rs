@@ -27,8 +27,7 @@ pub fn read_any(path: &Path) -> Result<Object> {
         return Err(Error::Input { path: path.to_path_buf(), msg });
     }
     let text = textfile::read(path, MAX_BYTES, textfile::MAX_LINE)?;
-    let header = text.lines().map(str::trim).find(|l| !l.is_empty() && !l.starts_with('#')).unwrap_or("");
-    if header.split(',').any(|h| h.trim().eq_ignore_ascii_case("z")) {
+    if Table::new(&text, path, PLANAR_HEADER)?.col("z").is_some() {
         Ok(Object::Space(parse_solid(&text, path)?))
     } else {
         Ok(Object::Plane(parse(&text, path)?))

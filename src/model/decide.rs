@@ -9,10 +9,26 @@ pub const ZERO_TARGET_REL: f64 = 1e-9;
 
 /// Geometric feasibility of a tuple: pairwise compatible (distinct, reachable, discs apart).
 pub fn feasible(p: &Problem, tuple: &[u32]) -> bool {
-    if tuple.len() == 1 {
-        return p.records[tuple[0] as usize].reachable;
+    feasible_by(tuple, |i| p.records[i as usize].reachable, |i, j| p.compatible(i, j))
+}
+
+/// The feasibility rule of both dimensions: a lone finger needs a reachable contact, several need
+/// every pair compatible (which implies reachable).
+#[inline]
+pub fn feasible_by(tuple: &[u32], reachable: impl Fn(u32) -> bool, compatible: impl Fn(u32, u32) -> bool) -> bool {
+    match tuple {
+        [i] => reachable(*i),
+        _ => (0..tuple.len()).all(|a| (a + 1..tuple.len()).all(|b| compatible(tuple[a], tuple[b]))),
     }
-    (0..tuple.len()).all(|a| (a + 1..tuple.len()).all(|b| p.compatible(tuple[a], tuple[b])))
+}
+
+/// Two fingers of `radius` whose centres lie `distance_squared` apart do not overlap: the
+/// distance is at least 2r, with a relative slack of 10⁻¹² so that touching fingers count as
+/// apart (discs in the plane, spheres in space).
+#[inline]
+pub fn fingers_apart(distance_squared: f64, radius: f64) -> bool {
+    let d = 2.0 * radius;
+    distance_squared >= d * d * (1.0 - 1e-12)
 }
 
 /// Membership of a tuple of map `id`: an ascending M_k tuple, or (R ascending, ρ) for D_k.

@@ -11,6 +11,7 @@
 use super::domain;
 use super::solid::{SolidContact, SolidSet, Vec3};
 use crate::{Error, Result};
+use ordered_float::OrderedFloat;
 use parry3d_f64::query::PointQuery;
 use priority_queue::PriorityQueue;
 use std::collections::HashMap;
@@ -265,36 +266,17 @@ fn eliminate(points: &[(Vec3, usize)], n: usize, total: f64) -> Vec<usize> {
     };
     // Neighbours are found again when needed: stored, they would take ~60 entries a candidate.
     let mut weight: Vec<f64> = (0..points.len()).map(|i| near(i).iter().map(|e| e.1).sum()).collect();
-    let key = |w: f64, i: usize| (Ordered(w), std::cmp::Reverse(i));
+    let key = |w: f64, i: usize| (OrderedFloat(w), std::cmp::Reverse(i));
     let mut heap: PriorityQueue<usize, _> = weight.iter().enumerate().map(|(i, &w)| (i, key(w, i))).collect();
-    let mut alive = vec![true; points.len()];
     while heap.len() > n {
         let (i, _) = heap.pop().expect("more left than n");
-        alive[i] = false;
         for (j, c) in near(i) {
-            if alive[j] {
-                weight[j] -= c;
-                heap.change_priority(&j, key(weight[j], j));
-            }
+            // The survivors are the heap: a removed neighbour's weight is never read again.
+            weight[j] -= c;
+            heap.change_priority(&j, key(weight[j], j));
         }
     }
-    (0..points.len()).filter(|&i| alive[i]).collect()
-}
-
-/// An f64 ordered by `total_cmp`, for the elimination heap.
-#[derive(PartialEq, Clone, Copy)]
-struct Ordered(f64);
-
-impl Eq for Ordered {}
-
-impl PartialOrd for Ordered {
-    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
-        Some(self.cmp(other))
-    }
-}
-
-impl Ord for Ordered {
-    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
-        self.0.total_cmp(&other.0)
-    }
+    let mut kept: Vec<usize> = heap.into_iter().map(|(i, _)| i).collect();
+    kept.sort_unstable();
+    kept
 }

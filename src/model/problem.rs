@@ -92,7 +92,8 @@ impl Problem {
             return false;
         }
         let (a, b) = (&self.records[i as usize], &self.records[j as usize]);
-        let d = 2.0 * self.params.radius;
-        a.reachable && b.reachable && (a.centre - b.centre).norm_squared() >= d * d * (1.0 - 1e-12)
+        a.reachable
+            && b.reachable
+            && super::decide::fingers_apart((a.centre - b.centre).norm_squared(), self.params.radius)
     }
 }

@@ -7,7 +7,7 @@
 //! point and L = max |p_i − o|, which only scales torque.
 
 use super::convex::{cone_fit, hull_fit, ConeFit};
-use super::decide::is_zero_norm;
+use super::decide::{feasible_by, fingers_apart, is_zero_norm};
 use super::geometry::MEMBER_TOL;
 use super::pyramid::pyramid_edges;
 use super::{domain, AdhesionModel};
@@ -242,16 +242,12 @@ impl SolidProblem {
     /// the planar model's relative slack of 10⁻¹²).
     pub fn compatible(&self, i: u32, j: u32) -> bool {
         let (a, b) = (&self.records[i as usize], &self.records[j as usize]);
-        let d = 2.0 * self.params.radius;
-        i != j && a.reachable && b.reachable && (a.centre - b.centre).norm_squared() >= d * d * (1.0 - 1e-12)
+        i != j && a.reachable && b.reachable && fingers_apart((a.centre - b.centre).norm_squared(), self.params.radius)
     }
 
     /// Whether a finger can be on every contact of `tuple` at once.
     pub fn feasible(&self, tuple: &[u32]) -> bool {
-        match tuple {
-            [i] => self.records[*i as usize].reachable,
-            _ => (0..tuple.len()).all(|a| (a + 1..tuple.len()).all(|b| self.compatible(tuple[a], tuple[b]))),
-        }
+        feasible_by(tuple, |i| self.records[i as usize].reachable, |i, j| self.compatible(i, j))
     }
 
     /// I ∈ M_k: there are c_i in the pyramids with Σ G_i c_i = b_M = −w_ext + f_po Σ G_i n_i

@@ -13,6 +13,7 @@
 
 use super::super::{walk_equilibrium, walk_regrasp, Filler};
 use crate::index::{Binomials, MapId, MapKind};
+use crate::model::decide::feasible_by;
 use crate::model::solid::{SolidProblem, Test, Wrench6};
 use crate::Result;
 use rayon::prelude::*;
@@ -26,8 +27,8 @@ pub(super) struct SolidFiller<'a> {
     binomials: Binomials,
     compat: Vec<u32>,
     stride: usize,
-    /// Tests decided without a fit, and by one.
-    separated: AtomicU64,
+    /// Tests decided without a fit (separated, or held by the adhesion witness), and by one.
+    unfitted: AtomicU64,
     fitted: AtomicU64,
 }
 
@@ -40,7 +41,7 @@ impl<'a> SolidFiller<'a> {
             binomials: Binomials::new(n),
             compat,
             stride,
-            separated: AtomicU64::new(0),
+            unfitted: AtomicU64::new(0),
             fitted: AtomicU64::new(0),
         })
     }
@@ -49,11 +50,9 @@ impl<'a> SolidFiller<'a> {
         self.compat[i as usize * self.stride + j as usize / 32] >> (j % 32) & 1 == 1
     }
 
+    /// [`SolidProblem::feasible`] by the matrix.
     fn feasible(&self, tuple: &[u32]) -> bool {
-        match tuple {
-            [i] => self.problem.records[*i as usize].reachable,
-            _ => (0..tuple.len()).all(|a| (a + 1..tuple.len()).all(|b| self.compatible(tuple[a], tuple[b]))),
-        }
+        feasible_by(tuple, |i| self.problem.records[i as usize].reachable, |i, j| self.compatible(i, j))
     }
 }
 
@@ -62,7 +61,7 @@ impl<'a> SolidFiller<'a> {
 #[derive(Default)]
 struct Chunk {
     direction: Option<Wrench6>,
-    separated: u64,
+    unfitted: u64,
     fitted: u64,
 }
 
@@ -70,11 +69,11 @@ impl Chunk {
     /// `test` on `tuple`: "no" by the candidate direction if it separates, else the fit.
     fn decide(&mut self, problem: &SolidProblem, tuple: &[u32], test: Test) -> bool {
         if test == Test::Witnessed {
-            self.separated += 1;
+            self.unfitted += 1;
             return true;
         }
         if self.direction.is_some_and(|y| problem.separates(tuple, &test, &y)) {
-            self.separated += 1;
+            self.unfitted += 1;
             return false;
         }
         self.fitted += 1;
@@ -120,7 +119,7 @@ impl Filler for SolidFiller<'_> {
                     })
                 }
             }
-            self.separated.fetch_add(chunk.separated, Ordering::Relaxed);
+            self.unfitted.fetch_add(chunk.unfitted, Ordering::Relaxed);
             self.fitted.fetch_add(chunk.fitted, Ordering::Relaxed);
         });
         Ok(())
@@ -133,7 +132,9 @@ impl Filler for SolidFiller<'_> {
     }
 
     fn report(&self) -> Option<serde_json::Value> {
-        let (s, f) = (self.separated.load(Ordering::Relaxed), self.fitted.load(Ordering::Relaxed));
-        Some(serde_json::json!({ "unsure": f, "separated": s, "certified_fraction": s as f64 / (s + f).max(1) as f64 }))
+        let (u, f) = (self.unfitted.load(Ordering::Relaxed), self.fitted.load(Ordering::Relaxed));
+        Some(
+            serde_json::json!({ "fitted": f, "without_fit": u, "without_fit_fraction": u as f64 / (u + f).max(1) as f64 }),
+        )
     }
 }
