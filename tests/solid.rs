@@ -421,3 +421,24 @@ fn lp_holds_soft(contacts: &[SolidContact], tuple: &[u32], mu: f64, m: usize, ga
     lp.add_constraint(&row, ComparisonOp::Eq, 1.0);
     lp.solve().is_ok()
 }
+
+/// The two-contact certificate: the moment about the line through two contacts vanishes on all
+/// of their edge wrenches (to rounding), wherever the torque reference lies and whatever µ.
+#[test]
+fn the_line_through_two_contacts_annihilates_their_wrenches() {
+    let contacts = squashed(60, 0.7);
+    for (mu, origin) in [(0.3, Vec3::zeros()), (1.7, Vec3::new(2.0, -1.0, 0.5))] {
+        let p = SolidProblem::new(&contacts, params(mu, 0.0, 8), origin);
+        for (i, j) in [(0u32, 1u32), (3, 40), (10, 59), (22, 23)] {
+            let y = p.line_direction(i, j).expect("distinct contacts");
+            assert!((y.norm() - 1.0).abs() < 1e-12);
+            for g in p.records[i as usize].edges.iter().chain(&p.records[j as usize].edges) {
+                assert!(g.dot(&y).abs() < 1e-14, "g·y = {:e} for ({i}, {j})", g.dot(&y));
+            }
+            // A third contact's wrenches do have a moment about the line.
+            let k = (j + 7) % 60;
+            assert!(p.records[k as usize].edges.iter().any(|g| g.dot(&y).abs() > 1e-3));
+        }
+        assert_eq!(p.line_direction(5, 5), None);
+    }
+}

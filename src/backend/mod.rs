@@ -4,6 +4,7 @@
 mod cpu;
 mod gpu;
 mod reference;
+mod separate;
 mod shared;
 mod tables;
 mod walk;

@@ -6,7 +6,7 @@
 //! The wrench of force f at contact p is (f, ((p − o) × f) / L), with o the torque reference
 //! point and L = max |p_i − o|, which only scales torque.
 
-use super::convex::{cone_fit, hull_fit, ConeFit};
+use super::convex::{cone_fit, hull_fit, ConeFit, MAX_WEIGHT};
 use super::decide::{feasible_by, fingers_apart, is_zero_norm};
 use super::geometry::MEMBER_TOL;
 use super::pyramid::pyramid_edges;
@@ -190,6 +190,8 @@ impl SolidParams {
 /// The wrench data of one contact, computed once.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SolidRecord {
+    /// Position p_i.
+    pub position: Vec3,
     /// Unit pyramid edge wrenches G_i e_ij / |G_i e_ij|.
     pub edges: Vec<Wrench6>,
     /// G_i n_i of the inward unit normal (not normalised).
@@ -227,6 +229,7 @@ impl SolidProblem {
         let records = contacts
             .iter()
             .map(|c| SolidRecord {
+                position: c.p,
                 edges: contact_edges(c, &params, &wrench, l),
                 push: wrench(c.p, -c.normal),
                 centre: c.p + c.normal * params.radius,
@@ -320,19 +323,47 @@ impl SolidProblem {
     }
 
     /// Whether unit direction `y` proves that `test` fails on `tuple`, whatever the fit would
-    /// find: for the hull, every edge wrench has g·y ≤ −10⁻⁶ (the hull then lies at least that
-    /// far from the origin, and the lifted distance at least 10⁻⁶/√2); for a cone, every g·y
-    /// ≤ −10⁻¹² and b̂·y ≥ 10⁻⁶ (every point c of the cone has c·y < 0, so |b̂ − c| ≥ b̂·y).
-    /// Rounding the 6-term dot products of unit vectors costs about 10⁻¹⁵, far inside both
-    /// margins, and the fit's reported distance is never below the true one by more, so the
-    /// reference answers "no" whenever this says so.
+    /// find.
+    /// - Hull: every edge wrench has g·y ≤ −10⁻⁶; the hull then lies at least that far from the
+    ///   origin, and the lifted distance at least 10⁻⁶/√2.
+    /// - Cone: b̂·y ≥ 10⁻⁶ and b̂·y ≥ 10⁶·max(0, max g·y) + 10⁻⁷. A "yes" of the fit is certified
+    ///   only with Σα_j ≤ 10⁶ ([`MAX_WEIGHT`]; the g_j are unit) and a residual ≤ 10⁻⁹ recomputed
+    ///   from α, which rounds by at most n·ε·(1 + Σα_j) ≤ 6·10⁻⁸ for the n ≤ 512 generators of k ≤ 4 soft
+    ///   fingers with m ≤ 64. Then b̂·y = r·y + Σ α_j g_j·y ≤ 6.1·10⁻⁸ + 10⁶·max(0, max g·y), and the dot products of unit
+    ///   vectors round by about 10⁻¹⁵ (10⁻⁹ after the factor 10⁶): so where this holds the fit
+    ///   cannot certify a "yes". A strict separation (every g·y < 0) needs only the first
+    ///   condition; the second lets a direction that the cone's generators only nearly annihilate
+    ///   (two contacts: [`SolidProblem::line_direction`]) decide too.
     pub fn separates(&self, tuple: &[u32], test: &Test, y: &Wrench6) -> bool {
-        let (bound, target) = match test {
-            Test::Witnessed => return false,
-            Test::Hull => (-SEPARATION, true),
-            Test::Cone(b) => (-1e-12, b.dot(y) >= SEPARATION),
+        let most = || {
+            tuple
+                .iter()
+                .flat_map(|&i| self.records[i as usize].edges.iter().map(|g| g.dot(y)))
+                .fold(f64::NEG_INFINITY, f64::max)
         };
-        target && tuple.iter().all(|&i| self.records[i as usize].edges.iter().all(|g| g.dot(y) <= bound))
+        match test {
+            Test::Witnessed => false,
+            Test::Hull => most() <= -SEPARATION,
+            Test::Cone(b) => {
+                let by = b.dot(y);
+                by >= SEPARATION && by >= MAX_WEIGHT * most().max(0.0) + WEIGHT_SLACK
+            }
+        }
+    }
+
+    /// For two contacts, the unit functional y that measures a wrench's moment about the line
+    /// through them: every force at either contact has zero moment about that line, so each of
+    /// their generators has g·y = 0 up to rounding, and a cone target with a moment about the
+    /// line is separated by ±y ([`Self::separates`]' second condition). `None` for contacts at
+    /// one point.
+    pub fn line_direction(&self, i: u32, j: u32) -> Option<Wrench6> {
+        let (p, q) = (self.records[i as usize].position, self.records[j as usize].position);
+        let u = (q - p).try_normalize(0.0)?;
+        // A wrench (f, t) with t = (x − o) × f / L has moment u·((x − p) × f) = L u·t − (u × a)·f
+        // about the line, with a = p − o.
+        let ua = u.cross(&(p - self.origin));
+        let l = self.torque_scale;
+        Wrench6::from_column_slice(&[-ua.x, -ua.y, -ua.z, l * u.x, l * u.y, l * u.z]).try_normalize(0.0)
     }
 
     /// Σ G_i n_i and Σ |G_i n_i| over `tuple`.
@@ -387,7 +418,10 @@ fn contact_edges(
 }
 
 /// The margin of a separating direction ([`SolidProblem::separates`]).
-const SEPARATION: f64 = 1e-6;
+pub const SEPARATION: f64 = 1e-6;
+/// What a certified fit's "yes" can put on b̂·y beyond its weight's share, rounding included
+/// ([`SolidProblem::separates`]).
+const WEIGHT_SLACK: f64 = 1e-7;
 
 /// What deciding a tuple asks of its edge wrenches.
 #[derive(Clone, Copy, Debug, PartialEq)]

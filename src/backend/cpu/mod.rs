@@ -13,7 +13,7 @@
 #![allow(clippy::needless_range_loop)]
 
 mod lanes;
-mod solid;
+pub(crate) mod solid;
 
 use super::tables::Tables;
 use super::{Backend, Filler};

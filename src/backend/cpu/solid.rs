@@ -3,50 +3,56 @@
 //!
 //! - Feasibility from the shared compatibility bit matrix.
 //! - D_k bits come ρ-fastest, so R's own equilibrium is decided once per R (N bits).
-//! - Before a fit, the unit direction that separated the previous tuple of the chunk (or that
-//!   the previous fit found) is tried as a certificate of "no" ([`SolidProblem::separates`],
-//!   whose margins make it imply the reference's "no"). Colex neighbours share all contacts
-//!   but one, so one direction often serves a run of tuples.
+//! - Before a fit, certificates of "no" ([`SolidProblem::separates`], whose margins make them
+//!   imply the reference's "no"), cheapest first: the direction that separated the chunk's
+//!   previous tuple (colex neighbours share all contacts but one, so one direction often serves
+//!   a run of tuples); for a cone test on two contacts, the moment about their line
+//!   ([`SolidProblem::line_direction`]); and the f32 search of [`crate::backend::separate`],
+//!   started from the previous direction.
 //!
 //! Members are still decided by the fit (a certificate of "yes" that provably matches the
 //! fit's certification rule is future work: docs/BACKENDS.md, "Solids").
 
+use super::super::separate::{separate, P6};
 use super::super::{walk_equilibrium, walk_regrasp, Filler};
 use crate::index::{Binomials, MapId, MapKind};
 use crate::model::decide::feasible_by;
 use crate::model::solid::{SolidProblem, Test, Wrench6};
 use crate::Result;
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Output words per parallel chunk (each chunk keeps its own candidate direction).
 const CHUNK_WORDS: usize = 64;
 
-pub(super) struct SolidFiller<'a> {
-    problem: &'a SolidProblem,
-    binomials: Binomials,
+/// What the f32 search asks of its direction: every point at least this far on the far side
+/// (2⁻¹⁷), so that its f32 rounding (below 10⁻⁶ for unit vectors in R⁶) cannot make a direction
+/// that fails the f64 check in [`SolidProblem::separates`] look good. The GPU checks the same
+/// margin against its own band (shaders/solid.wgsl).
+pub(crate) const SEARCH_MARGIN: f32 = 1.0 / 131072.0;
+
+/// Everything a solid's bits are decided from: the problem, its compatibility matrix, and the
+/// edge wrenches in f32 for the search.
+pub(crate) struct SolidDecider<'a> {
+    pub(crate) problem: &'a SolidProblem,
+    pub(crate) binomials: Binomials,
     compat: Vec<u32>,
     stride: usize,
-    /// Tests decided without a fit (separated, or held by the adhesion witness), and by one.
-    unfitted: AtomicU64,
-    fitted: AtomicU64,
+    /// Each contact's edge wrenches in f32, `per_contact` of them, contact after contact.
+    points: Vec<P6>,
+    per_contact: usize,
 }
 
-impl<'a> SolidFiller<'a> {
-    pub(super) fn new(problem: &'a SolidProblem) -> Result<Self> {
+impl<'a> SolidDecider<'a> {
+    pub(crate) fn new(problem: &'a SolidProblem) -> Result<Self> {
         let n = problem.records.len();
         let (compat, stride) = super::super::compat_bits(n, |i, j| problem.compatible(i, j))?;
-        Ok(SolidFiller {
-            problem,
-            binomials: Binomials::new(n),
-            compat,
-            stride,
-            unfitted: AtomicU64::new(0),
-            fitted: AtomicU64::new(0),
-        })
+        let per_contact = problem.records.first().map_or(0, |r| r.edges.len());
+        let points =
+            problem.records.iter().flat_map(|r| r.edges.iter().map(|g| std::array::from_fn(|c| g[c] as f32))).collect();
+        Ok(SolidDecider { problem, binomials: Binomials::new(n), compat, stride, points, per_contact })
     }
 
-    fn compatible(&self, i: u32, j: u32) -> bool {
+    pub(crate) fn compatible(&self, i: u32, j: u32) -> bool {
         self.compat[i as usize * self.stride + j as usize / 32] >> (j % 32) & 1 == 1
     }
 
@@ -54,29 +60,97 @@ impl<'a> SolidFiller<'a> {
     fn feasible(&self, tuple: &[u32]) -> bool {
         feasible_by(tuple, |i| self.problem.records[i as usize].reachable, |i, j| self.compatible(i, j))
     }
+
+    /// I ∈ M_k, the reference's answer.
+    pub(crate) fn equilibrium(&self, tuple: &[u32], chunk: &mut Chunk) -> bool {
+        self.feasible(tuple) && chunk.decide(self, tuple, self.problem.equilibrium_test(tuple))
+    }
+
+    /// (R, ρ) ∈ D_k given whether R ∈ M_{k−1} (`held`, decided once per R by the caller).
+    pub(crate) fn regrasp(&self, rest: &[u32], rho: u32, held: bool, chunk: &mut Chunk) -> bool {
+        held && self.regrasp_shape(rest, rho)
+            && self.problem.regrasp_test(rest, rho).is_none_or(|test| chunk.decide(self, rest, test))
+    }
+
+    /// [`SolidProblem::regrasp_shape`] by the matrix.
+    pub(crate) fn regrasp_shape(&self, rest: &[u32], rho: u32) -> bool {
+        !rest.contains(&rho) && rest.iter().all(|&i| self.compatible(i, rho))
+    }
+
+    /// The search's points for `test` on `tuple`: the edge wrenches, and −b̂ for a cone.
+    fn gather(&self, tuple: &[u32], test: &Test, into: &mut Vec<P6>) {
+        into.clear();
+        for &i in tuple {
+            let at = i as usize * self.per_contact;
+            into.extend_from_slice(&self.points[at..at + self.per_contact]);
+        }
+        if let Test::Cone(b) = test {
+            into.push(std::array::from_fn(|c| -b[c] as f32));
+        }
+    }
 }
 
-/// A chunk's state: the last direction that separated or that a fit found; tests decided
-/// without a fit (separated, or held by the adhesion witness) and by one.
+/// A chunk's state: the last direction that separated or that a fit found, the search's
+/// scratch, and what decided its tests.
 #[derive(Default)]
-struct Chunk {
+pub(crate) struct Chunk {
     direction: Option<Wrench6>,
-    unfitted: u64,
-    fitted: u64,
+    points: Vec<P6>,
+    pub(crate) counts: Counts,
+}
+
+/// Tests by what decided them.
+#[derive(Default, Clone, Copy)]
+pub(crate) struct Counts {
+    /// The adhesion witness (no fit, no search).
+    pub(crate) witnessed: u64,
+    /// A certificate of "no": the previous direction, the line, or the search.
+    pub(crate) separated: u64,
+    /// The reference's fit.
+    pub(crate) fitted: u64,
+}
+
+impl Counts {
+    fn add(&mut self, other: &Counts) {
+        self.witnessed += other.witnessed;
+        self.separated += other.separated;
+        self.fitted += other.fitted;
+    }
 }
 
 impl Chunk {
-    /// `test` on `tuple`: "no" by the candidate direction if it separates, else the fit.
-    fn decide(&mut self, problem: &SolidProblem, tuple: &[u32], test: Test) -> bool {
+    /// `test` on `tuple`, the reference's answer: certificates of "no" first, else the fit.
+    fn decide(&mut self, d: &SolidDecider, tuple: &[u32], test: Test) -> bool {
+        let problem = d.problem;
         if test == Test::Witnessed {
-            self.unfitted += 1;
+            self.counts.witnessed += 1;
             return true;
         }
         if self.direction.is_some_and(|y| problem.separates(tuple, &test, &y)) {
-            self.unfitted += 1;
+            self.counts.separated += 1;
             return false;
         }
-        self.fitted += 1;
+        if let (Test::Cone(b), [i, j]) = (&test, tuple) {
+            if let Some(y) = problem.line_direction(*i, *j) {
+                let y = if b.dot(&y) < 0.0 { -y } else { y };
+                if problem.separates(tuple, &test, &y) {
+                    self.counts.separated += 1;
+                    return false;
+                }
+            }
+        }
+        d.gather(tuple, &test, &mut self.points);
+        let warm: Option<P6> = self.direction.map(|y| std::array::from_fn(|c| y[c] as f32));
+        if let Some(y) = separate(&self.points, warm.as_ref(), SEARCH_MARGIN) {
+            if let Some(y) = Wrench6::from_fn(|r, _| y[r] as f64).try_normalize(0.0) {
+                if problem.separates(tuple, &test, &y) {
+                    self.direction = Some(y);
+                    self.counts.separated += 1;
+                    return false;
+                }
+            }
+        }
+        self.counts.fitted += 1;
         let (held, direction) = problem.fit(tuple, test);
         if let Some(y) = direction.filter(|y| y.iter().all(|v| v.is_finite())) {
             self.direction = Some(y);
@@ -85,42 +159,49 @@ impl Chunk {
     }
 }
 
+pub(super) struct SolidFiller<'a> {
+    decider: SolidDecider<'a>,
+    counts: std::sync::Mutex<Counts>,
+}
+
+impl<'a> SolidFiller<'a> {
+    pub(super) fn new(problem: &'a SolidProblem) -> Result<Self> {
+        Ok(SolidFiller { decider: SolidDecider::new(problem)?, counts: Default::default() })
+    }
+}
+
 impl Filler for SolidFiller<'_> {
     fn fill(&self, id: MapId, first_word: u64, out: &mut [u32]) -> Result<()> {
-        let (problem, binomials) = (self.problem, &self.binomials);
-        let bit_count = id.bit_count(binomials.n()).expect("map size checked before generation");
+        let d = &self.decider;
+        let bit_count = id.bit_count(d.binomials.n()).expect("map size checked before generation");
         out.par_chunks_mut(CHUNK_WORDS).enumerate().for_each(|(c, words)| {
             let start = (first_word + (c * CHUNK_WORDS) as u64) * 32;
             let end = (start + words.len() as u64 * 32).min(bit_count);
             let mut set = |bit: u64| words[((bit - start) / 32) as usize] |= 1 << (bit % 32);
             let mut chunk = Chunk::default();
             match id.kind {
-                MapKind::Equilibrium => walk_equilibrium(binomials, id.k, start..end, |bit, t| {
-                    if self.feasible(t) && chunk.decide(problem, t, problem.equilibrium_test(t)) {
+                MapKind::Equilibrium => walk_equilibrium(&d.binomials, id.k, start..end, |bit, t| {
+                    if d.equilibrium(t, &mut chunk) {
                         set(bit)
                     }
                 }),
                 MapKind::Regrasp => {
                     // R's own equilibrium, for the R of the bits being walked.
                     let mut held: Option<(Vec<u32>, bool)> = None;
-                    walk_regrasp(binomials, id.k, start..end, |bit, rest, rho| {
-                        if rest.contains(&rho) || !rest.iter().all(|&i| self.compatible(i, rho)) {
+                    walk_regrasp(&d.binomials, id.k, start..end, |bit, rest, rho| {
+                        if !d.regrasp_shape(rest, rho) {
                             return;
                         }
                         if held.as_ref().is_none_or(|(r, _)| r != rest) {
-                            let eq = self.feasible(rest) && chunk.decide(problem, rest, problem.equilibrium_test(rest));
-                            held = Some((rest.to_vec(), eq));
+                            held = Some((rest.to_vec(), d.equilibrium(rest, &mut chunk)));
                         }
-                        let holds = held.as_ref().is_some_and(|(_, eq)| *eq)
-                            && problem.regrasp_test(rest, rho).is_none_or(|test| chunk.decide(problem, rest, test));
-                        if holds {
+                        if d.regrasp(rest, rho, held.as_ref().is_some_and(|(_, eq)| *eq), &mut chunk) {
                             set(bit)
                         }
                     })
                 }
             }
-            self.unfitted.fetch_add(chunk.unfitted, Ordering::Relaxed);
-            self.fitted.fetch_add(chunk.fitted, Ordering::Relaxed);
+            self.counts.lock().expect("counts").add(&chunk.counts);
         });
         Ok(())
     }
@@ -132,9 +213,17 @@ impl Filler for SolidFiller<'_> {
     }
 
     fn report(&self) -> Option<serde_json::Value> {
-        let (u, f) = (self.unfitted.load(Ordering::Relaxed), self.fitted.load(Ordering::Relaxed));
-        Some(
-            serde_json::json!({ "fitted": f, "without_fit": u, "without_fit_fraction": u as f64 / (u + f).max(1) as f64 }),
-        )
+        Some(report(&self.counts.lock().expect("counts")))
     }
+}
+
+/// `bench`'s view of the counts.
+pub(crate) fn report(c: &Counts) -> serde_json::Value {
+    let all = (c.witnessed + c.separated + c.fitted).max(1) as f64;
+    serde_json::json!({
+        "witnessed": c.witnessed,
+        "separated": c.separated,
+        "fitted": c.fitted,
+        "without_fit_fraction": (c.witnessed + c.separated) as f64 / all,
+    })
 }
