@@ -35,43 +35,6 @@ struct Contact {
 @group(0) @binding(5) var<storage, read_write> out_bits: array<u32>;
 @group(0) @binding(6) var<storage, read_write> out_unsure: array<u32>;
 
-fn c(i: u32, j: u32) -> vec2<u32> {
-    return binom[i * (MAX_K + 1u) + j];
-}
-
-fn compatible(i: u32, j: u32) -> bool {
-    return ((compat[i * prm.stride + j / 32u] >> (j % 32u)) & 1u) == 1u;
-}
-
-// The ascending k-tuple of colex rank r (into t[0..k)).
-var<private> t: array<u32, MAX_K>;
-fn unrank(r_in: vec2<u32>, k: u32) {
-    var r = r_in;
-    var hi = prm.n;
-    for (var j = k; j >= 1u; j--) {
-        var lo = j - 1u;
-        var up = hi;
-        while (up - lo > 1u) {
-            let mid = (lo + up) / 2u;
-            if (u64_le(c(mid, j), r)) { lo = mid; } else { up = mid; }
-        }
-        t[j - 1u] = lo;
-        r = u64_sub(r, c(lo, j));
-        hi = lo;
-    }
-}
-
-fn next_colex(k: u32) {
-    for (var j = 0u; j < k; j++) {
-        let limit = select(prm.n, t[j + 1u], j + 1u < k);
-        if (t[j] + 1u < limit) {
-            t[j] += 1u;
-            for (var l = 0u; l < j; l++) { t[l] = l; }
-            return;
-        }
-    }
-}
-
 fn load_gens(count: u32) {
     for (var i = 0u; i < count; i++) {
         let ct = contacts[t[i]];
@@ -109,10 +72,6 @@ fn equilibrium_of(count: u32) -> u32 {
     let tg = balance_target(sum, mag);
     if (tg.w == 0.0) { return 2u; }
     return certify(2u * count, true, tg.xyz, tg.w, prm.band);
-}
-
-fn thread_word(gid: vec3<u32>) -> u32 {
-    return gid.y * prm.dispatch_x * WORKGROUP + gid.x;
 }
 
 @compute @workgroup_size(WORKGROUP)

@@ -142,7 +142,7 @@ fn readers_take_solid_files_and_planar_tools_refuse_them() {
     fails(&["render", s(&disc), "--surface", "-o", s(&surface)], &["--surface", "solids"]);
     let base = ["--shape", "sphere:10", "--samples", "30", "--fingers", "3", "--mu", "0.5", "--radius", "1"];
     let out = dir.path().join("x.gmap");
-    // The CPU backend and auto write the reference's file; the GPU has no path for solids.
+    // Every backend, and auto, writes the reference's file.
     let reference = dir.path().join("ref.gmap");
     ok(&[&["generate"], &base[..], &["--backend", "reference", "-o", s(&reference)]].concat());
     for backend in ["cpu", "auto"] {
@@ -150,10 +150,16 @@ fn readers_take_solid_files_and_planar_tools_refuse_them() {
         assert!(std::fs::read(&out).unwrap() == std::fs::read(&reference).unwrap(), "{backend}");
     }
     std::fs::remove_file(&out).unwrap();
-    let err = crate::cli_util::gaitmap(&[&["generate"], &base[..], &["--backend", "gpu", "-o", s(&out)]].concat());
-    let msg = String::from_utf8_lossy(&err.stderr);
-    assert!(!err.status.success() && !msg.contains("panicked"), "{msg}");
-    assert!(msg.contains("no path for solids yet") || msg.contains("adapter"), "{msg}");
+    let run = crate::cli_util::gaitmap(&[&["generate"], &base[..], &["--backend", "gpu", "-o", s(&out)]].concat());
+    let msg = String::from_utf8_lossy(&run.stderr);
+    if run.status.success() {
+        assert!(std::fs::read(&out).unwrap() == std::fs::read(&reference).unwrap(), "gpu");
+        std::fs::remove_file(&out).unwrap();
+    } else {
+        // No adapter on this machine: a clear error, and never where CI requires a GPU.
+        assert!(msg.contains("adapter") && !msg.contains("panicked"), "{msg}");
+        assert!(std::env::var_os("GAITMAP_REQUIRE_GPU").is_none(), "GAITMAP_REQUIRE_GPU is set but {msg}");
+    }
     fails(&[&["generate"], &base[..], &["--wext", "1,2,3", "-o", s(&out)]].concat(), &["--wext", "6 values"]);
     fails(&[&["generate"], &base[..], &["--cone-edges", "2", "-o", s(&out)]].concat(), &["--cone-edges", "3..=64"]);
     fails(&[&["generate"], &base[..], &["--origin", "1,nan,0", "-o", s(&out)]].concat(), &["--origin", "finite"]);

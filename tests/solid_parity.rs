@@ -1,4 +1,4 @@
-//! The CPU backend on solids writes the reference's bits, on random and adversarial inputs:
+//! The CPU and GPU backends on solids write the reference's bits, on random and adversarial inputs:
 //! analytic solids, the bundled mesh, a box-like superquadric (flat faces: coplanar contacts and
 //! repeated normals), antipodal pairs, every adhesion model, external wrenches and K up to 4.
 
@@ -16,14 +16,14 @@ fn words(backend: &dyn Backend, problem: &SolidProblem, id: MapId) -> Vec<u32> {
     out
 }
 
-fn same_bits(name: &str, set: &SolidSet, params: SolidParams, fingers: usize) -> u64 {
+fn same_bits(backend: &dyn Backend, name: &str, set: &SolidSet, params: SolidParams, fingers: usize) -> u64 {
     let origin = set.frame(None).unwrap().0;
     let problem = SolidProblem::new(&set.contacts, params, origin);
     let mut members = 0;
     for id in MapId::all_for(fingers) {
-        let (a, b) = (words(&Reference, &problem, id), words(&Cpu::new(), &problem, id));
+        let (a, b) = (words(&Reference, &problem, id), words(backend, &problem, id));
         let differ = a.iter().zip(&b).filter(|(x, y)| x != y).count();
-        assert_eq!(differ, 0, "{name} {params:?} {id}: {differ} words differ");
+        assert_eq!(differ, 0, "{} on {name} {params:?} {id}: {differ} words differ", backend.name());
         members += a.iter().map(|w| w.count_ones() as u64).sum::<u64>();
     }
     members
@@ -45,6 +45,18 @@ fn antipodal() -> SolidSet {
 
 #[test]
 fn cpu_matches_the_reference_on_solids() {
+    every_case(&Cpu::new());
+}
+
+#[test]
+fn gpu_matches_the_reference_on_solids() {
+    if let Some(gpu) = crate::parity::gpu() {
+        every_case(&gpu);
+    }
+}
+
+/// Six solids, four parameter sets each, every map of K = 3 or 4.
+fn every_case(backend: &dyn Backend) {
     let mut rng = fastrand::Rng::with_seed(10);
     let shapes: Vec<(&str, SolidSet, usize)> = vec![
         ("sphere", SolidShape::parse("sphere:10").unwrap().sample(18, 1.0).unwrap(), 4),
@@ -73,8 +85,42 @@ fn cpu_matches_the_reference_on_solids() {
                 edges: [4, 8, 6, 12][round],
                 torsion: [0.0, 0.5, 0.0, 0.2][round],
             };
-            total += same_bits(name, set, params, *fingers);
+            total += same_bits(backend, name, set, params, *fingers);
         }
     }
     assert!(total > 50_000, "the cases have members: {total}");
+}
+
+/// The GPU decides a good share of the non-members itself (at least a third; half or more on
+/// these inputs), by its own certificates, dry (hull tests) and under
+/// an external wrench (cone tests): a kernel that left everything to the CPU would pass the
+/// parity test too.
+#[test]
+fn gpu_separates_most_non_members_itself() {
+    let Some(gpu) = crate::parity::gpu() else { return };
+    let set = SolidShape::parse("ellipsoid:10,7,5").unwrap().sample(40, 1.0).unwrap();
+    let origin = set.frame(None).unwrap().0;
+    for wext in [[0.0; 6], [0.3, -0.2, 0.5, 0.0, 0.1, 0.0]] {
+        let params = SolidParams {
+            mu: 0.5,
+            pull_off: 0.0,
+            adhesion_model: AdhesionModel::Exact,
+            wext,
+            radius: 1.0,
+            edges: 8,
+            torsion: 0.0,
+        };
+        let problem = SolidProblem::new(&set.contacts, params, origin);
+        let id = MapId::m(3);
+        let filler = gpu.prepare(ModelRef::Space(&problem)).unwrap();
+        let mut out = vec![0u32; id.word_count(40).unwrap() as usize];
+        filler.fill(id, 0, &mut out).unwrap();
+        let members: u64 = out.iter().map(|w| w.count_ones() as u64).sum();
+        let unsure = filler.report().unwrap()["unsure"].as_u64().unwrap();
+        let all = id.bit_count(40).unwrap();
+        assert!(
+            3 * (all - unsure) >= all - members && unsure >= members,
+            "w_ext {wext:?}: {unsure} of {all} tuples left to the CPU ({members} members)"
+        );
+    }
 }

@@ -10,7 +10,7 @@ mod tables;
 mod walk;
 
 pub use cpu::Cpu;
-pub use gpu::{adapters, shader_source, Gpu};
+pub use gpu::{adapters, shader_source, solid_shader_source, Gpu};
 pub use reference::Reference;
 pub use walk::{walk_equilibrium, walk_regrasp};
 
@@ -126,8 +126,9 @@ pub(crate) fn resolve_unsure(
     count
 }
 
-/// [`select`] for `object`: `auto` takes the CPU backend for a solid (the GPU has no path for
-/// solids yet).
+/// [`select`] for `object`: `auto` takes the CPU backend for a solid (the GPU's solid kernels
+/// decide only certificates of "no" and the adhesion witness; every member still costs the CPU
+/// a fit, so the GPU is not the faster one there).
 pub fn select_for(name: &str, adapter: Option<&str>, object: &crate::model::Object) -> Result<Box<dyn Backend>> {
     match (name, object) {
         ("auto", crate::model::Object::Space(_)) => Ok(Box::new(Cpu::new())),

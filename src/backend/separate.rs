@@ -8,13 +8,11 @@
 //! outside conv(P ∪ {−b̂})). Gilbert's algorithm walks towards the point x of conv(P) nearest
 //! the origin; its support value s·x = min_p p·x says at every step how far P lies on x's side,
 //! so the search stops as soon as y = −x/|x| has every p·y ≤ −margin. It never says "yes":
-//! tuples it cannot separate within [`ITERATIONS`] go to the fit, and a direction it returns is
+//! tuples it cannot separate within [`SEARCH_ITERATIONS`] go to the fit, and a direction it returns is
 //! checked again (in f64 by [`crate::model::solid::SolidProblem::separates`] on the CPU, against
 //! a derived band on the GPU) before it decides anything, so how it was found does not matter.
 
-/// Gilbert steps before the search gives up. Separable tuples of the bundled solids separate
-/// in a handful; members never do, so this bounds what a member costs.
-pub(crate) const ITERATIONS: usize = 24;
+use super::shared::SEARCH_ITERATIONS;
 
 /// A point of R⁶ in f32.
 pub(crate) type P6 = [f32; 6];
@@ -34,7 +32,7 @@ pub(crate) fn separate(points: &[P6], warm: Option<&P6>, margin: f32) -> Option<
         None => 0,
     };
     let mut x = *points.get(first)?;
-    for _ in 0..ITERATIONS {
+    for _ in 0..SEARCH_ITERATIONS {
         let xx = dot(&x, &x);
         if xx.is_nan() || xx <= 1e-12 {
             return None; // the origin is (nearly) in the hull: likely a member

@@ -33,6 +33,17 @@ pub(crate) const MAX_PAIRS: usize = MAX_GENS * (MAX_GENS - 1) / 2;
 pub(crate) const MAX_VALUES: usize = MAX_GENS * (MAX_GENS - 1) * (MAX_GENS - 2) / 6 + MAX_PAIRS;
 /// u32 words per certificate entry in the shader's tables (a header and up to 8 indices).
 pub(crate) const CERT_WORDS: usize = 9;
+/// Gilbert steps of the solids' search for a separating direction before it gives up
+/// ([`super::separate`]). Separable tuples of the bundled solids separate in a handful; members
+/// never do, so this bounds what a member costs.
+pub(crate) const SEARCH_ITERATIONS: u32 = 24;
+
+/// What the solids' search asks of its direction: every point at least this far (2⁻¹⁷) on the
+/// far side. On the CPU this keeps f32 rounding (below 10⁻⁶ for unit vectors in R⁶) from
+/// passing a direction that then fails the f64 check; on the GPU it is the band itself
+/// (docs/BACKENDS.md, "Solids").
+pub(crate) const SEARCH_MARGIN: f32 = 1.0 / 131072.0;
+
 /// Threads per workgroup of the map kernels.
 pub(crate) const WORKGROUP: u32 = 64;
 
@@ -48,6 +59,8 @@ pub(crate) fn wgsl_prelude() -> String {
          const OPPOSITE: f32 = {OPPOSITE:?};\n\
          const GPU_ZERO_TARGET: f32 = {GPU_ZERO_TARGET:?};\n\
          const F32_UNIT: f32 = {F32_UNIT:?};\n\
-         const WORKGROUP: u32 = {WORKGROUP}u;\n"
+         const WORKGROUP: u32 = {WORKGROUP}u;\n\
+         const SEARCH_ITERATIONS: u32 = {SEARCH_ITERATIONS}u;\n\
+         const SEARCH_MARGIN: f32 = {SEARCH_MARGIN:?};\n"
     )
 }

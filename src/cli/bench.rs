@@ -179,14 +179,19 @@ fn table(runs: &[Run], rows: &[serde_json::Value]) -> String {
     for r in runs {
         let Some(d) = &r.detail else { continue };
         let f = |k: &str| d[k].as_f64().unwrap_or(0.0);
-        if d.get("without_fit").is_some() {
-            text += &format!(
-                "  {}: {} tests fitted as the reference fits them, {} decided without a fit ({:.1}%)\n",
-                r.backend,
-                d["fitted"],
-                d["without_fit"],
-                100.0 * f("without_fit_fraction")
-            );
+        // A solid's tests by what decided them (the CPU's own, or the GPU's unsure bits).
+        let solid = |who: &str, c: &serde_json::Value| {
+            format!(
+                "  {who}: {} tests held by the adhesion witness, {} separated, {} fitted as the reference fits them \
+                 ({:.1}% without a fit)\n",
+                c["witnessed"],
+                c["separated"],
+                c["fitted"],
+                100.0 * c["without_fit_fraction"].as_f64().unwrap_or(0.0)
+            )
+        };
+        if d.get("fitted").is_some() {
+            text += &solid(r.backend.as_str(), d);
             continue;
         }
         if d.get("adapter").is_none() {
@@ -210,6 +215,9 @@ fn table(runs: &[Run], rows: &[serde_json::Value]) -> String {
             f("fill_s"),
             r.seconds
         );
+        if let Some(c) = d.get("cpu") {
+            text += &solid(&format!("{}'s unsure bits", r.backend), c);
+        }
     }
     text
 }

@@ -178,15 +178,4 @@ impl<'a> ModelRef<'a> {
             ModelRef::Space(p) => p.regrasp(rest, removed),
         }
     }
-
-    /// The planar records, or an error naming the backend that needs them.
-    pub fn planar(self, backend: &str) -> Result<&'a Problem> {
-        match self {
-            ModelRef::Plane(p) => Ok(p),
-            ModelRef::Space(_) => Err(Error::Backend {
-                backend: backend.into(),
-                msg: "has no path for solids yet; use --backend cpu or reference (auto picks cpu for solids)".into(),
-            }),
-        }
-    }
 }

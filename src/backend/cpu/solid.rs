@@ -14,6 +14,7 @@
 //! fit's certification rule is future work: docs/BACKENDS.md, "Solids").
 
 use super::super::separate::{separate, P6};
+use super::super::shared::SEARCH_MARGIN;
 use super::super::{walk_equilibrium, walk_regrasp, Filler};
 use crate::index::{Binomials, MapId, MapKind};
 use crate::model::decide::feasible_by;
@@ -23,12 +24,6 @@ use rayon::prelude::*;
 
 /// Output words per parallel chunk (each chunk keeps its own candidate direction).
 const CHUNK_WORDS: usize = 64;
-
-/// What the f32 search asks of its direction: every point at least this far on the far side
-/// (2⁻¹⁷), so that its f32 rounding (below 10⁻⁶ for unit vectors in R⁶) cannot make a direction
-/// that fails the f64 check in [`SolidProblem::separates`] look good. The GPU checks the same
-/// margin against its own band (shaders/solid.wgsl).
-pub(crate) const SEARCH_MARGIN: f32 = 1.0 / 131072.0;
 
 /// Everything a solid's bits are decided from: the problem, its compatibility matrix, and the
 /// edge wrenches in f32 for the search.
@@ -50,6 +45,11 @@ impl<'a> SolidDecider<'a> {
         let points =
             problem.records.iter().flat_map(|r| r.edges.iter().map(|g| std::array::from_fn(|c| g[c] as f32))).collect();
         Ok(SolidDecider { problem, binomials: Binomials::new(n), compat, stride, points, per_contact })
+    }
+
+    /// The compatibility matrix: rows of `stride` words, bit j of row i set when i and j are.
+    pub(crate) fn compat_matrix(&self) -> (&[u32], usize) {
+        (&self.compat, self.stride)
     }
 
     pub(crate) fn compatible(&self, i: u32, j: u32) -> bool {
@@ -111,7 +111,7 @@ pub(crate) struct Counts {
 }
 
 impl Counts {
-    fn add(&mut self, other: &Counts) {
+    pub(crate) fn add(&mut self, other: &Counts) {
         self.witnessed += other.witnessed;
         self.separated += other.separated;
         self.fitted += other.fitted;

@@ -1,6 +1,6 @@
 //! The device and its compute pipelines: one per adapter, shared by every problem.
 
-use super::shader_source;
+use super::{shader_source, solid_shader_source};
 use crate::backend::shared::WORKGROUP;
 use std::sync::{Arc, Mutex};
 
@@ -17,6 +17,9 @@ pub(super) struct Engine {
     pub(super) layout: wgpu::BindGroupLayout,
     pub(super) equilibrium: wgpu::ComputePipeline,
     pub(super) regrasp: wgpu::ComputePipeline,
+    /// The solid kernels (shaders/solid.wgsl), on the same bind group layout.
+    pub(super) solid_equilibrium: wgpu::ComputePipeline,
+    pub(super) solid_regrasp: wgpu::ComputePipeline,
     pub(super) timestamps: bool,
     pub(super) max_words: u64,
     errors: Arc<Mutex<Vec<String>>>,
@@ -42,6 +45,10 @@ impl Engine {
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("maps.wgsl"),
             source: wgpu::ShaderSource::Wgsl(shader_source().into()),
+        });
+        let solid_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("solid.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(solid_shader_source().into()),
         });
         let storage = |binding: u32, read_only: bool| wgpu::BindGroupLayoutEntry {
             binding,
@@ -72,17 +79,19 @@ impl Engine {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
-        let pipeline = |entry: &str| {
+        let pipeline = |module: &wgpu::ShaderModule, entry: &str| {
             device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                 label: Some(entry),
                 layout: Some(&pipeline_layout),
-                module: &module,
+                module,
                 entry_point: Some(entry),
                 compilation_options: Default::default(),
                 cache: None,
             })
         };
-        let (equilibrium, regrasp) = (pipeline("equilibrium"), pipeline("regrasp"));
+        let (equilibrium, regrasp) = (pipeline(&module, "equilibrium"), pipeline(&module, "regrasp"));
+        let (solid_equilibrium, solid_regrasp) =
+            (pipeline(&solid_module, "equilibrium"), pipeline(&solid_module, "regrasp"));
         let binding = limits.max_storage_buffer_binding_size;
         // A software device is ~100× slower: smaller sub-tiles keep a tile (and so the wait for
         // Ctrl-C between tiles) well under a second there.
@@ -93,7 +102,19 @@ impl Engine {
             .min(limits.max_compute_workgroups_per_dimension as u64 * WORKGROUP as u64 * 64);
         // Whole blocks of 4096 words, the unit `gaitmap bench` compares backends in.
         let max_words = (max_words / 4096).max(1) * 4096;
-        let engine = Engine { device, queue, info, layout, equilibrium, regrasp, timestamps, max_words, errors };
+        let engine = Engine {
+            device,
+            queue,
+            info,
+            layout,
+            equilibrium,
+            regrasp,
+            solid_equilibrium,
+            solid_regrasp,
+            timestamps,
+            max_words,
+            errors,
+        };
         engine.check()?;
         Ok(engine)
     }

@@ -2,7 +2,7 @@
 //! two sub-tiles in flight; unsure bits go to the reference ([`crate::backend::resolve_unsure`]).
 
 use super::engine::Engine;
-use super::slot::Slot;
+use super::slot::{pipelined, Slot};
 use crate::backend::shared::{BAND, CERT_WORDS, WORKGROUP};
 use crate::backend::tables::Tables;
 use crate::backend::Filler;
@@ -15,16 +15,16 @@ use wgpu::util::DeviceExt;
 
 /// GPU buffers of one problem, plus two in-flight slots.
 pub(super) struct GpuFiller<'a> {
-    pub(super) engine: Arc<Engine>,
-    pub(super) problem: &'a Problem,
-    pub(super) binomials: Binomials,
-    pub(super) contacts: wgpu::Buffer,
-    pub(super) compat: wgpu::Buffer,
-    pub(super) binom: wgpu::Buffer,
-    pub(super) certs: Vec<Option<wgpu::Buffer>>,
-    pub(super) stride: u32,
-    pub(super) slots: Mutex<Vec<Slot>>,
-    pub(super) stats: Mutex<Stats>,
+    engine: Arc<Engine>,
+    problem: &'a Problem,
+    binomials: Binomials,
+    contacts: wgpu::Buffer,
+    compat: wgpu::Buffer,
+    binom: wgpu::Buffer,
+    certs: Vec<Option<wgpu::Buffer>>,
+    stride: u32,
+    slots: Mutex<Vec<Slot>>,
+    stats: Mutex<Stats>,
 }
 
 /// Where the time went, for `gaitmap bench`.
@@ -41,6 +41,25 @@ pub(super) struct Stats {
     pub(super) sub_tiles: u64,
 }
 
+impl Stats {
+    /// `bench`'s view: the times and counts, with the adapter.
+    pub(super) fn report(&self, engine: &Engine) -> Option<serde_json::Value> {
+        let mut v = serde_json::to_value(self).ok()?;
+        v["adapter"] = format!("{} ({:?})", engine.info.name, engine.info.device_type).into();
+        v["timestamps"] = engine.timestamps.into();
+        Some(v)
+    }
+
+    /// One sub-tile's readback, and `unsure` bits resolved on the CPU in `resolve_s`.
+    pub(super) fn record(&mut self, back: &super::slot::Readback, resolve_s: f64, unsure: u64) {
+        self.readback_s += back.readback_s;
+        self.kernel_s += back.kernel_s;
+        self.resolve_s += resolve_s;
+        self.unsure += unsure;
+        self.sub_tiles += 1;
+    }
+}
+
 /// The kernels' uniform parameters; `tests::params_layout_matches_the_shader` checks the
 /// layout against the shader's `struct Params`.
 #[repr(C)]
@@ -55,15 +74,21 @@ pub(super) struct Params {
     stride: u32,
     bits_left: [u32; 2],
     exact: u32,
-    pub(super) dispatch_x: u32,
+    dispatch_x: u32,
     pull_off: f32,
     band: f32,
     pad: [f32; 2],
     wext: [f32; 4],
 }
 
-fn split(v: u64) -> [u32; 2] {
+/// A u64 as the shaders' vec2<u32> (lo, hi).
+pub(super) fn split(v: u64) -> [u32; 2] {
     [v as u32, (v >> 32) as u32]
+}
+
+/// C(i, j) for i ≤ N, j ≤ MAX_K, in the shaders' layout (at i · (MAX_K + 1) + j).
+pub(super) fn binomial_table(binomials: &Binomials) -> Vec<u32> {
+    (0..=binomials.n()).flat_map(|i| (0..=MAX_K).flat_map(move |j| split(binomials.c(i, j)))).collect()
 }
 
 impl<'a> GpuFiller<'a> {
@@ -88,8 +113,7 @@ impl<'a> GpuFiller<'a> {
             .collect();
         let (compat, stride) = crate::backend::compat_matrix(problem)?;
         let binomials = Binomials::new(n);
-        let binom: Vec<u32> =
-            (0..=n).flat_map(|i| (0..=MAX_K).flat_map(|j| split(binomials.c(i, j))).collect::<Vec<_>>()).collect();
+        let binom = binomial_table(&binomials);
         let certs = (0..=2 * MAX_K)
             .map(|m| (m >= 2).then(|| init("certificates", bytemuck::cast_slice(&encode(&Tables::new(m))))))
             .collect();
@@ -99,7 +123,7 @@ impl<'a> GpuFiller<'a> {
             binom: init("binomials", bytemuck::cast_slice(&binom)),
             certs,
             stride: stride as u32,
-            slots: Mutex::new((0..2).map(|_| Slot::new(&engine)).collect()),
+            slots: Mutex::new((0..2).map(|_| Slot::new(&engine, std::mem::size_of::<Params>() as u64)).collect()),
             stats: Mutex::new(Stats { upload_s: t0.elapsed().as_secs_f64(), ..Default::default() }),
             binomials,
             engine,
@@ -109,7 +133,7 @@ impl<'a> GpuFiller<'a> {
         Ok(filler)
     }
 
-    pub(super) fn params(&self, id: MapId, first_bit: u64, words: u64) -> Params {
+    fn params(&self, id: MapId, first_bit: u64, words: u64) -> Params {
         let p = self.problem;
         let n = p.n() as u64;
         let bit_count = id.bit_count(p.n()).expect("checked");
@@ -177,46 +201,47 @@ impl Filler for GpuFiller<'_> {
         }
         let start = Instant::now();
         let slots = self.slots.lock().expect("slots");
-        let sub = self.engine.max_words as usize;
-        let chunks: Vec<(usize, usize)> = (0..out.len()).step_by(sub).map(|s| (s, (s + sub).min(out.len()))).collect();
-        let bit_of = |s: usize| (first_word + s as u64) * 32;
-        let mut pending: Option<(usize, wgpu::SubmissionIndex)> = None;
-        for (i, &(s, e)) in chunks.iter().enumerate() {
-            let done = self.submit(&slots[i % 2], id, bit_of(s), (e - s) as u64);
-            if let Some((prev, idx)) = pending.replace((i, done)) {
-                let (ps, pe) = chunks[prev];
-                self.collect(&slots[prev % 2], idx, id, bit_of(ps), &mut out[ps..pe])?;
-            }
-        }
-        if let Some((last, idx)) = pending {
-            let (s, e) = chunks[last];
-            self.collect(&slots[last % 2], idx, id, bit_of(s), &mut out[s..e])?;
-        }
+        let e = &self.engine;
+        let pipeline = if id.kind == MapKind::Equilibrium { &e.equilibrium } else { &e.regrasp };
+        let m = match id.kind {
+            MapKind::Equilibrium => 2 * id.k,
+            MapKind::Regrasp => 2 * (id.k - 1),
+        };
+        let certs = self.certs[m].as_ref().expect("m ≥ 2");
+        let submit = |slot: &Slot, first_bit: u64, words: u64| {
+            let params = self.params(id, first_bit, words);
+            let inputs = [&self.contacts, &self.compat, &self.binom, certs];
+            let groups = (words as u32).div_ceil(WORKGROUP);
+            slot.submit(e, pipeline, bytemuck::bytes_of(&params), inputs, words, (groups, params.dispatch_x))
+        };
+        let collect = |slot: &Slot, done, first_bit: u64, out: &mut [u32]| {
+            let back = slot.read(e, done, out)?;
+            let t1 = Instant::now();
+            let count = crate::backend::resolve_unsure(self.problem, &self.binomials, id, first_bit, &back.unsure, out);
+            let mut s = self.stats.lock().expect("stats");
+            s.record(&back, t1.elapsed().as_secs_f64(), count);
+            Ok(())
+        };
+        pipelined(&slots, out, e.max_words as usize, first_word, submit, collect)?;
         self.stats.lock().expect("stats").fill_s += start.elapsed().as_secs_f64();
         // Bits past the end of the map stay zero (the kernel never sets them).
         Ok(())
     }
 
     fn report(&self) -> Option<serde_json::Value> {
-        let s = self.stats.lock().expect("stats").clone();
-        let mut v = serde_json::to_value(s).ok()?;
-        v["adapter"] = format!("{} ({:?})", self.engine.info.name, self.engine.info.device_type).into();
-        v["timestamps"] = self.engine.timestamps.into();
-        Some(v)
+        self.stats.lock().expect("stats").report(&self.engine)
     }
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::Params;
     use std::mem::offset_of;
     use wgpu::naga;
 
-    /// The Rust `Params` and the shader's `struct Params` have the same fields at the same
-    /// offsets, read from the parsed shader.
-    #[test]
-    fn params_layout_matches_the_shader() {
-        let module = naga::front::wgsl::parse_str(&super::super::shader_source()).expect("shader parses");
+    /// The fields of the shader's `struct Params` in `source`, with offsets, and its size.
+    pub(in crate::backend::gpu) fn shader_params(source: &str) -> (Vec<(String, usize)>, usize) {
+        let module = naga::front::wgsl::parse_str(source).expect("shader parses");
         let (members, span) = module
             .types
             .iter()
@@ -227,6 +252,14 @@ mod tests {
                 _ => None,
             })
             .expect("struct Params in the shader");
+        (members.iter().map(|m| (m.name.clone().unwrap_or_default(), m.offset as usize)).collect(), span as usize)
+    }
+
+    /// The Rust `Params` and the shader's `struct Params` have the same fields at the same
+    /// offsets, read from the parsed shader.
+    #[test]
+    fn params_layout_matches_the_shader() {
+        let (shader, span) = shader_params(&super::super::shader_source());
         let rust = [
             ("n", offset_of!(Params, n)),
             ("k", offset_of!(Params, k)),
@@ -244,11 +277,9 @@ mod tests {
             ("pad1", offset_of!(Params, pad) + 4),
             ("wext", offset_of!(Params, wext)),
         ];
-        let shader: Vec<(String, usize)> =
-            members.iter().map(|m| (m.name.clone().unwrap_or_default(), m.offset as usize)).collect();
         let rust: Vec<(String, usize)> = rust.iter().map(|(n, o)| (n.to_string(), *o)).collect();
         assert_eq!(shader, rust);
-        assert_eq!(span as usize, std::mem::size_of::<Params>());
+        assert_eq!(span, std::mem::size_of::<Params>());
     }
 }
 

@@ -10,6 +10,7 @@
 mod engine;
 mod filler;
 mod slot;
+mod solid;
 
 use super::{Backend, Filler};
 use crate::model::ModelRef;
@@ -18,14 +19,26 @@ use engine::Engine;
 use filler::GpuFiller;
 use std::sync::Arc;
 
-/// The shader source: the constants shared with Rust, the shared pieces, then the map
+/// The planar shader source: the constants shared with Rust, the shared pieces, then the map
 /// kernels.
 pub fn shader_source() -> String {
     [
         &super::shared::wgsl_prelude(),
         include_str!("../../../shaders/shared/u64.wgsl"),
+        include_str!("../../../shaders/shared/colex.wgsl"),
         include_str!("../../../shaders/shared/certify.wgsl"),
         include_str!("../../../shaders/maps.wgsl"),
+    ]
+    .concat()
+}
+
+/// The solid shader source, built the same way.
+pub fn solid_shader_source() -> String {
+    [
+        &super::shared::wgsl_prelude(),
+        include_str!("../../../shaders/shared/u64.wgsl"),
+        include_str!("../../../shaders/shared/colex.wgsl"),
+        include_str!("../../../shaders/solid.wgsl"),
     ]
     .concat()
 }
@@ -118,6 +131,9 @@ impl Backend for Gpu {
     }
 
     fn prepare<'a>(&self, model: ModelRef<'a>) -> Result<Box<dyn Filler + 'a>> {
-        Ok(Box::new(GpuFiller::new(self.engine.clone(), model.planar(self.name())?)?))
+        match model {
+            ModelRef::Plane(problem) => Ok(Box::new(GpuFiller::new(self.engine.clone(), problem)?)),
+            ModelRef::Space(problem) => Ok(Box::new(solid::SolidGpuFiller::new(self.engine.clone(), problem)?)),
+        }
     }
 }

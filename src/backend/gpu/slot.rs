@@ -1,10 +1,8 @@
 //! One sub-tile in flight: its buffers, the recorded dispatch, and the readback that waits
-//! for that submission only.
+//! for that submission only; and the schedule that keeps two of them busy. Shared by the
+//! planar and the solid kernels, which differ only in their parameters and inputs.
 
 use super::engine::Engine;
-use super::filler::{GpuFiller, Params};
-use crate::backend::shared::WORKGROUP;
-use crate::index::{MapId, MapKind};
 use crate::{Error, Result};
 use std::time::Instant;
 
@@ -17,8 +15,23 @@ pub(super) struct Slot {
     queries: Option<(wgpu::QuerySet, wgpu::Buffer)>,
 }
 
+/// What a finished sub-tile brought back besides its bits.
+pub(super) struct Readback {
+    /// One flag per bit the kernel left to the CPU.
+    pub(super) unsure: Vec<u32>,
+    /// Kernel time from the timestamp queries (0 without them).
+    pub(super) kernel_s: f64,
+    /// Waiting and copying.
+    pub(super) readback_s: f64,
+}
+
+fn backend_error(msg: impl ToString) -> Error {
+    Error::Backend { backend: "gpu".into(), msg: msg.to_string() }
+}
+
 impl Slot {
-    pub(super) fn new(e: &Engine) -> Slot {
+    /// Buffers for sub-tiles of up to `e.max_words` words, with a uniform of `params_bytes`.
+    pub(super) fn new(e: &Engine, params_bytes: u64) -> Slot {
         let d = &e.device;
         let words = e.max_words;
         let buf = |label: &str, size: u64, usage: wgpu::BufferUsages| {
@@ -34,31 +47,29 @@ impl Slot {
             (q, buf("timestamps", 256, wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC))
         });
         Slot {
-            params: buf(
-                "params",
-                std::mem::size_of::<Params>() as u64,
-                wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            ),
+            params: buf("params", params_bytes, wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST),
             bits: buf("bits", words * 4, out),
             unsure: buf("unsure", words * 4, out),
             staging: buf("staging", words * 8 + 16, wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST),
             queries,
         }
     }
-}
 
-impl GpuFiller<'_> {
-    /// Record and submit one sub-tile into `slot`; the index is what [`Self::collect`] waits on.
-    pub(super) fn submit(&self, slot: &Slot, id: MapId, first_bit: u64, words: u64) -> wgpu::SubmissionIndex {
-        let e = &self.engine;
-        let params = self.params(id, first_bit, words);
-        e.queue.write_buffer(&slot.params, 0, bytemuck::bytes_of(&params));
-        let m = match id.kind {
-            MapKind::Equilibrium => 2 * id.k,
-            MapKind::Regrasp => 2 * (id.k - 1),
-        };
-        let certs = self.certs[m].as_ref().expect("m ≥ 2");
-        let buffers = [&slot.params, &self.contacts, &self.compat, &self.binom, certs, &slot.bits, &slot.unsure];
+    /// Record and submit one sub-tile of `words` words: `pipeline` with `params` at binding 0,
+    /// `inputs` at bindings 1–4 and this slot's bits and unsure flags at 5 and 6, as `groups`
+    /// workgroups on a grid `dispatch_x` wide. The index is what [`Self::read`] waits on.
+    pub(super) fn submit(
+        &self,
+        e: &Engine,
+        pipeline: &wgpu::ComputePipeline,
+        params: &[u8],
+        inputs: [&wgpu::Buffer; 4],
+        words: u64,
+        (groups, dispatch_x): (u32, u32),
+    ) -> wgpu::SubmissionIndex {
+        e.queue.write_buffer(&self.params, 0, params);
+        let [a, b, c, d] = inputs;
+        let buffers = [&self.params, a, b, c, d, &self.bits, &self.unsure];
         let entries: Vec<wgpu::BindGroupEntry> = buffers
             .iter()
             .enumerate()
@@ -71,79 +82,85 @@ impl GpuFiller<'_> {
         });
         let mut enc = e.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("tile") });
         {
-            let timestamp_writes = slot.queries.as_ref().map(|(q, _)| wgpu::ComputePassTimestampWrites {
+            let timestamp_writes = self.queries.as_ref().map(|(q, _)| wgpu::ComputePassTimestampWrites {
                 query_set: q,
                 beginning_of_pass_write_index: Some(0),
                 end_of_pass_write_index: Some(1),
             });
             let mut pass =
                 enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("maps"), timestamp_writes });
-            pass.set_pipeline(if id.kind == MapKind::Equilibrium { &e.equilibrium } else { &e.regrasp });
+            pass.set_pipeline(pipeline);
             pass.set_bind_group(0, &bind, &[]);
-            let groups = (words as u32).div_ceil(WORKGROUP);
-            pass.dispatch_workgroups(params.dispatch_x, groups.div_ceil(params.dispatch_x), 1);
+            pass.dispatch_workgroups(dispatch_x, groups.div_ceil(dispatch_x), 1);
         }
         let bytes = words * 4;
-        enc.copy_buffer_to_buffer(&slot.bits, 0, &slot.staging, 0, bytes);
-        enc.copy_buffer_to_buffer(&slot.unsure, 0, &slot.staging, bytes, bytes);
-        if let Some((q, resolve)) = &slot.queries {
+        enc.copy_buffer_to_buffer(&self.bits, 0, &self.staging, 0, bytes);
+        enc.copy_buffer_to_buffer(&self.unsure, 0, &self.staging, bytes, bytes);
+        if let Some((q, resolve)) = &self.queries {
             enc.resolve_query_set(q, 0..2, resolve, 0);
-            enc.copy_buffer_to_buffer(resolve, 0, &slot.staging, 2 * bytes, 16);
+            enc.copy_buffer_to_buffer(resolve, 0, &self.staging, 2 * bytes, 16);
         }
         e.queue.submit([enc.finish()])
     }
 
-    /// Wait for submission `done` of `slot` only (not for later ones, which keep the GPU
-    /// busy meanwhile), copy its bits into `out`, and resolve the unsure ones on the CPU.
-    pub(super) fn collect(
-        &self,
-        slot: &Slot,
-        done: wgpu::SubmissionIndex,
-        id: MapId,
-        first_bit: u64,
-        out: &mut [u32],
-    ) -> Result<()> {
-        let e = &self.engine;
+    /// Wait for submission `done` of this slot only (not for later ones, which keep the GPU
+    /// busy meanwhile) and copy its bits into `out`; the unsure flags come back for the CPU.
+    pub(super) fn read(&self, e: &Engine, done: wgpu::SubmissionIndex, out: &mut [u32]) -> Result<Readback> {
         let t0 = Instant::now();
         let words = out.len() as u64;
-        let span = 2 * words * 4 + if slot.queries.is_some() { 16 } else { 0 };
-        let slice = slot.staging.slice(0..span);
+        let span = 2 * words * 4 + if self.queries.is_some() { 16 } else { 0 };
+        let slice = self.staging.slice(0..span);
         let (tx, rx) = std::sync::mpsc::channel();
         slice.map_async(wgpu::MapMode::Read, move |r| {
             let _ = tx.send(r);
         });
-        e.device
-            .poll(wgpu::PollType::Wait { submission_index: Some(done), timeout: None })
-            .map_err(|err| Error::Backend { backend: "gpu".into(), msg: err.to_string() })?;
+        e.device.poll(wgpu::PollType::Wait { submission_index: Some(done), timeout: None }).map_err(backend_error)?;
         let mapped = rx.recv().ok().and_then(|r| r.ok());
-        e.check().map_err(|msg| Error::Backend { backend: "gpu".into(), msg })?;
+        e.check().map_err(backend_error)?;
         if mapped.is_none() {
-            return Err(Error::Backend { backend: "gpu".into(), msg: "reading results back failed".into() });
+            return Err(backend_error("reading results back failed"));
         }
         let mut unsure = vec![0u32; out.len()];
-        let mut kernel = 0.0;
+        let mut kernel_s = 0.0;
         {
-            let data = slice
-                .get_mapped_range()
-                .map_err(|err| Error::Backend { backend: "gpu".into(), msg: err.to_string() })?;
+            let data = slice.get_mapped_range().map_err(backend_error)?;
             let all: &[u32] = bytemuck::cast_slice(&data);
             out.copy_from_slice(&all[..out.len()]);
             unsure.copy_from_slice(&all[out.len()..2 * out.len()]);
-            if slot.queries.is_some() {
+            if self.queries.is_some() {
                 let ts: &[u64] = bytemuck::cast_slice(&data[(2 * words * 4) as usize..]);
-                kernel = ts[1].saturating_sub(ts[0]) as f64 * e.queue.get_timestamp_period() as f64 * 1e-9;
+                kernel_s = ts[1].saturating_sub(ts[0]) as f64 * e.queue.get_timestamp_period() as f64 * 1e-9;
             }
         }
-        slot.staging.unmap();
-        let readback = t0.elapsed().as_secs_f64();
-        let t1 = Instant::now();
-        let count = crate::backend::resolve_unsure(self.problem, &self.binomials, id, first_bit, &unsure, out);
-        let mut s = self.stats.lock().expect("stats");
-        s.readback_s += readback;
-        s.kernel_s += kernel;
-        s.resolve_s += t1.elapsed().as_secs_f64();
-        s.unsure += count;
-        s.sub_tiles += 1;
-        Ok(())
+        self.staging.unmap();
+        Ok(Readback { unsure, kernel_s, readback_s: t0.elapsed().as_secs_f64() })
     }
+}
+
+/// Fill `out` (words from `first_word`) in sub-tiles of at most `sub` words on two slots, so
+/// that sub-tile i + 1 computes while sub-tile i is read back and resolved: `submit(slot,
+/// first_bit, words)` records one, `collect(slot, index, first_bit, out)` finishes it.
+pub(super) fn pipelined(
+    slots: &[Slot],
+    out: &mut [u32],
+    sub: usize,
+    first_word: u64,
+    submit: impl Fn(&Slot, u64, u64) -> wgpu::SubmissionIndex,
+    mut collect: impl FnMut(&Slot, wgpu::SubmissionIndex, u64, &mut [u32]) -> Result<()>,
+) -> Result<()> {
+    let chunks: Vec<(usize, usize)> = (0..out.len()).step_by(sub).map(|s| (s, (s + sub).min(out.len()))).collect();
+    let bit_of = |s: usize| (first_word + s as u64) * 32;
+    let mut pending: Option<(usize, wgpu::SubmissionIndex)> = None;
+    for (i, &(s, e)) in chunks.iter().enumerate() {
+        let done = submit(&slots[i % 2], bit_of(s), (e - s) as u64);
+        if let Some((prev, idx)) = pending.replace((i, done)) {
+            let (ps, pe) = chunks[prev];
+            collect(&slots[prev % 2], idx, bit_of(ps), &mut out[ps..pe])?;
+        }
+    }
+    if let Some((last, idx)) = pending {
+        let (s, e) = chunks[last];
+        collect(&slots[last % 2], idx, bit_of(s), &mut out[s..e])?;
+    }
+    Ok(())
 }
