@@ -2,7 +2,7 @@
 //! against an independent LP solver (microlp) in six dimensions, degenerate inputs included;
 //! the friction pyramids of SPEC §5.
 
-use gaitmap::model::convex::{cone_fit, hull_fit, ConeFit, ZERO_RESIDUAL};
+use gaitmap::model::convex::{cone_fit, hull_fit, origin_deep_inside, ConeFit, INTERIOR_MARGIN, ZERO_RESIDUAL};
 use gaitmap::model::geometry::{cone_distance, hull_distance};
 use gaitmap::model::pyramid::pyramid_edges;
 use microlp::{ComparisonOp, OptimizationDirection};
@@ -234,4 +234,48 @@ fn pyramid_edges_lie_on_the_cone_and_nest() {
     let e = pyramid_edges(&SVector::<f64, 3>::new(0.0, 0.0, -1.0), 0.5, 4);
     assert_eq!(e[0], SVector::<f64, 3>::new(0.5, 0.0, 1.0));
     assert!((e[1] - SVector::<f64, 3>::new(0.0, 0.5, 1.0)).norm() <= 1e-16);
+}
+
+/// The interior certificate says "deep inside" only where the origin is in the hull (an LP
+/// agrees) and every direction has a point at least the margin beyond it; it finds most random
+/// clouds that surround the origin, and never a cloud with the origin on its boundary or a flat
+/// one.
+#[test]
+fn the_interior_certificate_is_sound_and_finds_surrounded_origins() {
+    let mut rng = fastrand::Rng::with_seed(77);
+    let mut found = 0;
+    let rounds = 300;
+    for round in 0..rounds {
+        let n = 14 + round % 30;
+        let points: Vec<V6> = (0..n).map(|_| unit::<6>(&mut rng)).collect();
+        let surrounds = lp(&points, &V6::zeros(), true);
+        if origin_deep_inside(&points) {
+            found += 1;
+            assert!(surrounds, "round {round}: certified, but the LP finds the origin outside");
+            for _ in 0..200 {
+                let w = unit::<6>(&mut rng);
+                let support = points.iter().map(|p| p.dot(&w)).fold(f64::NEG_INFINITY, f64::max);
+                assert!(support >= INTERIOR_MARGIN, "round {round}: direction with support {support:e}");
+            }
+        }
+    }
+    assert!(found > rounds / 2, "only {found} of {rounds} clouds certified");
+    // The origin on the boundary: a closed half-space's points, the boundary ones included.
+    let mut half: Vec<V6> = (0..40).map(|_| unit::<6>(&mut rng)).map(|p| if p[0] < 0.0 { -p } else { p }).collect();
+    half.extend((0..12).map(|_| {
+        let mut p = unit::<6>(&mut rng);
+        p[0] = 0.0;
+        p.normalize()
+    }));
+    assert!(!origin_deep_inside(&half));
+    // A flat cloud (no point leaves x₅ = 0), however it surrounds the origin within its plane.
+    let flat: Vec<V6> = (0..40)
+        .map(|_| {
+            let mut p = unit::<6>(&mut rng);
+            p[5] = 0.0;
+            p.normalize()
+        })
+        .collect();
+    assert!(!origin_deep_inside(&flat));
+    assert!(!origin_deep_inside(&[]));
 }

@@ -21,7 +21,7 @@
 //! Whether the origin lies in the convex hull of points p_i (SPEC §1: b = 0, "not all zero") is
 //! the same question one dimension up: (0, 1) ∈ cone{(p_i, 1)} ([`hull_fit`]).
 
-use nalgebra::{DMatrix, DVector, SVector};
+use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 
 /// Cosines g_j · y (unit generators, y the residual's direction) at or below this certify that
 /// no generator can bring the point closer.
@@ -170,4 +170,165 @@ fn least_squares<const W: usize>(gens: &[SVector<f64, W>], q: &SVector<f64, W>, 
         out[j] = s[c];
     }
     out
+}
+
+/// How deep inside conv(points) the origin must lie for [`origin_deep_inside`] (a ball of this
+/// radius around it in the hull).
+pub const INTERIOR_MARGIN: f64 = 1e-6;
+
+/// The interior certificate is for wrenches in space: W = 6, simplices of V = 7 points.
+const W: usize = 6;
+const V: usize = W + 1;
+
+/// Whether a ball of radius [`INTERIOR_MARGIN`] around the origin lies inside conv(`points`)
+/// in R⁶, proved by a simplex of W + 1 = 7 of the points: with M the (W+1)×(W+1) matrix of the columns
+/// (p_i, 1) and λ = M⁻¹ e_{W+1} the origin's barycentric coordinates, the origin lies λ_i / |∇λ_i|
+/// from facet i, ∇λ_i being row i of M⁻¹ without its last column. M⁻¹ is taken from an
+/// approximate inverse R with the residual E = I − R·M: where ‖E‖ < 1, ‖M⁻¹ − R‖ ≤
+/// ‖R‖‖E‖ / (1 − ‖E‖) (∞-norms, E's own rounding added), and every λ_i and |∇λ_i| is bounded
+/// with that. The simplex comes from [`simplex_around_origin`], a pure function of the points,
+/// so every backend that asks gets the same answer. A "no" proves nothing.
+///
+/// Why it is worth having (docs/BACKENDS.md, "Solids"): where it holds, the certified hull fit
+/// cannot end anywhere but at a zero residual, so it is a certificate of the fit's "yes".
+pub fn origin_deep_inside(points: &[SVector<f64, W>]) -> bool {
+    matches!(around_origin(points), Around::Simplex(s) if simplex_holds_origin(points, &s))
+}
+
+/// Whether the simplex of `points[simplex]` holds a ball of [`INTERIOR_MARGIN`] around the
+/// origin ([`origin_deep_inside`]).
+pub fn simplex_holds_origin(points: &[SVector<f64, W>], simplex: &[usize; V]) -> bool {
+    let m = SMatrix::<f64, V, V>::from_fn(|r, c| if r < W { points[simplex[c]][r] } else { 1.0 });
+    let Some(inverse) = m.lu().try_inverse() else { return false };
+    let residual = SMatrix::<f64, V, V>::identity() - inverse * m;
+    let norm = |a: &SMatrix<f64, V, V>| a.row_iter().map(|r| r.abs().sum()).fold(0.0, f64::max);
+    // The computed residual rounds by at most (V + 1)·ε·‖R‖‖M‖ (∞-norms; |M| entries ≤ 1).
+    let e = norm(&residual) + (V as f64 + 1.0) * f64::EPSILON * norm(&inverse) * norm(&m);
+    if e.is_nan() || e >= 0.5 {
+        return false;
+    }
+    let off = norm(&inverse) * e / (1.0 - e);
+    (0..V).all(|i| {
+        let lambda = inverse[(i, W)] - off;
+        let grad = (0..W).map(|c| inverse[(i, c)].powi(2)).sum::<f64>().sqrt() + (W as f64).sqrt() * off;
+        lambda > 0.0 && lambda >= INTERIOR_MARGIN * grad
+    })
+}
+
+/// What a small Lawson–Hanson fit of (0, 1) against the lifted points (p, 1) found: proposals
+/// for the checks that decide, never decisions.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Around {
+    /// W + 1 points whose simplex holds the origin with every barycentric coordinate positive.
+    Simplex([usize; V]),
+    /// The fit stopped on the KKT conditions short of the origin, at this point of the hull:
+    /// −v/|v| is a candidate separating direction.
+    Outside(SVector<f64, W>),
+    /// The origin reached on fewer points (a boundary), or the fit gave up.
+    Unknown,
+}
+
+/// The fit of [`Around`], fixed-size and allocation-free; a pure function of the points.
+pub fn around_origin(points: &[SVector<f64, W>]) -> Around {
+    match fit_around_origin(points) {
+        Some(a) => a,
+        None => Around::Unknown,
+    }
+}
+
+fn fit_around_origin(points: &[SVector<f64, W>]) -> Option<Around> {
+    // The lifted points are (p, 1) and the target (0, 1): the residual is (−Σx_a p_a, 1 − Σx_a).
+    let mut active = [0usize; V];
+    let mut count = 0;
+    let mut x = [0.0f64; V];
+    for _ in 0..ITERATIONS_PER_GENERATOR * points.len() + 1 {
+        let spatial = (0..count).fold(SVector::<f64, W>::zeros(), |v, a| v - points[active[a]] * x[a]);
+        let last = 1.0 - x[..count].iter().sum::<f64>();
+        if (spatial.norm_squared() + last * last).sqrt() <= ZERO_RESIDUAL {
+            return Some(if count == V && x.iter().all(|&v| v > 0.0) {
+                Around::Simplex(active)
+            } else {
+                Around::Unknown
+            });
+        }
+        let gradient = |j: usize| points[j].dot(&spatial) + last;
+        let entering = (0..points.len()).filter(|j| !active[..count].contains(j)).map(|j| (j, gradient(j))).fold(
+            None,
+            |best: Option<(usize, f64)>, (j, w)| match best {
+                Some((_, bw)) if bw >= w => best,
+                _ => Some((j, w)),
+            },
+        );
+        let (t, w) = entering?;
+        if w.is_nan() || w <= 1e-14 {
+            // KKT: the point Σx_a p_a / Σx_a of the hull is where the lifted fit stopped.
+            let total: f64 = x[..count].iter().sum();
+            let v = (0..count).fold(SVector::<f64, W>::zeros(), |v, a| v + points[active[a]] * (x[a] / total));
+            return Some(if total > 0.0 && v.norm() > 0.0 { Around::Outside(v) } else { Around::Unknown });
+        }
+        if count == V {
+            return None; // a full simplex short of the origin: rounding
+        }
+        active[count] = t;
+        x[count] = 0.0;
+        count += 1;
+        loop {
+            let s = passive_least_squares(points, &active[..count])?;
+            if s[..count].iter().all(|&v| v > 0.0) {
+                x[..count].copy_from_slice(&s[..count]);
+                break;
+            }
+            let (leaving, step) = (0..count)
+                .filter(|&a| s[a] <= 0.0)
+                .map(|a| (a, x[a] / (x[a] - s[a])))
+                .fold((usize::MAX, f64::INFINITY), |best, c| if c.1 < best.1 { c } else { best });
+            if leaving == usize::MAX || !step.is_finite() || active[leaving] == t {
+                return None; // the entering point would leave at once: rounding, give up
+            }
+            let mut keep = 0;
+            for a in 0..count {
+                let v = x[a] + step * (s[a] - x[a]);
+                if a != leaving && v > 0.0 {
+                    active[keep] = active[a];
+                    x[keep] = v;
+                    keep += 1;
+                }
+            }
+            count = keep;
+            if count == 0 {
+                break;
+            }
+        }
+    }
+    None
+}
+
+/// Least squares of the target (0, 1) on the lifted columns (p, 1) of `active`, by the normal
+/// equations (Gram entries p_a·p_b + 1, right-hand side 1) and a Cholesky factorisation of at
+/// most V × V; `None` when the Gram matrix is not positive definite.
+fn passive_least_squares(points: &[SVector<f64, W>], active: &[usize]) -> Option<[f64; V]> {
+    let p = active.len();
+    let mut l = [[0.0f64; V]; V];
+    for a in 0..p {
+        for b in 0..=a {
+            let v = points[active[a]].dot(&points[active[b]]) + 1.0
+                - l[a][..b].iter().zip(&l[b][..b]).map(|(x, y)| x * y).sum::<f64>();
+            if a == b {
+                if v.is_nan() || v <= 0.0 {
+                    return None;
+                }
+                l[a][a] = v.sqrt();
+            } else {
+                l[a][b] = v / l[b][b];
+            }
+        }
+    }
+    let mut s = [0.0f64; V];
+    for a in 0..p {
+        s[a] = (1.0 - (0..a).map(|c| l[a][c] * s[c]).sum::<f64>()) / l[a][a];
+    }
+    for a in (0..p).rev() {
+        s[a] = (s[a] - (a + 1..p).map(|c| l[c][a] * s[c]).sum::<f64>()) / l[a][a];
+    }
+    Some(s)
 }

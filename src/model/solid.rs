@@ -6,7 +6,9 @@
 //! The wrench of force f at contact p is (f, ((p − o) × f) / L), with o the torque reference
 //! point and L = max |p_i − o|, which only scales torque.
 
-use super::convex::{cone_fit, hull_fit, ConeFit, MAX_WEIGHT};
+use super::convex::{
+    around_origin, cone_fit, hull_fit, origin_deep_inside, simplex_holds_origin, Around, ConeFit, MAX_WEIGHT,
+};
 use super::decide::{feasible_by, fingers_apart, is_zero_norm};
 use super::geometry::MEMBER_TOL;
 use super::pyramid::pyramid_edges;
@@ -311,7 +313,10 @@ impl SolidProblem {
             // lifted distance (≤ the hull distance, and equal to it to 10⁻¹⁸ relative here).
             Test::Hull => {
                 let fit: ConeFit<7> = hull_fit(&gens);
-                let held = fit.certified && fit.distance <= MEMBER_TOL;
+                // A fit that could not certify itself (a rounding exit) still holds where the
+                // interior certificate does, which a certified fit always agrees with
+                // ([`Self::deep_inside`]).
+                let held = if fit.certified { fit.distance <= MEMBER_TOL } else { origin_deep_inside(&gens) };
                 (held, (!held).then(|| Wrench6::from_fn(|r, _| fit.residual[r]).normalize()))
             }
             Test::Cone(b) => {
@@ -364,6 +369,31 @@ impl SolidProblem {
         let ua = u.cross(&(p - self.origin));
         let l = self.torque_scale;
         Wrench6::from_column_slice(&[-ua.x, -ua.y, -ua.z, l * u.x, l * u.y, l * u.z]).try_normalize(0.0)
+    }
+
+    /// Whether the origin lies at least [`super::convex::INTERIOR_MARGIN`] deep inside the hull
+    /// of the edge wrenches of `tuple`: a certificate of the hull test's "yes". The certified
+    /// hull fit cannot end elsewhere than at a zero residual then (its cone is pointed, so its
+    /// weights stay below 2√2, and a stop on the KKT conditions at a residual r would need the
+    /// origin within about 4.3·10⁻⁹ − |r| of the hull's boundary: docs/BACKENDS.md, "Solids"),
+    /// and an uncertified fit defers to this; so it decides exactly as the reference.
+    pub fn deep_inside(&self, tuple: &[u32]) -> bool {
+        origin_deep_inside(&self.generators(tuple))
+    }
+
+    /// The hull test without a fit where a certificate settles it: `Some(true)` by
+    /// [`Self::deep_inside`], `Some(false)` by a separating direction ([`Self::separates`]) that
+    /// the same small fit proposes, with the direction; `None` otherwise.
+    pub fn hull_certificate(&self, tuple: &[u32]) -> (Option<bool>, Option<Wrench6>) {
+        let gens = self.generators(tuple);
+        match around_origin(&gens) {
+            Around::Simplex(s) => (simplex_holds_origin(&gens, &s).then_some(true), None),
+            Around::Outside(v) => {
+                let y = -v.normalize();
+                (self.separates(tuple, &Test::Hull, &y).then_some(false), Some(y))
+            }
+            Around::Unknown => (None, None),
+        }
     }
 
     /// Σ G_i n_i and Σ |G_i n_i| over `tuple`.

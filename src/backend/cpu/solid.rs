@@ -10,8 +10,9 @@
 //!   ([`SolidProblem::line_direction`]); and the f32 search of [`crate::backend::separate`],
 //!   started from the previous direction.
 //!
-//! Members are still decided by the fit (a certificate of "yes" that provably matches the
-//! fit's certification rule is future work: docs/BACKENDS.md, "Solids").
+//! Members of a hull test (no adhesion, no external wrench) are certified by a simplex of edge
+//! wrenches around the origin ([`SolidProblem::deep_inside`]) where one is found; cone members
+//! are still decided by the fit (docs/BACKENDS.md, "Solids").
 
 use super::super::separate::{separate, P6};
 use super::super::shared::SEARCH_MARGIN;
@@ -106,6 +107,8 @@ pub(crate) struct Counts {
     pub(crate) witnessed: u64,
     /// A certificate of "no": the previous direction, the line, or the search.
     pub(crate) separated: u64,
+    /// The interior certificate of a hull test's "yes".
+    pub(crate) inside: u64,
     /// The reference's fit.
     pub(crate) fitted: u64,
 }
@@ -114,6 +117,7 @@ impl Counts {
     pub(crate) fn add(&mut self, other: &Counts) {
         self.witnessed += other.witnessed;
         self.separated += other.separated;
+        self.inside += other.inside;
         self.fitted += other.fitted;
     }
 }
@@ -137,6 +141,23 @@ impl Chunk {
                     self.counts.separated += 1;
                     return false;
                 }
+            }
+        }
+        if test == Test::Hull {
+            let (decided, direction) = problem.hull_certificate(tuple);
+            if direction.is_some() {
+                self.direction = direction;
+            }
+            match decided {
+                Some(true) => {
+                    self.counts.inside += 1;
+                    return true;
+                }
+                Some(false) => {
+                    self.counts.separated += 1;
+                    return false;
+                }
+                None => {}
             }
         }
         d.gather(tuple, &test, &mut self.points);
@@ -219,11 +240,12 @@ impl Filler for SolidFiller<'_> {
 
 /// `bench`'s view of the counts.
 pub(crate) fn report(c: &Counts) -> serde_json::Value {
-    let all = (c.witnessed + c.separated + c.fitted).max(1) as f64;
+    let all = (c.witnessed + c.separated + c.inside + c.fitted).max(1) as f64;
     serde_json::json!({
         "witnessed": c.witnessed,
         "separated": c.separated,
+        "inside": c.inside,
         "fitted": c.fitted,
-        "without_fit_fraction": (c.witnessed + c.separated) as f64 / all,
+        "without_fit_fraction": (c.witnessed + c.separated + c.inside) as f64 / all,
     })
 }
