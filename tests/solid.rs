@@ -442,3 +442,45 @@ fn the_line_through_two_contacts_annihilates_their_wrenches() {
         assert_eq!(p.line_direction(5, 5), None);
     }
 }
+
+/// Without load M_k is monotone in the fingers: a feasible triple with a pair in M₂ is in M₃,
+/// as the LP (which knows nothing of pairs) agrees; and some triples hold without such a pair.
+#[test]
+fn a_grasp_holds_when_two_of_its_fingers_do() {
+    let contacts = squashed(40, 0.7);
+    let p = SolidProblem::new(&contacts, params(0.6, 0.0, 8), Vec3::zeros());
+    let (mut by_pair, mut without) = (0, 0);
+    for a in 0..40u32 {
+        for b in a + 1..40 {
+            for c in b + 1..40 {
+                let t = [a, b, c];
+                if !p.feasible(&t) {
+                    continue;
+                }
+                let pair = [[a, b], [a, c], [b, c]].iter().any(|q| p.equilibrium(q));
+                if pair {
+                    by_pair += 1;
+                    assert!(p.equilibrium(&t), "{t:?} has a holding pair");
+                } else if p.equilibrium(&t) {
+                    without += 1;
+                }
+            }
+        }
+    }
+    assert!(by_pair > 100 && without > 100, "{by_pair} by a pair, {without} without");
+    // The LP on a sample of the triples held by a pair.
+    let mut checked = 0;
+    for a in (0..40u32).step_by(3) {
+        for b in a + 1..40 {
+            let c = (b * 7 + a) % 40;
+            let mut t = [a, b, c];
+            t.sort();
+            if t[0] == t[1] || t[1] == t[2] || !p.feasible(&t) || !p.equilibrium(&[t[0], t[1]]) {
+                continue;
+            }
+            assert!(lp_holds(&contacts, &t, 0.6, 8), "{t:?}");
+            checked += 1;
+        }
+    }
+    assert!(checked > 5, "{checked} checked");
+}

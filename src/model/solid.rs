@@ -217,6 +217,9 @@ pub struct SolidProblem {
     pub origin: Vec3,
     /// L = max |p_i − o|, which only scales torque.
     pub torque_scale: f64,
+    /// M₂ as a bit matrix (row i, bit j set when {i, j} ∈ M₂), built on first use by
+    /// [`Self::held_by_a_pair`].
+    pairs: std::sync::OnceLock<Vec<u64>>,
 }
 
 impl SolidProblem {
@@ -240,7 +243,7 @@ impl SolidProblem {
             .collect();
         let w = params.wext;
         let wext = Wrench6::from_column_slice(&[w[0], w[1], w[2], w[3] / l, w[4] / l, w[5] / l]);
-        SolidProblem { params, records, wext, origin, torque_scale: l }
+        SolidProblem { params, records, wext, origin, torque_scale: l, pairs: Default::default() }
     }
 
     /// Distinct, both reachable, and the finger spheres do not overlap (|c_i − c_j| ≥ 2r, with
@@ -257,8 +260,44 @@ impl SolidProblem {
 
     /// I ∈ M_k: there are c_i in the pyramids with Σ G_i c_i = b_M = −w_ext + f_po Σ G_i n_i
     /// (not all zero when b_M = 0).
+    /// Under the hull test a grasp also holds when two of its fingers do
+    /// ([`Self::held_by_a_pair`]).
     pub fn equilibrium(&self, tuple: &[u32]) -> bool {
-        self.feasible(tuple) && self.fit(tuple, self.equilibrium_test(tuple)).0
+        if !self.feasible(tuple) {
+            return false;
+        }
+        let test = self.equilibrium_test(tuple);
+        self.fit(tuple, test).0 || self.held_by_a_pair(tuple, &test)
+    }
+
+    /// Whether `test` is the hull test and two of the (three or more) fingers of `tuple` hold
+    /// the object alone: then the tuple does, the others pushing with zero force, whatever its
+    /// own fit finds near the boundary of its hull (the hull of a superset contains the
+    /// subset's). Part of the definition, so that M_k is monotone in the fingers as the physics
+    /// is; the fast paths ask it first. M₂ is decided once, on first use, for every pair.
+    pub fn held_by_a_pair(&self, tuple: &[u32], test: &Test) -> bool {
+        if *test != Test::Hull || tuple.len() < 3 {
+            return false;
+        }
+        let n = self.records.len();
+        let stride = n.div_ceil(64);
+        let table = self.pairs.get_or_init(|| {
+            use rayon::prelude::*;
+            let mut bits = vec![0u64; n * stride];
+            bits.par_chunks_mut(stride).enumerate().for_each(|(i, row)| {
+                for j in i + 1..n {
+                    if self.equilibrium(&[i as u32, j as u32]) {
+                        row[j / 64] |= 1 << (j % 64);
+                    }
+                }
+            });
+            bits
+        });
+        let held = |a: u32, b: u32| {
+            let (i, j) = (a.min(b) as usize, a.max(b) as usize);
+            table[i * stride + j / 64] >> (j % 64) & 1 == 1
+        };
+        (0..tuple.len()).any(|a| (a + 1..tuple.len()).any(|b| held(tuple[a], tuple[b])))
     }
 
     /// (R, ρ) ∈ D_k: R ∈ M_{k−1}, ρ compatible with R, and R holds the object against ρ's

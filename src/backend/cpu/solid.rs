@@ -64,7 +64,15 @@ impl<'a> SolidDecider<'a> {
 
     /// I ∈ M_k, the reference's answer.
     pub(crate) fn equilibrium(&self, tuple: &[u32], chunk: &mut Chunk) -> bool {
-        self.feasible(tuple) && chunk.decide(self, tuple, self.problem.equilibrium_test(tuple))
+        if !self.feasible(tuple) {
+            return false;
+        }
+        let test = self.problem.equilibrium_test(tuple);
+        if self.problem.held_by_a_pair(tuple, &test) {
+            chunk.counts.paired += 1;
+            return true;
+        }
+        chunk.decide(self, tuple, test)
     }
 
     /// (R, ρ) ∈ D_k given whether R ∈ M_{k−1} (`held`, decided once per R by the caller).
@@ -109,6 +117,8 @@ pub(crate) struct Counts {
     pub(crate) separated: u64,
     /// The interior certificate of a hull test's "yes".
     pub(crate) inside: u64,
+    /// Held because two of the fingers hold ([`SolidProblem::held_by_a_pair`]).
+    pub(crate) paired: u64,
     /// The reference's fit.
     pub(crate) fitted: u64,
 }
@@ -118,6 +128,7 @@ impl Counts {
         self.witnessed += other.witnessed;
         self.separated += other.separated;
         self.inside += other.inside;
+        self.paired += other.paired;
         self.fitted += other.fitted;
     }
 }
@@ -143,6 +154,17 @@ impl Chunk {
                 }
             }
         }
+        d.gather(tuple, &test, &mut self.points);
+        let warm: Option<P6> = self.direction.map(|y| std::array::from_fn(|c| y[c] as f32));
+        if let Some(y) = separate(&self.points, warm.as_ref(), SEARCH_MARGIN) {
+            if let Some(y) = Wrench6::from_fn(|r, _| y[r] as f64).try_normalize(0.0) {
+                if problem.separates(tuple, &test, &y) {
+                    self.direction = Some(y);
+                    self.counts.separated += 1;
+                    return false;
+                }
+            }
+        }
         if test == Test::Hull {
             let (decided, direction) = problem.hull_certificate(tuple);
             if direction.is_some() {
@@ -158,17 +180,6 @@ impl Chunk {
                     return false;
                 }
                 None => {}
-            }
-        }
-        d.gather(tuple, &test, &mut self.points);
-        let warm: Option<P6> = self.direction.map(|y| std::array::from_fn(|c| y[c] as f32));
-        if let Some(y) = separate(&self.points, warm.as_ref(), SEARCH_MARGIN) {
-            if let Some(y) = Wrench6::from_fn(|r, _| y[r] as f64).try_normalize(0.0) {
-                if problem.separates(tuple, &test, &y) {
-                    self.direction = Some(y);
-                    self.counts.separated += 1;
-                    return false;
-                }
             }
         }
         self.counts.fitted += 1;
@@ -240,12 +251,13 @@ impl Filler for SolidFiller<'_> {
 
 /// `bench`'s view of the counts.
 pub(crate) fn report(c: &Counts) -> serde_json::Value {
-    let all = (c.witnessed + c.separated + c.inside + c.fitted).max(1) as f64;
+    let all = (c.witnessed + c.separated + c.inside + c.paired + c.fitted).max(1) as f64;
     serde_json::json!({
         "witnessed": c.witnessed,
         "separated": c.separated,
         "inside": c.inside,
+        "paired": c.paired,
         "fitted": c.fitted,
-        "without_fit_fraction": (c.witnessed + c.separated + c.inside) as f64 / all,
+        "without_fit_fraction": (c.witnessed + c.separated + c.inside + c.paired) as f64 / all,
     })
 }
