@@ -165,7 +165,7 @@ fn clear_acc(local: u32) {
 @compute @workgroup_size(WORKGROUP)
 fn equilibrium(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_index) local: u32) {
     clear_acc(local);
-    let b = thread_word(gid); // this thread's bit in the tile
+    let b = thread_word(gid); // thread_word counts threads: here, this thread's bit in the tile
     var member = false;
     var unsure = false;
     if (b < prm.words * 32u && !u64_le(prm.bits_left, vec2<u32>(b, 0u))) {
@@ -183,7 +183,7 @@ fn equilibrium(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_inv
 @compute @workgroup_size(WORKGROUP)
 fn regrasp(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_index) local: u32) {
     clear_acc(local);
-    let b = thread_word(gid); // this thread's bit in the tile
+    let b = thread_word(gid); // thread_word counts threads: here, this thread's bit in the tile
     var unsure = false;
     if (b < prm.words * 32u && !u64_le(prm.bits_left, vec2<u32>(b, 0u))) {
         let kr = prm.k - 1u;

@@ -91,8 +91,8 @@ fn every_case(backend: &dyn Backend) {
     assert!(total > 50_000, "the cases have members: {total}");
 }
 
-/// The GPU decides a good share of the non-members itself (at least a third; half or more on
-/// these inputs), by its own certificates, dry (hull tests) and under
+/// The GPU decides a good share of the feasible non-members itself (at least a third), by its
+/// own certificates, dry (hull tests) and under
 /// an external wrench (cone tests): a kernel that left everything to the CPU would pass the
 /// parity test too.
 #[test]
@@ -117,10 +117,19 @@ fn gpu_separates_most_non_members_itself() {
         filler.fill(id, 0, &mut out).unwrap();
         let members: u64 = out.iter().map(|w| w.count_ones() as u64).sum();
         let unsure = filler.report().unwrap()["unsure"].as_u64().unwrap();
-        let all = id.bit_count(40).unwrap();
+        // Feasible tuples only: the GPU's "no" to an infeasible one is no certificate.
+        let bn = gaitmap::index::Binomials::new(40);
+        let mut t = [0u32; 3];
+        let feasible = (0..id.bit_count(40).unwrap())
+            .filter(|&bit| {
+                bn.unrank(bit, 3, &mut t);
+                problem.feasible(&t)
+            })
+            .count() as u64;
+        let separated = feasible - unsure;
         assert!(
-            3 * (all - unsure) >= all - members && unsure >= members,
-            "w_ext {wext:?}: {unsure} of {all} tuples left to the CPU ({members} members)"
+            3 * separated >= feasible - members && unsure >= members,
+            "w_ext {wext:?}: {unsure} of {feasible} feasible tuples left to the CPU ({members} members)"
         );
     }
 }

@@ -200,7 +200,9 @@ fn table(runs: &[Run], rows: &[serde_json::Value]) -> String {
             text += &format!("  {}: {} tuples left to the reference\n", r.backend, d["unsure"]);
             continue;
         }
-        let kernel = if d["timestamps"] == true {
+        let kernel = if d["sub_tiles"] == 0 {
+            "none (every bit decided on the CPU)".into()
+        } else if d["timestamps"] == true {
             format!("{:.3} s = {:.3e} tuples/s", f("kernel_s"), r.bits as f64 / f("kernel_s").max(1e-12))
         } else {
             "n/a (no timestamp queries)".into()

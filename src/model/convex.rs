@@ -186,7 +186,7 @@ const V: usize = W + 1;
 /// from facet i, ∇λ_i being row i of M⁻¹ without its last column. M⁻¹ is taken from an
 /// approximate inverse R with the residual E = I − R·M: where ‖E‖ < 1, ‖M⁻¹ − R‖ ≤
 /// ‖R‖‖E‖ / (1 − ‖E‖) (∞-norms, E's own rounding added), and every λ_i and |∇λ_i| is bounded
-/// with that. The simplex comes from [`simplex_around_origin`], a pure function of the points,
+/// with that. The simplex comes from [`around_origin`], a pure function of the points,
 /// so every backend that asks gets the same answer. A "no" proves nothing.
 ///
 /// Why it is worth having (docs/BACKENDS.md, "Solids"): where it holds, the certified hull fit
@@ -200,6 +200,9 @@ pub fn origin_deep_inside(points: &[SVector<f64, W>]) -> bool {
 pub fn simplex_holds_origin(points: &[SVector<f64, W>], simplex: &[usize; V]) -> bool {
     let m = SMatrix::<f64, V, V>::from_fn(|r, c| if r < W { points[simplex[c]][r] } else { 1.0 });
     let Some(inverse) = m.lu().try_inverse() else { return false };
+    if !m.iter().chain(inverse.iter()).all(|v| v.is_finite()) {
+        return false;
+    }
     let residual = SMatrix::<f64, V, V>::identity() - inverse * m;
     let norm = |a: &SMatrix<f64, V, V>| a.row_iter().map(|r| r.abs().sum()).fold(0.0, f64::max);
     // The computed residual rounds by at most (V + 1)·ε·‖R‖‖M‖ (∞-norms; |M| entries ≤ 1).

@@ -314,9 +314,18 @@ impl SolidProblem {
         !rest.contains(&removed) && rest.iter().all(|&i| self.compatible(i, removed))
     }
 
+    /// Which kind of test M_k asks under these parameters; the GPU's kernels split on it too.
+    pub fn load(&self) -> Load {
+        match (self.params.pull_off > 0.0, self.params.wext == [0.0; 6]) {
+            (false, true) => Load::None,
+            (true, true) => Load::Witnessed,
+            _ => Load::Target,
+        }
+    }
+
     /// The test I ∈ M_k asks of a feasible tuple.
     pub fn equilibrium_test(&self, tuple: &[u32]) -> Test {
-        if self.params.pull_off > 0.0 && self.params.wext == [0.0; 6] {
+        if self.load() == Load::Witnessed {
             return Test::Witnessed;
         }
         let (b, scale) = self.target(&self.pulls(tuple));
@@ -341,7 +350,8 @@ impl SolidProblem {
     }
 
     /// Decide `test` on the edge wrenches of `tuple` by the reference fit, within the membership
-    /// tolerance; a fit that cannot be certified (non-finite wrenches) is no member. With a
+    /// tolerance; a fit that cannot be certified is no member, except that an uncertified hull
+    /// fit defers to the interior certificate ([`Self::hull_certificate`]). With a
     /// "no", a unit direction that the fit found nearly separating (fast paths reuse it as a
     /// candidate certificate for the next tuple; nothing relies on it).
     pub fn fit(&self, tuple: &[u32], test: Test) -> (bool, Option<Wrench6>) {
@@ -354,7 +364,7 @@ impl SolidProblem {
                 let fit: ConeFit<7> = hull_fit(&gens);
                 // A fit that could not certify itself (a rounding exit) still holds where the
                 // interior certificate does, which a certified fit always agrees with
-                // ([`Self::deep_inside`]).
+                // ([`Self::hull_certificate`]).
                 let held = if fit.certified { fit.distance <= MEMBER_TOL } else { origin_deep_inside(&gens) };
                 (held, (!held).then(|| Wrench6::from_fn(|r, _| fit.residual[r]).normalize()))
             }
@@ -370,10 +380,11 @@ impl SolidProblem {
     /// find.
     /// - Hull: every edge wrench has g·y ≤ −10⁻⁶; the hull then lies at least that far from the
     ///   origin, and the lifted distance at least 10⁻⁶/√2.
-    /// - Cone: b̂·y ≥ 10⁻⁶ and b̂·y ≥ 10⁶·max(0, max g·y) + 10⁻⁷. A "yes" of the fit is certified
+    /// - Cone: b̂·y ≥ 10⁻⁶ and b̂·y ≥ 10⁶·max(0, max g·y) + 2·10⁻⁷. A "yes" of the fit is certified
     ///   only with Σα_j ≤ 10⁶ ([`MAX_WEIGHT`]; the g_j are unit) and a residual ≤ 10⁻⁹ recomputed
-    ///   from α, which rounds by at most n·ε·(1 + Σα_j) ≤ 6·10⁻⁸ for the n ≤ 512 generators of k ≤ 4 soft
-    ///   fingers with m ≤ 64. Then b̂·y = r·y + Σ α_j g_j·y ≤ 6.1·10⁻⁸ + 10⁶·max(0, max g·y), and the dot products of unit
+    ///   from α, which rounds by at most (n + 1)·u·(1 + Σα_j) ≤ 5.7·10⁻⁸ (u = 2⁻⁵³) for the n ≤ 512
+    ///   generators of k ≤ 4 soft fingers with m ≤ 64. Then b̂·y = r·y + Σ α_j g_j·y ≤ 5.8·10⁻⁸ +
+    ///   10⁶·max(0, max g·y), and the dot products of unit
     ///   vectors round by about 10⁻¹⁵ (10⁻⁹ after the factor 10⁶): so where this holds the fit
     ///   cannot certify a "yes". A strict separation (every g·y < 0) needs only the first
     ///   condition; the second lets a direction that the cone's generators only nearly annihilate
@@ -395,12 +406,16 @@ impl SolidProblem {
         }
     }
 
-    /// For two contacts, the unit functional y that measures a wrench's moment about the line
-    /// through them: every force at either contact has zero moment about that line, so each of
-    /// their generators has g·y = 0 up to rounding, and a cone target with a moment about the
-    /// line is separated by ±y ([`Self::separates`]' second condition). `None` for contacts at
-    /// one point.
+    /// For two point contacts, the unit functional y that measures a wrench's moment about the
+    /// line through them: every force at either contact has zero moment about that line, so
+    /// each of their generators has g·y = 0 up to rounding, and a cone target with a moment about
+    /// the line is separated by ±y ([`Self::separates`]' second condition). `None` for contacts
+    /// at one point, and for soft fingers, whose torsion about the normals has a moment about
+    /// the line.
     pub fn line_direction(&self, i: u32, j: u32) -> Option<Wrench6> {
+        if self.params.torsion > 0.0 {
+            return None;
+        }
         let (p, q) = (self.records[i as usize].position, self.records[j as usize].position);
         let u = (q - p).try_normalize(0.0)?;
         // A wrench (f, t) with t = (x − o) × f / L has moment u·((x − p) × f) = L u·t − (u × a)·f
@@ -410,19 +425,14 @@ impl SolidProblem {
         Wrench6::from_column_slice(&[-ua.x, -ua.y, -ua.z, l * u.x, l * u.y, l * u.z]).try_normalize(0.0)
     }
 
-    /// Whether the origin lies at least [`super::convex::INTERIOR_MARGIN`] deep inside the hull
-    /// of the edge wrenches of `tuple`: a certificate of the hull test's "yes". The certified
-    /// hull fit cannot end elsewhere than at a zero residual then (its cone is pointed, so its
-    /// weights stay below 2√2, and a stop on the KKT conditions at a residual r would need the
-    /// origin within about 4.3·10⁻⁹ − |r| of the hull's boundary: docs/BACKENDS.md, "Solids"),
-    /// and an uncertified fit defers to this; so it decides exactly as the reference.
-    pub fn deep_inside(&self, tuple: &[u32]) -> bool {
-        origin_deep_inside(&self.generators(tuple))
-    }
-
-    /// The hull test without a fit where a certificate settles it: `Some(true)` by
-    /// [`Self::deep_inside`], `Some(false)` by a separating direction ([`Self::separates`]) that
-    /// the same small fit proposes, with the direction; `None` otherwise.
+    /// The hull test without a fit where a certificate settles it: `Some(true)` where the origin
+    /// lies at least [`super::convex::INTERIOR_MARGIN`] deep inside the hull of the edge wrenches
+    /// ([`origin_deep_inside`]), `Some(false)` by a separating direction ([`Self::separates`])
+    /// that the same small fit proposes, with the direction; `None` otherwise. The "yes" is the
+    /// reference's: a certified hull fit cannot end elsewhere than at a zero residual then (its
+    /// lifted cone is pointed, and a stop on the KKT conditions at a residual r needs the origin
+    /// within about 4.3·10⁻⁹ − |r| of the hull's boundary: docs/BACKENDS.md, "Solids"), and an
+    /// uncertified hull fit defers to the same certificate.
     pub fn hull_certificate(&self, tuple: &[u32]) -> (Option<bool>, Option<Wrench6>) {
         let gens = self.generators(tuple);
         match around_origin(&gens) {
@@ -487,10 +497,26 @@ fn contact_edges(
 }
 
 /// The margin of a separating direction ([`SolidProblem::separates`]).
-pub const SEPARATION: f64 = 1e-6;
+const SEPARATION: f64 = 1e-6;
 /// What a certified fit's "yes" can put on b̂·y beyond its weight's share, rounding included
-/// ([`SolidProblem::separates`]).
-const WEIGHT_SLACK: f64 = 1e-7;
+/// ([`SolidProblem::separates`]): the tolerance plus the rounding of the residual, (n + 1)·u·(1 +
+/// Σα) with u = 2⁻⁵³, for the most generators a tuple can have, with a factor of three to spare.
+const WEIGHT_SLACK: f64 = 2e-7;
+const _: () = {
+    let most = (2 * crate::index::MAX_K * MAX_CONE_EDGES + 1) as f64;
+    assert!(most * (f64::EPSILON / 2.0) * (1.0 + MAX_WEIGHT) + MEMBER_TOL <= WEIGHT_SLACK / 3.0);
+};
+
+/// The load on a grasp, which decides what M_k's tests ask.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Load {
+    /// No adhesion and no external wrench: b = 0 exactly, the hull test.
+    None,
+    /// Adhesion and no external wrench: every feasible tuple holds ([`Test::Witnessed`]).
+    Witnessed,
+    /// A target b to be decided tuple by tuple.
+    Target,
+}
 
 /// What deciding a tuple asks of its edge wrenches.
 #[derive(Clone, Copy, Debug, PartialEq)]

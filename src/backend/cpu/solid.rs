@@ -3,16 +3,17 @@
 //!
 //! - Feasibility from the shared compatibility bit matrix.
 //! - D_k bits come ρ-fastest, so R's own equilibrium is decided once per R (N bits).
+//! - A hull test of three or more fingers holds at once where two of them do
+//!   ([`SolidProblem::held_by_a_pair`]).
 //! - Before a fit, certificates of "no" ([`SolidProblem::separates`], whose margins make them
 //!   imply the reference's "no"), cheapest first: the direction that separated the chunk's
 //!   previous tuple (colex neighbours share all contacts but one, so one direction often serves
 //!   a run of tuples); for a cone test on two contacts, the moment about their line
-//!   ([`SolidProblem::line_direction`]); and the f32 search of [`crate::backend::separate`],
-//!   started from the previous direction.
-//!
-//! Members of a hull test (no adhesion, no external wrench) are certified by a simplex of edge
-//! wrenches around the origin ([`SolidProblem::deep_inside`]) where one is found; cone members
-//! are still decided by the fit (docs/BACKENDS.md, "Solids").
+//!   ([`SolidProblem::line_direction`]); the f32 search of [`crate::backend::separate`], started
+//!   from the previous direction; and, for a hull test, the direction that the small fit of
+//!   [`SolidProblem::hull_certificate`] stops at.
+//! - That small fit's simplex around the origin is the hull test's certificate of "yes"; cone
+//!   members are still decided by the fit (docs/BACKENDS.md, "Solids").
 
 use super::super::separate::{separate, P6};
 use super::super::shared::SEARCH_MARGIN;
@@ -113,7 +114,7 @@ pub(crate) struct Chunk {
 pub(crate) struct Counts {
     /// The adhesion witness (no fit, no search).
     pub(crate) witnessed: u64,
-    /// A certificate of "no": the previous direction, the line, or the search.
+    /// A certificate of "no": the previous direction, the line, the search, or the small fit's.
     pub(crate) separated: u64,
     /// The interior certificate of a hull test's "yes".
     pub(crate) inside: u64,

@@ -10,7 +10,7 @@ use crate::backend::cpu::solid::{report, Chunk, Counts, SolidDecider};
 use crate::backend::shared::WORKGROUP;
 use crate::backend::Filler;
 use crate::index::{ones, MapId, MapKind, MAX_K};
-use crate::model::solid::SolidProblem;
+use crate::model::solid::{Load, SolidProblem};
 use crate::model::AdhesionModel;
 use crate::{Error, Result};
 use rayon::prelude::*;
@@ -63,6 +63,21 @@ impl<'a> SolidGpuFiller<'a> {
     pub(super) fn new(engine: Arc<Engine>, problem: &'a SolidProblem) -> Result<Self> {
         let t0 = Instant::now();
         let decider = SolidDecider::new(problem)?;
+        let edge_bytes =
+            problem.records.len() as u64 * problem.records.first().map_or(0, |r| r.edges.len()) as u64 * 24;
+        let limit = engine.device.limits().max_storage_buffer_binding_size;
+        if edge_bytes > limit {
+            return Err(Error::param(
+                "--samples",
+                format!(
+                    "{} contacts need {} of edge wrenches on the GPU; this adapter binds at most {} (use fewer \
+                     contacts, fewer --cone-edges, or --backend cpu)",
+                    problem.records.len(),
+                    indicatif::HumanBytes(edge_bytes),
+                    indicatif::HumanBytes(limit)
+                ),
+            ));
+        }
         let init = |label: &str, contents: &[u8]| {
             engine.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some(label),
@@ -108,12 +123,10 @@ impl<'a> SolidGpuFiller<'a> {
         };
         let groups = Self::groups(words);
         let dispatch_x = groups.min(self.engine.device.limits().max_compute_workgroups_per_dimension);
-        let unloaded = p.params.wext == [0.0; 6];
-        // The reference's own case split (SolidProblem::equilibrium_test).
-        let mode = match (p.params.pull_off > 0.0, unloaded) {
-            (false, true) => 0,
-            (true, true) => 1,
-            _ => 2,
+        let mode = match p.load() {
+            Load::None => 0,
+            Load::Witnessed => 1,
+            Load::Target => 2,
         };
         let w = p.wext.map(|v| v as f32);
         Params {
@@ -207,7 +220,12 @@ impl Filler for SolidGpuFiller<'_> {
                     }
                 })
                 .collect();
-            self.resolve(id, first, &all, out);
+            let t1 = Instant::now();
+            let count = self.resolve(id, first, &all, out);
+            let mut stats = self.stats.lock().expect("stats");
+            stats.resolve_s += t1.elapsed().as_secs_f64();
+            stats.unsure += count;
+            stats.fill_s += start.elapsed().as_secs_f64();
             return Ok(());
         }
         let slots = self.slots.lock().expect("slots");
