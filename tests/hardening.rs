@@ -97,6 +97,9 @@ fn special_read_only_and_linked_outputs_are_handled() {
     };
     run(&sample(&fifo));
     assert!(reader.join().unwrap().starts_with("s,x,y,nx,ny"));
+    // /dev/stdout when stdout is a pipe (the test captures it): written through the links the
+    // kernel resolves itself, to the pipe.
+    assert!(run(&sample(Path::new("/dev/stdout"))).starts_with("s,x,y,nx,ny"));
     assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
     // Read-only files need --force, and keep their mode; other modes are kept too.
     let ro = dir.path().join("ro.csv");

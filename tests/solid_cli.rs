@@ -164,6 +164,15 @@ fn readers_take_solid_files_and_planar_tools_refuse_them() {
     fails(&[&["generate"], &base[..], &["--cone-edges", "2", "-o", s(&out)]].concat(), &["--cone-edges", "3..=64"]);
     fails(&[&["generate"], &base[..], &["--origin", "1,nan,0", "-o", s(&out)]].concat(), &["--origin", "finite"]);
     fails(&[&["generate"], &base[..], &["--origin", "1e300,0,0", "-o", s(&out)]].concat(), &["torque reference"]);
+    // Far outside the solid, but within the coordinate limits: refused as --origin's fault,
+    // while a point near the solid is fine with a small finger (sizes are the solid's own).
+    fails(
+        &[&["generate"], &base[..], &["--origin", "2e4,0,0", "-o", s(&out)]].concat(),
+        &["--origin", "over 1000 times the solid's size"],
+    );
+    let near = ["--shape", "sphere:10", "--samples", "30", "--fingers", "2", "--mu", "0.5", "--radius", "0.0001"];
+    ok(&[&["generate"], &near[..], &["--origin", "30,0,0", "-o", s(&out)]].concat());
+    std::fs::remove_file(&out).unwrap();
     let five =
         ["generate", "--shape", "sphere:10", "--samples", "30", "--fingers", "5", "--mu", "0.5", "--radius", "1"];
     fails(&[&five[..], &["-o", s(&out)]].concat(), &["--fingers", "1..=4"]);

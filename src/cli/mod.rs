@@ -95,7 +95,8 @@ struct Cli {
     /// Replace an output file even if it is read-only, or a folder of gaitmap's own output
     /// (`export --npy`, `plan --render`; a folder holding anything else is refused). Outputs
     /// are never the same file as an input; a symbolic link is followed and the file it
-    /// points to is replaced; FIFOs and character devices are written through.
+    /// points to is replaced; FIFOs and character devices (`/dev/stdout`) are written through,
+    /// except by map files, which are written in place and refuse them.
     #[arg(long, global = true)]
     force: bool,
 }

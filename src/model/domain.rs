@@ -121,34 +121,30 @@ pub fn check_radius(r: f64, l: f64) -> crate::Result<()> {
     }
     Err(crate::Error::param(
         "--radius",
-        format!(
-            "{} is outside [{}, {}] times the part's extent L = {}",
-            show(r),
-            show(RADIUS.0),
-            show(RADIUS.1),
-            show(l)
-        ),
+        format!("{} is outside [{}, {}] times the part's size {}", show(r), show(RADIUS.0), show(RADIUS.1), show(l)),
     ))
 }
 
 /// Check parameters against a contact set of extent `l`.
 pub fn check_params(params: &Params, l: f64) -> crate::Result<()> {
     let [fx, fy, tz] = params.wext;
-    check_physics(params.mu, params.pull_off, params.radius, &[fx, fy], &[tz], l)
+    check_physics(params.mu, params.pull_off, params.radius, &[fx, fy], &[tz], l, l)
 }
 
 /// Check µ, f_po, r and the force and torque components of w_ext (torques are divided by L,
-/// as in the wrench) against a part of extent `l`: the checks of both dimensions.
+/// as in the wrench) against a part of size `size` (the finger radius) and torque scale `l`:
+/// the checks of both dimensions (the same length for a planar part).
 pub fn check_physics(
     mu: f64,
     pull_off: f64,
     radius: f64,
     forces: &[f64],
     torques: &[f64],
+    size: f64,
     l: f64,
 ) -> crate::Result<()> {
     let param = crate::Error::param;
-    check_radius(radius, l)?;
+    check_radius(radius, size)?;
     let wext =
         forces.iter().map(|&f| ("--wext", "", f)).chain(torques.iter().map(|&t| ("--wext", " (torque / L)", t / l)));
     for (name, what, v) in std::iter::once(("--adhesion", "", pull_off)).chain(wext) {

@@ -114,8 +114,13 @@ impl Model {
                 Ok(Model::Plane(Problem::new(set, *p)))
             }
             (Object::Space(set), Physics::Space(p)) => {
-                let (o, l) = set.frame(origin).map_err(domain)?;
-                p.validate(l)?;
+                // The frame's complaints about the torque reference point are about --origin.
+                let (o, l, size) =
+                    set.frame(origin).map_err(|m| match m.starts_with("the torque reference point") {
+                        true if origin.is_some() => Error::param("--origin", m),
+                        _ => domain(m),
+                    })?;
+                p.validate(size, l)?;
                 Ok(Model::Space(SolidProblem::new(&set.contacts, *p, o)))
             }
             _ => Err(Error::param("contacts", "the contacts and the physics are of different dimensions")),

@@ -43,6 +43,11 @@ pub struct SolidSet {
     pub centroid: Option<Vec3>,
 }
 
+/// How far the torque reference point may lie from the contacts, in sizes of the solid: beyond,
+/// every contact's moment arm (p − o)/L is nearly the same, and the torques carry little more
+/// than rounding.
+pub const MAX_ORIGIN_REACH: f64 = 1e3;
+
 /// Largest friction-pyramid edge count m (`--cone-edges`).
 pub const MAX_CONE_EDGES: usize = 64;
 
@@ -58,10 +63,12 @@ impl SolidSet {
     }
 
     /// The torque frame (o, L) of SPEC §5 — o = `origin`, else the volume centroid, else the
-    /// mean of the positions; L = max |p_i − o| — or why the set is outside the input domain
-    /// (docs/MODEL.md): the planar limits on counts, coordinates, extent and offset, points
-    /// that span space, and normals that mostly point away from o.
-    pub fn frame(&self, origin: Option<Vec3>) -> std::result::Result<(Vec3, f64), String> {
+    /// mean of the positions; L = max |p_i − o| — and the solid's own size S = max |p_i − p̄|
+    /// about the mean p̄, or why the set is outside the input domain (docs/MODEL.md): the planar
+    /// limits on counts, coordinates, extent and offset, points that span space (against S),
+    /// normals that mostly point away from o, and o within [`MAX_ORIGIN_REACH`] · S of the
+    /// contacts. Finger sizes are bounded against S, torques against L.
+    pub fn frame(&self, origin: Option<Vec3>) -> std::result::Result<(Vec3, f64, f64), String> {
         let n = self.len();
         if n < 4 {
             return Err(format!("need at least 4 contacts on a solid, found {n}"));
@@ -87,6 +94,7 @@ impl SolidSet {
             ));
         }
         let l = self.contacts.iter().map(|c| (c.p - o).norm()).fold(0.0, f64::max);
+        let size = self.contacts.iter().map(|c| (c.p - mean).norm()).fold(0.0, f64::max);
         if !(l >= domain::EXTENT.0 && l <= domain::EXTENT.1) {
             return Err(format!(
                 "the solid's extent L = {} is outside [{}, {}]; rescale the units",
@@ -110,12 +118,22 @@ impl SolidSet {
             a + d * d.transpose()
         }) / n as f64;
         let thinnest = spread.symmetric_eigenvalues().min().max(0.0).sqrt();
-        if thinnest < domain::MIN_AREA * l {
+        if thinnest < domain::MIN_AREA * size {
             return Err(format!(
-                "the contacts lie in a plane or on a line (thinnest spread {} for an extent of {}): sample the \
+                "the contacts lie in a plane or on a line (thinnest spread {} for a size of {}): sample the \
                  whole surface of a solid",
                 domain::show(thinnest),
-                domain::show(l)
+                domain::show(size)
+            ));
+        }
+        if l > MAX_ORIGIN_REACH * size {
+            return Err(format!(
+                "the torque reference point {} lies {} from the farthest contact, over {} times the solid's size {}; \
+                 put --origin in or near the solid",
+                show(&o),
+                domain::show(l),
+                domain::show(MAX_ORIGIN_REACH),
+                domain::show(size)
             ));
         }
         let inward = self.contacts.iter().filter(|c| c.normal.dot(&(c.p - mean)) < 0.0).count();
@@ -125,7 +143,7 @@ impl SolidSet {
                  ny and nz)"
             ));
         }
-        Ok((o, l))
+        Ok((o, l, size))
     }
 
     /// Stable 64-bit content hash (xxh3) of the contact data, as [`super::ContactSet::hash`].
@@ -169,13 +187,16 @@ fn is_zero(v: &f64) -> bool {
 }
 
 impl SolidParams {
-    /// Check every value alone, as [`super::Params::validate`] does; then against a set of
-    /// extent `l` ([`domain::check_physics`]).
-    pub fn validate(&self, l: f64) -> Result<()> {
+    /// Check every value alone, as [`super::Params::validate`] does; then against a solid of
+    /// size `size` (finger radius and torsion) and torque scale `l` ([`domain::check_physics`]).
+    pub fn validate(&self, size: f64, l: f64) -> Result<()> {
         super::params::check_values(self.mu, self.pull_off, self.radius, &self.wext)?;
-        if !(self.torsion.is_finite() && self.torsion >= 0.0 && self.torsion <= domain::RADIUS.1 * l) {
-            let msg =
-                format!("{} (a length ≥ 0, at most {} times the extent)", domain::show(self.torsion), domain::RADIUS.1);
+        if !(self.torsion.is_finite() && self.torsion >= 0.0 && self.torsion <= domain::RADIUS.1 * size) {
+            let msg = format!(
+                "{} (a length ≥ 0, at most {} times the solid's size)",
+                domain::show(self.torsion),
+                domain::RADIUS.1
+            );
             return Err(Error::param("--torsion", msg));
         }
         if !(3..=MAX_CONE_EDGES).contains(&self.edges) {
@@ -185,7 +206,7 @@ impl SolidParams {
             ));
         }
         let w = self.wext;
-        domain::check_physics(self.mu, self.pull_off, self.radius, &w[..3], &w[3..], l)
+        domain::check_physics(self.mu, self.pull_off, self.radius, &w[..3], &w[3..], size, l)
     }
 }
 

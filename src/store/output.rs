@@ -44,6 +44,15 @@ impl Output {
         if given.as_os_str().to_string_lossy().ends_with('/') {
             return Err(bad("names a folder; give a file name".into()));
         }
+        // A FIFO or device reached through links the kernel resolves itself (/dev/stdout →
+        // /proc/self/fd/1 → a pipe) is written through the given path.
+        if let Some(what @ ("a FIFO" | "a character device")) =
+            std::fs::metadata(given).ok().and_then(|m| special_kind(&m))
+        {
+            let out = Output { given: given.to_path_buf(), target: Target::Stream { path: given.to_path_buf(), what } };
+            out.check_not_input(inputs)?;
+            return Ok(out);
+        }
         let path = resolve_links(given)?;
         let target = match std::fs::metadata(&path) {
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => {

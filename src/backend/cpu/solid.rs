@@ -58,6 +58,13 @@ impl<'a> SolidDecider<'a> {
         self.compat[i as usize * self.stride + j as usize / 32] >> (j % 32) & 1 == 1
     }
 
+    /// Words per tile: 2¹² (131,072 bits) for 8 edge wrenches per contact, fewer for more, so
+    /// that a tile takes well under a second and Ctrl-C between tiles stays prompt (the planar
+    /// tile of 2¹⁸ words would take a minute here).
+    pub(crate) fn tile_words(&self) -> u64 {
+        ((1u64 << 15) / self.per_contact.max(8) as u64).max(64)
+    }
+
     /// [`SolidProblem::feasible`] by the matrix.
     fn feasible(&self, tuple: &[u32]) -> bool {
         feasible_by(tuple, |i| self.problem.records[i as usize].reachable, |i, j| self.compatible(i, j))
@@ -239,10 +246,8 @@ impl Filler for SolidFiller<'_> {
         Ok(())
     }
 
-    /// 2¹² words (131,072 bits): about a second at the fits' pace, so that Ctrl-C between
-    /// tiles stays prompt (the planar tile of 2¹⁸ words would take a minute here).
     fn tile_words(&self) -> Option<u64> {
-        Some(1 << 12)
+        Some(self.decider.tile_words())
     }
 
     fn report(&self) -> Option<serde_json::Value> {

@@ -255,9 +255,10 @@ impl Filler for SolidGpuFiller<'_> {
         Ok(())
     }
 
-    /// 2¹² words, as the CPU's solid path: the unsure bits cost fits on the CPU.
+    /// The CPU's solid tiles ([`SolidDecider::tile_words`]): the unsure bits are decided there,
+    /// and a software adapter takes about as long per bit.
     fn tile_words(&self) -> Option<u64> {
-        Some(1 << 12)
+        Some(self.decider.tile_words())
     }
 
     fn report(&self) -> Option<serde_json::Value> {
