@@ -103,7 +103,9 @@ fn readers_take_solid_files_and_planar_tools_refuse_them() {
     let dir = tempfile::tempdir().unwrap();
     let gmap = sphere_map(dir.path(), "30", "3");
     let stats = ok(&["stats", s(&gmap)]);
-    assert!(stats.contains("m = 8 pyramid edges, solid"), "{stats}");
+    assert!(stats.contains("m = 8 pyramid edges, torque about o = [") && stats.contains("], solid"), "{stats}");
+    let json: serde_json::Value = serde_json::from_str(&ok(&["stats", s(&gmap), "--json"])).unwrap();
+    assert_eq!(json["origin"].as_array().map(Vec::len), Some(3), "{json}");
     let m2 = ok(&["list", s(&gmap), "--map", "M2"]);
     assert!(!m2.is_empty() && m2.lines().all(|l| l.split(' ').count() == 2), "{m2}");
     let png = dir.path().join("m2.png");

@@ -27,7 +27,9 @@ pub(crate) fn stats(a: StatsArgs) -> Result<()> {
         counts.insert(e.id.to_string(), file.map(e.id)?.count().into());
     }
     let text = if a.json {
-        let out = serde_json::json!({ "n": meta.n, "fingers": meta.fingers, "counts": counts, "params": meta.params });
+        let out = serde_json::json!({
+            "n": meta.n, "fingers": meta.fingers, "counts": counts, "params": meta.params, "origin": meta.origin,
+        });
         format!("{out}\n")
     } else {
         let p = &meta.params;
@@ -35,7 +37,11 @@ pub(crate) fn stats(a: StatsArgs) -> Result<()> {
             Physics::Plane(q) => (format!("{:?}", q.wext), String::new()),
             Physics::Space(q) => {
                 let soft = if q.torsion > 0.0 { format!(", torsion γ = {}", q.torsion) } else { String::new() };
-                (format!("{:?}", q.wext), format!(", m = {} pyramid edges{soft}, solid", q.edges))
+                let o = &meta.origin;
+                (
+                    format!("{:?}", q.wext),
+                    format!(", m = {} pyramid edges{soft}, torque about o = {o:?}, solid", q.edges),
+                )
             }
         };
         let model = match p {
