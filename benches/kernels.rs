@@ -15,24 +15,7 @@ fn bench_maps(c: &mut Criterion) {
     for (label, pull_off) in [("no adhesion", 0.0), ("adhesion", 1.5)] {
         let params = Params { mu: 0.3, pull_off, adhesion_model: AdhesionModel::Exact, wext: [0.0; 3], radius: 7.0 };
         let problem = Problem::new(&contacts, params);
-        let mut group = c.benchmark_group(format!("N=400 {label}"));
-        group.sample_size(10);
-        for (name, backend, words) in backends {
-            let filler = backend.prepare((&problem).into()).unwrap();
-            for id in [MapId::m(3), MapId::d(3)] {
-                let mut out = vec![0u32; words as usize];
-                // A tile from the middle of the map, where rows are long.
-                let first = id.word_count(400).unwrap() / 2;
-                group.throughput(Throughput::Elements(words * 32));
-                group.bench_function(format!("{name} {id}"), |b| {
-                    b.iter(|| {
-                        out.fill(0);
-                        filler.fill(id, first, &mut out).unwrap();
-                    })
-                });
-            }
-        }
-        group.finish();
+        tiles(c, &format!("N=400 {label}"), &backends, (&problem).into());
     }
 }
 
@@ -52,24 +35,30 @@ fn bench_solid_maps(c: &mut Criterion) {
             torsion: 0.0,
         };
         let problem = SolidProblem::new(&set.contacts, params, origin);
-        let mut group = c.benchmark_group(format!("ellipsoid N=400 {label}"));
-        group.sample_size(10);
-        for (name, backend, words) in backends {
-            let filler = backend.prepare(ModelRef::Space(&problem)).unwrap();
-            for id in [MapId::m(3), MapId::d(3)] {
-                let mut out = vec![0u32; words as usize];
-                let first = id.word_count(400).unwrap() / 2;
-                group.throughput(Throughput::Elements(words * 32));
-                group.bench_function(format!("{name} {id}"), |b| {
-                    b.iter(|| {
-                        out.fill(0);
-                        filler.fill(id, first, &mut out).unwrap();
-                    })
-                });
-            }
-        }
-        group.finish();
+        tiles(c, &format!("ellipsoid N=400 {label}"), &backends, ModelRef::Space(&problem));
     }
+}
+
+/// One tile from the middle of M3 and of D3 (where rows are long) per backend, `words` words
+/// each, in group `name`.
+fn tiles(c: &mut Criterion, name: &str, backends: &[(&str, &dyn Backend, u64)], model: ModelRef) {
+    let mut group = c.benchmark_group(name);
+    group.sample_size(10);
+    for &(backend_name, backend, words) in backends {
+        let filler = backend.prepare(model).unwrap();
+        for id in [MapId::m(3), MapId::d(3)] {
+            let mut out = vec![0u32; words as usize];
+            let first = id.word_count(model.n()).unwrap() / 2;
+            group.throughput(Throughput::Elements(words * 32));
+            group.bench_function(format!("{backend_name} {id}"), |b| {
+                b.iter(|| {
+                    out.fill(0);
+                    filler.fill(id, first, &mut out).unwrap();
+                })
+            });
+        }
+    }
+    group.finish();
 }
 
 criterion_group!(benches, bench_maps, bench_solid_maps);

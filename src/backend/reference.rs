@@ -38,6 +38,11 @@ impl Filler for ReferenceFiller<'_> {
         let (model, binomials) = (self.model, &self.binomials);
         let n = model.n();
         let bit_count = id.bit_count(n).expect("map size checked before generation");
+        if let ModelRef::Space(p) = model {
+            if p.needs_pairs(id) {
+                p.prepare_pairs(|i, j| p.equilibrium(&[i, j]));
+            }
+        }
         out.par_chunks_mut(CHUNK_WORDS).enumerate().for_each(|(c, words)| {
             let start = (first_word + (c * CHUNK_WORDS) as u64) * 32;
             let end = (start + words.len() as u64 * 32).min(bit_count);

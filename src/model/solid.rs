@@ -295,23 +295,20 @@ impl SolidProblem {
     /// the object alone: then the tuple does, the others pushing with zero force, whatever its
     /// own fit finds near the boundary of its hull (the hull of a superset contains the
     /// subset's). Part of the definition, so that M_k is monotone in the fingers as the physics
-    /// is; the fast paths ask it first. M₂ is decided once, on first use, for every pair.
+    /// is; the fast paths ask it first. M₂ is decided once, for every pair: by
+    /// [`Self::prepare_pairs`] before a parallel fill, else here on first use, one thread alone
+    /// (building it with rayon here, inside a caller's parallel loop, could steal that loop's
+    /// work and re-enter this initialisation).
     pub fn held_by_a_pair(&self, tuple: &[u32], test: &Test) -> bool {
         if *test != Test::Hull || tuple.len() < 3 {
             return false;
         }
-        let n = self.records.len();
-        let stride = n.div_ceil(64);
+        let stride = self.records.len().div_ceil(64);
         let table = self.pairs.get_or_init(|| {
-            use rayon::prelude::*;
-            let mut bits = vec![0u64; n * stride];
-            bits.par_chunks_mut(stride).enumerate().for_each(|(i, row)| {
-                for j in i + 1..n {
-                    if self.equilibrium(&[i as u32, j as u32]) {
-                        row[j / 64] |= 1 << (j % 64);
-                    }
-                }
-            });
+            let mut bits = vec![0u64; self.records.len() * stride];
+            for (i, row) in bits.chunks_mut(stride).enumerate() {
+                self.pair_row(i, row, &|a, b| self.equilibrium(&[a, b]));
+            }
             bits
         });
         let held = |a: u32, b: u32| {
@@ -319,6 +316,39 @@ impl SolidProblem {
             table[i * stride + j / 64] >> (j % 64) & 1 == 1
         };
         (0..tuple.len()).any(|a| (a + 1..tuple.len()).any(|b| held(tuple[a], tuple[b])))
+    }
+
+    /// Whether map `id` asks [`Self::held_by_a_pair`]: hull tests (no load) of three or more
+    /// fingers, in M_k for k ≥ 3 and in R's own test of D_k for k ≥ 4.
+    pub fn needs_pairs(&self, id: crate::index::MapId) -> bool {
+        let fingers = match id.kind {
+            crate::index::MapKind::Equilibrium => id.k,
+            crate::index::MapKind::Regrasp => id.k - 1,
+        };
+        self.load() == Load::None && fingers >= 3
+    }
+
+    /// Decide M₂ for every pair in parallel, by `held` (which must answer {i, j} ∈ M₂ as
+    /// [`Self::equilibrium`] does; a fast backend passes its own, equal, decision), unless it is
+    /// decided already. Call it outside any parallel loop.
+    pub fn prepare_pairs(&self, held: impl Fn(u32, u32) -> bool + Sync) {
+        use rayon::prelude::*;
+        if self.pairs.get().is_some() {
+            return;
+        }
+        let stride = self.records.len().div_ceil(64);
+        let mut bits = vec![0u64; self.records.len() * stride];
+        bits.par_chunks_mut(stride).enumerate().for_each(|(i, row)| self.pair_row(i, row, &held));
+        let _ = self.pairs.set(bits);
+    }
+
+    /// Row i of the M₂ table: bit j for every j > i with `held(i, j)`.
+    fn pair_row(&self, i: usize, row: &mut [u64], held: &(impl Fn(u32, u32) -> bool + ?Sized)) {
+        for j in i + 1..self.records.len() {
+            if held(i as u32, j as u32) {
+                row[j / 64] |= 1 << (j % 64);
+            }
+        }
     }
 
     /// (R, ρ) ∈ D_k: R ∈ M_{k−1}, ρ compatible with R, and R holds the object against ρ's

@@ -83,15 +83,29 @@ impl<'a> SolidDecider<'a> {
         chunk.decide(self, tuple, test)
     }
 
-    /// (R, ρ) ∈ D_k given whether R ∈ M_{k−1} (`held`, decided once per R by the caller).
-    pub(crate) fn regrasp(&self, rest: &[u32], rho: u32, held: bool, chunk: &mut Chunk) -> bool {
-        held && self.regrasp_shape(rest, rho)
-            && self.problem.regrasp_test(rest, rho).is_none_or(|test| chunk.decide(self, rest, test))
+    /// (R, ρ) ∈ D_k, the reference's answer. R's own equilibrium is kept in the chunk, so bits
+    /// that come ρ-fastest decide it once per R.
+    pub(crate) fn regrasp(&self, rest: &[u32], rho: u32, chunk: &mut Chunk) -> bool {
+        if rest.contains(&rho) || !rest.iter().all(|&i| self.compatible(i, rho)) {
+            return false;
+        }
+        let held = match &chunk.held {
+            Some((r, held)) if r == rest => *held,
+            _ => {
+                let held = self.equilibrium(rest, chunk);
+                chunk.held = Some((rest.to_vec(), held));
+                held
+            }
+        };
+        held && self.problem.regrasp_test(rest, rho).is_none_or(|test| chunk.decide(self, rest, test))
     }
 
-    /// [`SolidProblem::regrasp_shape`] by the matrix.
-    pub(crate) fn regrasp_shape(&self, rest: &[u32], rho: u32) -> bool {
-        !rest.contains(&rho) && rest.iter().all(|&i| self.compatible(i, rho))
+    /// M₂ for [`SolidProblem::held_by_a_pair`], by this decider, before a fill of map `id`
+    /// that asks it (outside the fill's parallel loop).
+    pub(crate) fn prepare(&self, id: MapId) {
+        if self.problem.needs_pairs(id) {
+            self.problem.prepare_pairs(|i, j| self.equilibrium(&[i, j], &mut Chunk::default()));
+        }
     }
 
     /// The search's points for `test` on `tuple`: the edge wrenches, and −b̂ for a cone.
@@ -107,11 +121,12 @@ impl<'a> SolidDecider<'a> {
     }
 }
 
-/// A chunk's state: the last direction that separated or that a fit found, the search's
-/// scratch, and what decided its tests.
+/// A chunk's state: the last direction that separated or that a fit found, the last R of D_k
+/// and whether it holds, the search's scratch, and what decided its tests.
 #[derive(Default)]
 pub(crate) struct Chunk {
     direction: Option<Wrench6>,
+    held: Option<(Vec<u32>, bool)>,
     points: Vec<P6>,
     pub(crate) counts: Counts,
 }
@@ -214,6 +229,7 @@ impl Filler for SolidFiller<'_> {
     fn fill(&self, id: MapId, first_word: u64, out: &mut [u32]) -> Result<()> {
         let d = &self.decider;
         let bit_count = id.bit_count(d.binomials.n()).expect("map size checked before generation");
+        d.prepare(id);
         out.par_chunks_mut(CHUNK_WORDS).enumerate().for_each(|(c, words)| {
             let start = (first_word + (c * CHUNK_WORDS) as u64) * 32;
             let end = (start + words.len() as u64 * 32).min(bit_count);
@@ -225,21 +241,11 @@ impl Filler for SolidFiller<'_> {
                         set(bit)
                     }
                 }),
-                MapKind::Regrasp => {
-                    // R's own equilibrium, for the R of the bits being walked.
-                    let mut held: Option<(Vec<u32>, bool)> = None;
-                    walk_regrasp(&d.binomials, id.k, start..end, |bit, rest, rho| {
-                        if !d.regrasp_shape(rest, rho) {
-                            return;
-                        }
-                        if held.as_ref().is_none_or(|(r, _)| r != rest) {
-                            held = Some((rest.to_vec(), d.equilibrium(rest, &mut chunk)));
-                        }
-                        if d.regrasp(rest, rho, held.as_ref().is_some_and(|(_, eq)| *eq), &mut chunk) {
-                            set(bit)
-                        }
-                    })
-                }
+                MapKind::Regrasp => walk_regrasp(&d.binomials, id.k, start..end, |bit, rest, rho| {
+                    if d.regrasp(rest, rho, &mut chunk) {
+                        set(bit)
+                    }
+                }),
             }
             self.counts.lock().expect("counts").add(&chunk.counts);
         });

@@ -165,7 +165,6 @@ impl<'a> SolidGpuFiller<'a> {
             .enumerate()
             .map(|(c, (words, flags))| {
                 let (mut chunk, mut count) = (Chunk::default(), 0);
-                let mut held: Option<(Vec<u32>, bool)> = None;
                 let mut t = [0u32; MAX_K];
                 for (w, &flag) in flags.iter().enumerate() {
                     for l in ones(flag) {
@@ -176,10 +175,7 @@ impl<'a> SolidGpuFiller<'a> {
                             MapKind::Equilibrium => d.equilibrium(&t[..k], &mut chunk),
                             MapKind::Regrasp => {
                                 let (rest, rho) = t[..k].split_at(k - 1);
-                                if held.as_ref().is_none_or(|(r, _)| r != rest) {
-                                    held = Some((rest.to_vec(), d.equilibrium(rest, &mut chunk)));
-                                }
-                                d.regrasp(rest, rho[0], held.as_ref().is_some_and(|(_, eq)| *eq), &mut chunk)
+                                d.regrasp(rest, rho[0], &mut chunk)
                             }
                         };
                         if member {
@@ -206,6 +202,7 @@ impl<'a> SolidGpuFiller<'a> {
 impl Filler for SolidGpuFiller<'_> {
     fn fill(&self, id: MapId, first_word: u64, out: &mut [u32]) -> Result<()> {
         let start = Instant::now();
+        self.decider.prepare(id);
         if id.k == 1 {
             // N bits of reachability: nothing for a kernel to do.
             let bits = id.bit_count(self.decider.binomials.n()).expect("checked");
