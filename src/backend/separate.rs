@@ -8,7 +8,9 @@
 //! outside conv(P ∪ {−b̂})). Gilbert's algorithm walks towards the point x of conv(P) nearest
 //! the origin; its support value s·x = min_p p·x says at every step how far P lies on x's side,
 //! so the search stops as soon as y = −x/|x| has every p·y ≤ −margin. It never says "yes":
-//! tuples it cannot separate within [`SEARCH_ITERATIONS`] go to the fit, and a direction it returns is
+//! tuples it cannot separate within [`SEARCH_ITERATIONS`] go to the next certificate or the
+//! fit. The shader's version starts from the tuple's first point (its threads share no
+//! previous direction) and confirms its direction in a pass of its own. A direction it returns is
 //! checked again (in f64 by [`crate::model::solid::SolidProblem::separates`] on the CPU, against
 //! a derived band on the GPU) before it decides anything, so how it was found does not matter.
 

@@ -238,8 +238,7 @@ pub struct SolidProblem {
     pub origin: Vec3,
     /// L = max |p_i − o|, which only scales torque.
     pub torque_scale: f64,
-    /// M₂ as a bit matrix (row i, bit j set when {i, j} ∈ M₂), built on first use by
-    /// [`Self::held_by_a_pair`].
+    /// M₂ as a bit matrix (row i, bit j set when {i, j} ∈ M₂), for [`Self::held_by_a_pair`].
     pairs: std::sync::OnceLock<Vec<u64>>,
 }
 
