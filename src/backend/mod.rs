@@ -12,7 +12,7 @@ mod walk;
 pub use cpu::Cpu;
 pub use gpu::{adapters, shader_source, solid_shader_source, Gpu};
 pub use reference::Reference;
-pub use walk::{walk_equilibrium, walk_regrasp};
+pub use walk::{walk_equilibrium, walk_regrasp, walk_rows};
 
 use crate::index::{ones, Binomials, MapId, MAX_K};
 use crate::model::{decide, ModelRef, Problem};

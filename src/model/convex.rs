@@ -21,6 +21,7 @@
 //! Whether the origin lies in the convex hull of points p_i (SPEC §1: b = 0, "not all zero") is
 //! the same question one dimension up: (0, 1) ∈ cone{(p_i, 1)} ([`hull_fit`]).
 
+use multiversion::multiversion;
 use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 
 /// Cosines g_j · y (unit generators, y the residual's direction) at or below this certify that
@@ -241,64 +242,87 @@ pub fn around_origin(points: &[SVector<f64, W>]) -> Around {
 
 fn fit_around_origin(points: &[SVector<f64, W>]) -> Option<Around> {
     // The lifted points are (p, 1) and the target (0, 1): the residual is (−Σx_a p_a, 1 − Σx_a).
-    let mut active = [0usize; V];
-    let mut count = 0;
-    let mut x = [0.0f64; V];
+    // The active set's Gram entries p_a·p_b + 1 are kept as points enter and leave, so each
+    // least-squares solve factorises them without recomputing a dot product.
+    let mut fit = ActiveSet::new();
+    SCRATCH.with_borrow_mut(|(inactive, columns, gradient)| {
+        inactive.clear();
+        inactive.resize(points.len(), true);
+        columns.fill(points);
+        gradient.resize(columns.len(), 0.0);
+        fit_from(points, &mut fit, inactive, columns, gradient)
+    })
+}
+
+thread_local! {
+    /// [`fit_around_origin`]'s buffers, kept between calls (it runs millions of times a map).
+    static SCRATCH: std::cell::RefCell<(Vec<bool>, Columns, Vec<f64>)> = Default::default();
+}
+
+fn fit_from(
+    points: &[SVector<f64, W>],
+    fit: &mut ActiveSet,
+    inactive: &mut [bool],
+    columns: &Columns,
+    gradient: &mut [f64],
+) -> Option<Around> {
     for _ in 0..ITERATIONS_PER_GENERATOR * points.len() + 1 {
-        let spatial = (0..count).fold(SVector::<f64, W>::zeros(), |v, a| v - points[active[a]] * x[a]);
-        let last = 1.0 - x[..count].iter().sum::<f64>();
+        let count = fit.count;
+        let spatial = (0..count).fold(SVector::<f64, W>::zeros(), |v, a| v - points[fit.points[a]] * fit.x[a]);
+        let last = 1.0 - fit.x[..count].iter().sum::<f64>();
         if (spatial.norm_squared() + last * last).sqrt() <= ZERO_RESIDUAL {
-            return Some(if count == V && x.iter().all(|&v| v > 0.0) {
-                Around::Simplex(active)
+            return Some(if count == V && fit.x.iter().all(|&v| v > 0.0) {
+                Around::Simplex(fit.points)
             } else {
                 Around::Unknown
             });
         }
-        let gradient = |j: usize| points[j].dot(&spatial) + last;
-        let entering = (0..points.len()).filter(|j| !active[..count].contains(j)).map(|j| (j, gradient(j))).fold(
-            None,
-            |best: Option<(usize, f64)>, (j, w)| match best {
-                Some((_, bw)) if bw >= w => best,
-                _ => Some((j, w)),
-            },
-        );
+        columns.gradients(&spatial.into(), last, gradient);
+        let mut entering: Option<(usize, f64)> = None;
+        for (j, &w) in gradient[..points.len()].iter().enumerate() {
+            if inactive[j] {
+                // As a fold that keeps the best unless beaten (a NaN replaces and then stops it).
+                if entering.is_none_or(|(_, bw)| bw.partial_cmp(&w).is_none_or(|o| o.is_lt())) {
+                    entering = Some((j, w));
+                }
+            }
+        }
         let (t, w) = entering?;
         if w.is_nan() || w <= 1e-14 {
             // KKT: the point Σx_a p_a / Σx_a of the hull is where the lifted fit stopped.
-            let total: f64 = x[..count].iter().sum();
-            let v = (0..count).fold(SVector::<f64, W>::zeros(), |v, a| v + points[active[a]] * (x[a] / total));
+            let total: f64 = fit.x[..count].iter().sum();
+            let v = (0..count).fold(SVector::<f64, W>::zeros(), |v, a| v + points[fit.points[a]] * (fit.x[a] / total));
             return Some(if total > 0.0 && v.norm() > 0.0 { Around::Outside(v) } else { Around::Unknown });
         }
         if count == V {
             return None; // a full simplex short of the origin: rounding
         }
-        active[count] = t;
-        x[count] = 0.0;
-        count += 1;
+        fit.enter(points, t);
+        inactive[t] = false;
         loop {
-            let s = passive_least_squares(points, &active[..count])?;
+            let s = fit.least_squares()?;
+            let count = fit.count;
             if s[..count].iter().all(|&v| v > 0.0) {
-                x[..count].copy_from_slice(&s[..count]);
+                fit.x[..count].copy_from_slice(&s[..count]);
                 break;
             }
             let (leaving, step) = (0..count)
                 .filter(|&a| s[a] <= 0.0)
-                .map(|a| (a, x[a] / (x[a] - s[a])))
+                .map(|a| (a, fit.x[a] / (fit.x[a] - s[a])))
                 .fold((usize::MAX, f64::INFINITY), |best, c| if c.1 < best.1 { c } else { best });
-            if leaving == usize::MAX || !step.is_finite() || active[leaving] == t {
+            if leaving == usize::MAX || !step.is_finite() || fit.points[leaving] == t {
                 return None; // the entering point would leave at once: rounding, give up
             }
-            let mut keep = 0;
+            let keep: [bool; V] = std::array::from_fn(|a| {
+                let v = fit.x[a] + step * (s[a] - fit.x[a]);
+                fit.x[a] = v;
+                a < count && a != leaving && v > 0.0
+            });
             for a in 0..count {
-                let v = x[a] + step * (s[a] - x[a]);
-                if a != leaving && v > 0.0 {
-                    active[keep] = active[a];
-                    x[keep] = v;
-                    keep += 1;
-                }
+                inactive[fit.points[a]] |= !keep[a];
             }
-            count = keep;
-            if count == 0 {
+            fit.retain(&keep);
+            if fit.count == 0 {
                 break;
             }
         }
@@ -306,32 +330,136 @@ fn fit_around_origin(points: &[SVector<f64, W>]) -> Option<Around> {
     None
 }
 
-/// Least squares of the target (0, 1) on the lifted columns (p, 1) of `active`, by the normal
-/// equations (Gram entries p_a·p_b + 1, right-hand side 1) and a Cholesky factorisation of at
-/// most V × V; `None` when the Gram matrix is not positive definite.
-fn passive_least_squares(points: &[SVector<f64, W>], active: &[usize]) -> Option<[f64; V]> {
-    let p = active.len();
-    let mut l = [[0.0f64; V]; V];
-    for a in 0..p {
-        for b in 0..=a {
-            let v = points[active[a]].dot(&points[active[b]]) + 1.0
-                - l[a][..b].iter().zip(&l[b][..b]).map(|(x, y)| x * y).sum::<f64>();
-            if a == b {
-                if v.is_nan() || v <= 0.0 {
-                    return None;
-                }
-                l[a][a] = v.sqrt();
-            } else {
-                l[a][b] = v / l[b][b];
+/// Points of R⁶ in blocks of [`BLOCK`] by coordinate, so that one gradient of the fit is a
+/// few vector operations per block (zero points pad the last block).
+#[derive(Default)]
+struct Columns(Vec<[[f64; BLOCK]; W]>);
+
+/// Points per block of [`Columns`]: one AVX-512 register of f64.
+const BLOCK: usize = 8;
+
+impl Columns {
+    /// Hold `points`, replacing what was held.
+    fn fill(&mut self, points: &[SVector<f64, W>]) {
+        self.0.clear();
+        self.0.extend(
+            points
+                .chunks(BLOCK)
+                .map(|block| std::array::from_fn(|r| std::array::from_fn(|j| block.get(j).map_or(0.0, |p| p[r])))),
+        );
+    }
+
+    /// Points held, the padding included.
+    fn len(&self) -> usize {
+        self.0.len() * BLOCK
+    }
+
+    /// p_j·s + last for every point j (the lifted fit's gradient, with s = −Σx_a p_a and last
+    /// = 1 − Σx_a).
+    fn gradients(&self, s: &[f64; W], last: f64, out: &mut [f64]) {
+        block_gradients(&self.0, s, last, out)
+    }
+}
+
+/// [`Columns::gradients`], summed in coordinate order like a dot product; compiled once per
+/// instruction set (no fused multiply-adds, so the sums are the same on each).
+#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma", "aarch64+neon"))]
+fn block_gradients(blocks: &[[[f64; BLOCK]; W]], s: &[f64; W], last: f64, out: &mut [f64]) {
+    for (block, out) in blocks.iter().zip(out.chunks_exact_mut(BLOCK)) {
+        for j in 0..BLOCK {
+            let mut w = block[0][j] * s[0];
+            for r in 1..W {
+                w += block[r][j] * s[r];
             }
+            out[j] = w + last;
         }
     }
-    let mut s = [0.0f64; V];
-    for a in 0..p {
-        s[a] = (1.0 - (0..a).map(|c| l[a][c] * s[c]).sum::<f64>()) / l[a][a];
+}
+
+/// The active points of [`around_origin`]'s fit: their indices, coefficients, lifted Gram
+/// matrix p_a·p_b + 1 and its Cholesky factor L (lower triangles), in entry order. Row a of L
+/// and of the forward solution z of L·z = 1 depend only on the points up to a, so they are kept
+/// while those stay: a point entering costs one row, and a point leaving refactors only the
+/// rows after it.
+struct ActiveSet {
+    points: [usize; V],
+    x: [f64; V],
+    gram: [[f64; V]; V],
+    l: [[f64; V]; V],
+    z: [f64; V],
+    /// Rows of `l` and `z` that are up to date.
+    factored: usize,
+    count: usize,
+}
+
+impl ActiveSet {
+    fn new() -> Self {
+        ActiveSet {
+            points: [0; V],
+            x: [0.0; V],
+            gram: [[0.0; V]; V],
+            l: [[0.0; V]; V],
+            z: [0.0; V],
+            factored: 0,
+            count: 0,
+        }
     }
-    for a in (0..p).rev() {
-        s[a] = (s[a] - (a + 1..p).map(|c| l[c][a] * s[c]).sum::<f64>()) / l[a][a];
+
+    /// Point `t` enters at coefficient 0.
+    fn enter(&mut self, points: &[SVector<f64, W>], t: usize) {
+        let c = self.count;
+        for b in 0..=c {
+            let q = if b == c { t } else { self.points[b] };
+            self.gram[c][b] = points[t].dot(&points[q]) + 1.0;
+        }
+        self.points[c] = t;
+        self.x[c] = 0.0;
+        self.count += 1;
     }
-    Some(s)
+
+    /// Keep the points marked in `keep`, in order.
+    fn retain(&mut self, keep: &[bool; V]) {
+        let mut kept = [0usize; V];
+        let mut count = 0;
+        for from in (0..self.count).filter(|&a| keep[a]) {
+            kept[count] = from;
+            self.points[count] = self.points[from];
+            self.x[count] = self.x[from];
+            for (b, &other) in kept[..=count].iter().enumerate() {
+                self.gram[count][b] = self.gram[from][other];
+            }
+            count += 1;
+        }
+        let unchanged = (0..count).take_while(|&a| kept[a] == a).count();
+        self.factored = self.factored.min(unchanged);
+        self.count = count;
+    }
+
+    /// Least squares of the target (0, 1) on the lifted active columns (p, 1), by the normal
+    /// equations (right-hand side 1) and the Cholesky factorisation; `None` when the Gram
+    /// matrix is not positive definite.
+    fn least_squares(&mut self) -> Option<[f64; V]> {
+        let p = self.count;
+        let l = &mut self.l;
+        for a in self.factored..p {
+            for b in 0..=a {
+                let v = self.gram[a][b] - l[a][..b].iter().zip(&l[b][..b]).map(|(x, y)| x * y).sum::<f64>();
+                if a == b {
+                    if v.is_nan() || v <= 0.0 {
+                        return None;
+                    }
+                    l[a][a] = v.sqrt();
+                } else {
+                    l[a][b] = v / l[b][b];
+                }
+            }
+            self.z[a] = (1.0 - (0..a).map(|c| l[a][c] * self.z[c]).sum::<f64>()) / l[a][a];
+            self.factored = a + 1;
+        }
+        let mut s = self.z;
+        for a in (0..p).rev() {
+            s[a] = (s[a] - (a + 1..p).map(|c| l[c][a] * s[c]).sum::<f64>()) / l[a][a];
+        }
+        Some(s)
+    }
 }

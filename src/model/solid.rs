@@ -299,9 +299,11 @@ impl SolidProblem {
     /// (building it with rayon here, inside a caller's parallel loop, could steal that loop's
     /// work and re-enter this initialisation).
     pub fn held_by_a_pair(&self, tuple: &[u32], test: &Test) -> bool {
-        if *test != Test::Hull || tuple.len() < 3 {
-            return false;
-        }
+        *test == Test::Hull && tuple.len() >= 3 && self.some_pair_held(tuple)
+    }
+
+    /// Whether two of `contacts` are in M₂ (decided once, as [`Self::held_by_a_pair`] says).
+    pub fn some_pair_held(&self, contacts: &[u32]) -> bool {
         let stride = self.records.len().div_ceil(64);
         let table = self.pairs.get_or_init(|| {
             let mut bits = vec![0u64; self.records.len() * stride];
@@ -314,7 +316,7 @@ impl SolidProblem {
             let (i, j) = (a.min(b) as usize, a.max(b) as usize);
             table[i * stride + j / 64] >> (j % 64) & 1 == 1
         };
-        (0..tuple.len()).any(|a| (a + 1..tuple.len()).any(|b| held(tuple[a], tuple[b])))
+        (0..contacts.len()).any(|a| (a + 1..contacts.len()).any(|b| held(contacts[a], contacts[b])))
     }
 
     /// Whether map `id` asks [`Self::held_by_a_pair`]: hull tests (no load) of three or more
@@ -375,8 +377,10 @@ impl SolidProblem {
 
     /// The test I ∈ M_k asks of a feasible tuple.
     pub fn equilibrium_test(&self, tuple: &[u32]) -> Test {
-        if self.load() == Load::Witnessed {
-            return Test::Witnessed;
+        match self.load() {
+            Load::Witnessed => return Test::Witnessed,
+            Load::None => return Test::Hull, // b = 0 exactly, with a zero scale
+            Load::Target => {}
         }
         let (b, scale) = self.target(&self.pulls(tuple));
         if self.zero(&b, scale) {
@@ -448,12 +452,19 @@ impl SolidProblem {
         };
         match test {
             Test::Witnessed => false,
-            Test::Hull => most() <= -SEPARATION,
+            Test::Hull => self.separates_hull(tuple, y),
             Test::Cone(b) => {
                 let by = b.dot(y);
                 by >= SEPARATION && by >= MAX_WEIGHT * most().max(0.0) + WEIGHT_SLACK
             }
         }
+    }
+
+    /// [`Self::separates`] for the hull test: every edge wrench of `contacts` has g·y ≤ −10⁻⁶.
+    /// The tuple's check is the conjunction of its contacts' (each dot product is computed
+    /// alike), so a direction checked once on some contacts needs checking only on the others.
+    pub fn separates_hull(&self, contacts: &[u32], y: &Wrench6) -> bool {
+        contacts.iter().all(|&i| self.records[i as usize].edges.iter().all(|g| g.dot(y) <= -SEPARATION))
     }
 
     /// For two point contacts, the unit functional y that measures a wrench's moment about the
@@ -514,7 +525,12 @@ impl SolidProblem {
     }
 
     fn generators(&self, tuple: &[u32]) -> Vec<Wrench6> {
-        tuple.iter().flat_map(|&i| self.records[i as usize].edges.iter().copied()).collect()
+        let per_contact = self.records.first().map_or(0, |r| r.edges.len());
+        let mut gens = Vec::with_capacity(tuple.len() * per_contact);
+        for &i in tuple {
+            gens.extend_from_slice(&self.records[i as usize].edges);
+        }
+        gens
     }
 }
 

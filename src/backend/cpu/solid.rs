@@ -2,27 +2,31 @@
 //! not do taken out, so the bits are the reference's by construction.
 //!
 //! - Feasibility from the shared compatibility bit matrix.
+//! - M_k bits a row at a time: the tuples that share all contacts but the first (consecutive
+//!   bits in colex order). Whether the row's fixed contacts can be held at once, and whether
+//!   two of them hold alone ([`SolidProblem::held_by_a_pair`]: then so does every feasible
+//!   tuple of the row), is asked once per row; rows where every feasible tuple holds (that, or
+//!   the adhesion witness) are whole words of the compatibility matrix.
 //! - D_k bits come ρ-fastest, so R's own equilibrium is decided once per R (N bits).
-//! - A hull test of three or more fingers holds at once where two of them do
-//!   ([`SolidProblem::held_by_a_pair`]).
-//! - Before a fit, certificates of "no" ([`SolidProblem::separates`], whose margins make them
-//!   imply the reference's "no"), cheapest first: the direction that separated the chunk's
-//!   previous tuple (colex neighbours share all contacts but one, so one direction often serves
-//!   a run of tuples); for a cone test on two contacts, the moment about their line
+//! - Hull tests (b = 0): the directions the row keeps ([`Row`]), checked on the first contact
+//!   alone; then the small fit of [`SolidProblem::hull_certificate`], whose simplex around the
+//!   origin is a certificate of "yes" and whose stopping point proposes a direction of "no".
+//! - Cone tests (a load), before a fit, certificates of "no" ([`SolidProblem::separates`], whose
+//!   margins make them imply the reference's "no"), cheapest first: the direction that
+//!   separated the chunk's previous tuple; for two contacts, the moment about their line
 //!   ([`SolidProblem::line_direction`]); the f32 search of [`crate::backend::separate`], started
-//!   from the previous direction; and, for a hull test, the direction that the small fit of
-//!   [`SolidProblem::hull_certificate`] stops at.
-//! - That small fit's simplex around the origin is the hull test's certificate of "yes"; cone
-//!   members are still decided by the fit (docs/BACKENDS.md, "Solids").
+//!   from the previous direction. Cone members are still decided by the fit
+//!   (docs/BACKENDS.md, "Solids").
 
 use super::super::separate::{separate, P6};
 use super::super::shared::SEARCH_MARGIN;
-use super::super::{walk_equilibrium, walk_regrasp, Filler};
-use crate::index::{Binomials, MapId, MapKind};
+use super::super::{walk_regrasp, walk_rows, Filler};
+use crate::index::{Binomials, MapId, MapKind, MAX_K};
 use crate::model::decide::feasible_by;
-use crate::model::solid::{SolidProblem, Test, Wrench6};
+use crate::model::solid::{Load, SolidProblem, Test, Wrench6};
 use crate::Result;
 use rayon::prelude::*;
+use std::ops::Range;
 
 /// Output words per parallel chunk (each chunk keeps its own candidate direction).
 const CHUNK_WORDS: usize = 64;
@@ -75,12 +79,67 @@ impl<'a> SolidDecider<'a> {
         if !self.feasible(tuple) {
             return false;
         }
+        self.decide_feasible(tuple, chunk)
+    }
+
+    /// I ∈ M_k for a feasible tuple.
+    fn decide_feasible(&self, tuple: &[u32], chunk: &mut Chunk) -> bool {
         let test = self.problem.equilibrium_test(tuple);
         if self.problem.held_by_a_pair(tuple, &test) {
             chunk.counts.paired += 1;
             return true;
         }
         chunk.decide(self, tuple, test)
+    }
+
+    /// [`Self::equilibrium`] for the row of tuples (a, rest…), a in `firsts`, into `out`; what
+    /// the row's fixed contacts settle is asked once: whether they can be held at once, and,
+    /// under the hull test, whether two of them hold alone. Where every feasible tuple of the
+    /// row is a member (the adhesion witness, or such a pair), the row is the AND of the
+    /// compatibility rows of `rest`, 32 bits at a time.
+    fn equilibrium_row(&self, rest: &[u32], firsts: Range<u32>, chunk: &mut Chunk, out: &mut RowBits) {
+        let mut tuple = [0u32; MAX_K];
+        let k = rest.len() + 1;
+        tuple[1..k].copy_from_slice(rest);
+        if rest.is_empty() {
+            firsts.filter(|&a| self.equilibrium(&[a], chunk)).for_each(|a| out.set(a));
+            return;
+        }
+        if !self.feasible(rest) {
+            return;
+        }
+        let load = self.problem.load();
+        let all = load == Load::Witnessed || load == Load::None && k >= 3 && self.problem.some_pair_held(rest);
+        if all {
+            let members = self.feasible_run(rest, firsts, out);
+            let counts = &mut chunk.counts;
+            *(if load == Load::Witnessed { &mut counts.witnessed } else { &mut counts.paired }) += members;
+            return;
+        }
+        for a in firsts.filter(|&a| rest.iter().all(|&r| self.compatible(r, a))) {
+            tuple[0] = a;
+            if self.decide_feasible(&tuple[..k], chunk) {
+                out.set(a);
+            }
+        }
+    }
+
+    /// Set the bits of the a in `firsts` that are compatible with every contact of `rest`, by
+    /// whole words of the compatibility matrix; returns how many.
+    fn feasible_run(&self, rest: &[u32], firsts: Range<u32>, out: &mut RowBits) -> u64 {
+        let mut members = 0;
+        let mut a = firsts.start;
+        while a < firsts.end {
+            let word = a as usize / 32;
+            let upto = ((word as u32 + 1) * 32).min(firsts.end);
+            let row = rest.iter().fold(!0u32, |m, &r| m & self.compat[r as usize * self.stride + word]);
+            let count = upto - a;
+            let bits = (row >> (a % 32)) & (u32::MAX >> (32 - count));
+            members += bits.count_ones() as u64;
+            out.or_run(a, bits, count);
+            a = upto;
+        }
+        members
     }
 
     /// (R, ρ) ∈ D_k, the reference's answer. R's own equilibrium is kept in the chunk, so bits
@@ -126,6 +185,7 @@ impl<'a> SolidDecider<'a> {
 #[derive(Default)]
 pub(crate) struct Chunk {
     direction: Option<Wrench6>,
+    row: Row,
     held: Option<(Vec<u32>, bool)>,
     points: Vec<P6>,
     pub(crate) counts: Counts,
@@ -157,60 +217,154 @@ impl Counts {
 }
 
 impl Chunk {
-    /// `test` on `tuple`, the reference's answer: certificates of "no" first, else the fit.
+    /// `test` on `tuple`, the reference's answer: certificates first, else the fit.
     fn decide(&mut self, d: &SolidDecider, tuple: &[u32], test: Test) -> bool {
-        let problem = d.problem;
-        if test == Test::Witnessed {
-            self.counts.witnessed += 1;
-            return true;
+        let decided = match test {
+            Test::Witnessed => {
+                self.counts.witnessed += 1;
+                return true;
+            }
+            Test::Hull => self.certify_hull(d.problem, tuple),
+            Test::Cone(b) => self.separate_cone(d, tuple, &b).then_some(false),
+        };
+        if let Some(held) = decided {
+            return held;
         }
+        self.counts.fitted += 1;
+        let (held, direction) = d.problem.fit(tuple, test);
+        if let Some(y) = direction.filter(|y| y.iter().all(|v| v.is_finite())) {
+            if test == Test::Hull && d.problem.separates_hull(tuple, &y) {
+                self.row.keep(y);
+            }
+            self.direction = Some(y);
+        }
+        held
+    }
+
+    /// The hull test by certificate where one settles it: a direction the row keeps, else the
+    /// small fit's simplex or direction ([`SolidProblem::hull_certificate`]). The f32 search is
+    /// not asked: with the row's directions it separates few of the tuples that get this far
+    /// (one in ten on a sphere), and the small fit decides nearly all of them both ways.
+    fn certify_hull(&mut self, problem: &SolidProblem, tuple: &[u32]) -> Option<bool> {
+        let (first, rest) = tuple.split_at(1);
+        self.row.enter(problem, rest);
+        if self.row.separates(problem, first) {
+            self.counts.separated += 1;
+            return Some(false);
+        }
+        match problem.hull_certificate(tuple) {
+            (Some(true), _) => {
+                self.counts.inside += 1;
+                Some(true)
+            }
+            (Some(false), Some(y)) => {
+                self.row.keep(y);
+                self.separated_by(y);
+                Some(false)
+            }
+            (_, direction) => {
+                self.direction = direction.or(self.direction);
+                None
+            }
+        }
+    }
+
+    /// Whether a certificate separates b̂ from the cone of `tuple`: the chunk's last direction,
+    /// the line through two contacts, or the f32 search.
+    fn separate_cone(&mut self, d: &SolidDecider, tuple: &[u32], b: &Wrench6) -> bool {
+        let (problem, test) = (d.problem, Test::Cone(*b));
         if self.direction.is_some_and(|y| problem.separates(tuple, &test, &y)) {
             self.counts.separated += 1;
-            return false;
+            return true;
         }
-        if let (Test::Cone(b), [i, j]) = (&test, tuple) {
+        if let [i, j] = tuple {
             if let Some(y) = problem.line_direction(*i, *j) {
                 let y = if b.dot(&y) < 0.0 { -y } else { y };
                 if problem.separates(tuple, &test, &y) {
                     self.counts.separated += 1;
-                    return false;
+                    return true;
                 }
             }
         }
         d.gather(tuple, &test, &mut self.points);
         let warm: Option<P6> = self.direction.map(|y| std::array::from_fn(|c| y[c] as f32));
-        if let Some(y) = separate(&self.points, warm.as_ref(), SEARCH_MARGIN) {
-            if let Some(y) = Wrench6::from_fn(|r, _| y[r] as f64).try_normalize(0.0) {
-                if problem.separates(tuple, &test, &y) {
-                    self.direction = Some(y);
-                    self.counts.separated += 1;
-                    return false;
-                }
-            }
+        let found = separate(&self.points, warm.as_ref(), SEARCH_MARGIN)
+            .and_then(|y| Wrench6::from_fn(|r, _| y[r] as f64).try_normalize(0.0))
+            .filter(|y| problem.separates(tuple, &test, y));
+        found.inspect(|&y| self.separated_by(y)).is_some()
+    }
+
+    /// Count a "no" by `y`, which separates the current tuple, and keep `y` for the next ones.
+    fn separated_by(&mut self, y: Wrench6) {
+        self.direction = Some(y);
+        self.counts.separated += 1;
+    }
+}
+
+/// Most directions a row keeps ([`Row`]).
+const ROW_DIRECTIONS: usize = 8;
+
+/// Directions that separate the hull test's fixed contacts of the current row (all of a
+/// tuple's contacts but the first, which varies fastest in colex order), most recently useful
+/// first. A tuple of the row is then separated by one of them exactly when that one separates
+/// the first contact's edge wrenches too ([`SolidProblem::separates_hull`]): a check of m
+/// dot products instead of a search, and one direction often serves many contacts.
+#[derive(Default)]
+struct Row {
+    rest: Vec<u32>,
+    directions: Vec<Wrench6>,
+}
+
+impl Row {
+    /// Move to the row of `rest`, keeping the directions that separate it too.
+    fn enter(&mut self, problem: &SolidProblem, rest: &[u32]) {
+        if self.rest != rest {
+            self.rest.clear();
+            self.rest.extend_from_slice(rest);
+            self.directions.retain(|y| problem.separates_hull(rest, y));
         }
-        if test == Test::Hull {
-            let (decided, direction) = problem.hull_certificate(tuple);
-            if direction.is_some() {
-                self.direction = direction;
+    }
+
+    /// Whether a kept direction separates `first`'s edge wrenches (and so the whole tuple);
+    /// the one that does moves to the front.
+    fn separates(&mut self, problem: &SolidProblem, first: &[u32]) -> bool {
+        match self.directions.iter().position(|y| problem.separates_hull(first, y)) {
+            Some(at) => {
+                self.directions[..=at].rotate_right(1);
+                true
             }
-            match decided {
-                Some(true) => {
-                    self.counts.inside += 1;
-                    return true;
-                }
-                Some(false) => {
-                    self.counts.separated += 1;
-                    return false;
-                }
-                None => {}
-            }
+            None => false,
         }
-        self.counts.fitted += 1;
-        let (held, direction) = problem.fit(tuple, test);
-        if let Some(y) = direction.filter(|y| y.iter().all(|v| v.is_finite())) {
-            self.direction = Some(y);
+    }
+
+    /// Keep `y`, which separates a whole tuple of this row.
+    fn keep(&mut self, y: Wrench6) {
+        self.directions.truncate(ROW_DIRECTIONS - 1);
+        self.directions.insert(0, y);
+    }
+}
+
+/// Where a row's bits go: the chunk's words, with a = `first` at bit `offset` of them.
+struct RowBits<'w> {
+    words: &'w mut [u32],
+    offset: u64,
+    first: u32,
+}
+
+impl RowBits<'_> {
+    fn set(&mut self, a: u32) {
+        let at = self.offset + (a - self.first) as u64;
+        self.words[(at / 32) as usize] |= 1 << (at % 32);
+    }
+
+    /// OR in `count` ≤ 32 bits for a, a + 1, …, taken from the low bits of `bits`.
+    fn or_run(&mut self, a: u32, bits: u32, count: u32) {
+        let at = self.offset + (a - self.first) as u64;
+        let (word, shift) = ((at / 32) as usize, (at % 32) as u32);
+        self.words[word] |= bits << shift;
+        if shift > 0 && shift + count > 32 {
+            self.words[word + 1] |= bits >> (32 - shift);
         }
-        held
     }
 }
 
@@ -233,17 +387,15 @@ impl Filler for SolidFiller<'_> {
         out.par_chunks_mut(CHUNK_WORDS).enumerate().for_each(|(c, words)| {
             let start = (first_word + (c * CHUNK_WORDS) as u64) * 32;
             let end = (start + words.len() as u64 * 32).min(bit_count);
-            let mut set = |bit: u64| words[((bit - start) / 32) as usize] |= 1 << (bit % 32);
             let mut chunk = Chunk::default();
             match id.kind {
-                MapKind::Equilibrium => walk_equilibrium(&d.binomials, id.k, start..end, |bit, t| {
-                    if d.equilibrium(t, &mut chunk) {
-                        set(bit)
-                    }
+                MapKind::Equilibrium => walk_rows(&d.binomials, id.k, start..end, |bit, rest, firsts| {
+                    let mut out = RowBits { words, offset: bit - start, first: firsts.start };
+                    d.equilibrium_row(rest, firsts, &mut chunk, &mut out)
                 }),
                 MapKind::Regrasp => walk_regrasp(&d.binomials, id.k, start..end, |bit, rest, rho| {
                     if d.regrasp(rest, rho, &mut chunk) {
-                        set(bit)
+                        words[((bit - start) / 32) as usize] |= 1 << (bit % 32)
                     }
                 }),
             }
