@@ -279,3 +279,33 @@ fn the_interior_certificate_is_sound_and_finds_surrounded_origins() {
     assert!(!origin_deep_inside(&flat));
     assert!(!origin_deep_inside(&[]));
 }
+
+/// The small fit started from the face where the fit on part of the points stopped: where it
+/// proposes a simplex the check holds only for surrounded origins, as from a cold start; it
+/// finds about as many; and a start that is no face (out of range, repeated, too many points)
+/// is the cold start.
+#[test]
+fn the_fit_started_from_a_face_proposes_as_well() {
+    use gaitmap::model::convex::{around_origin, around_origin_from, simplex_holds_origin, Around};
+    let mut rng = fastrand::Rng::with_seed(78);
+    let (mut cold, mut warm) = (0, 0);
+    for round in 0..300 {
+        let n = 16 + round % 24;
+        let points: Vec<V6> = (0..n).map(|_| unit::<6>(&mut rng)).collect();
+        // The face of the points after the first eight, shifted past them.
+        let (_, face) = around_origin_from(&points[8..], &[]);
+        let start: Vec<usize> = face.iter().map(|j| j + 8).collect();
+        let holds = |a: Around| matches!(a, Around::Simplex(s) if simplex_holds_origin(&points, &s));
+        let surrounds = lp(&points, &V6::zeros(), true);
+        let (from_face, _) = around_origin_from(&points, &start);
+        if holds(from_face) {
+            warm += 1;
+            assert!(surrounds, "round {round}: certified from the face, but the LP finds the origin outside");
+        }
+        cold += holds(around_origin(&points)) as usize;
+        for bad in [vec![n], vec![0, 0], (0..8).collect::<Vec<_>>()] {
+            assert_eq!(around_origin_from(&points, &bad).0, around_origin(&points), "round {round}: start {bad:?}");
+        }
+    }
+    assert!(warm * 10 >= cold * 9 && cold > 0, "from a face {warm}, cold {cold}");
+}

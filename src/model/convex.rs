@@ -234,24 +234,49 @@ pub enum Around {
 
 /// The fit of [`Around`], fixed-size and allocation-free; a pure function of the points.
 pub fn around_origin(points: &[SVector<f64, W>]) -> Around {
-    match fit_around_origin(points) {
-        Some(a) => a,
-        None => Around::Unknown,
-    }
+    around_origin_from(points, &[]).0
 }
 
-fn fit_around_origin(points: &[SVector<f64, W>]) -> Option<Around> {
+/// The points of a face of a hull: where [`around_origin_from`] stopped short of the origin.
+pub type Face = Vec<usize>;
+
+/// [`around_origin`] started from the points `start` (distinct indices into `points`, at most
+/// W + 1),
+/// where the least-squares point of their lifted span lies inside their own hull; from no point
+/// otherwise. Also returns the face it stopped on when it stopped short of the origin (empty
+/// otherwise). A pure function of `points` and `start`: a tuple's fit started from the face
+/// where a sub-tuple's fit stopped needs a few steps instead of W + 1 or more.
+pub fn around_origin_from(points: &[SVector<f64, W>], start: &[usize]) -> (Around, Face) {
     // The lifted points are (p, 1) and the target (0, 1): the residual is (−Σx_a p_a, 1 − Σx_a).
     // The active set's Gram entries p_a·p_b + 1 are kept as points enter and leave, so each
     // least-squares solve factorises them without recomputing a dot product.
     let mut fit = ActiveSet::new();
-    SCRATCH.with_borrow_mut(|(inactive, columns, gradient)| {
+    let around = SCRATCH.with_borrow_mut(|(inactive, columns, gradient)| {
         inactive.clear();
         inactive.resize(points.len(), true);
         columns.fill(points);
         gradient.resize(columns.len(), 0.0);
+        let distinct = (0..start.len()).all(|a| !start[..a].contains(&start[a]));
+        if !start.is_empty() && start.len() <= V && distinct && start.iter().all(|&t| t < points.len()) {
+            for &t in start {
+                fit.enter(points, t);
+                inactive[t] = false;
+            }
+            match fit.least_squares() {
+                Some(x) if x[..fit.count].iter().all(|&v| v > 0.0) => fit.x = x,
+                _ => {
+                    fit = ActiveSet::new();
+                    inactive.fill(true);
+                }
+            }
+        }
         fit_from(points, &mut fit, inactive, columns, gradient)
-    })
+    });
+    match around {
+        Some(Around::Outside(v)) => (Around::Outside(v), fit.points[..fit.count].to_vec()),
+        Some(a) => (a, Vec::new()),
+        None => (Around::Unknown, Vec::new()),
+    }
 }
 
 thread_local! {

@@ -6,9 +6,7 @@
 //! The wrench of force f at contact p is (f, ((p − o) × f) / L), with o the torque reference
 //! point and L = max |p_i − o|, which only scales torque.
 
-use super::convex::{
-    around_origin, cone_fit, hull_fit, origin_deep_inside, simplex_holds_origin, Around, ConeFit, MAX_WEIGHT,
-};
+use super::convex::{around_origin_from, cone_fit, hull_fit, simplex_holds_origin, Around, ConeFit, Face, MAX_WEIGHT};
 use super::decide::{feasible_by, fingers_apart, is_zero_norm};
 use super::geometry::MEMBER_TOL;
 use super::pyramid::pyramid_edges;
@@ -419,7 +417,11 @@ impl SolidProblem {
                 // A fit that could not certify itself (a rounding exit) still holds where the
                 // interior certificate does, which a certified fit always agrees with
                 // ([`Self::hull_certificate`]).
-                let held = if fit.certified { fit.distance <= MEMBER_TOL } else { origin_deep_inside(&gens) };
+                let held = if fit.certified {
+                    fit.distance <= MEMBER_TOL
+                } else {
+                    self.hull_certificate(tuple).0 == Some(true)
+                };
                 (held, (!held).then(|| Wrench6::from_fn(|r, _| fit.residual[r]).normalize()))
             }
             Test::Cone(b) => {
@@ -488,15 +490,29 @@ impl SolidProblem {
 
     /// The hull test without a fit where a certificate settles it: `Some(true)` where the origin
     /// lies at least [`super::convex::INTERIOR_MARGIN`] deep inside the hull of the edge wrenches
-    /// ([`origin_deep_inside`]), `Some(false)` by a separating direction ([`Self::separates`])
-    /// that the same small fit proposes, with the direction; `None` otherwise. The "yes" is the
+    /// (by the simplex of [`simplex_holds_origin`]), `Some(false)` by a separating direction
+    /// ([`Self::separates`]), with the direction; `None` otherwise. The "yes" is the
     /// reference's: a certified hull fit cannot end elsewhere than at a zero residual then (its
     /// lifted cone is pointed, and a stop on the KKT conditions at a residual r needs the origin
     /// within about 4.3·10⁻⁹ − |r| of the hull's boundary: docs/BACKENDS.md, "Solids"), and an
-    /// uncertified hull fit defers to the same certificate.
+    /// uncertified hull fit defers to this same certificate.
+    ///
+    /// Both come from the small fit of [`around_origin_from`], started from the face where the
+    /// same fit on the tuple's other contacts (all but the first) stops ([`Self::rest_face`];
+    /// for one contact, from no point): a pure function of the tuple, so every backend that
+    /// asks gets the same answer, in a few steps where the face is most of the way.
     pub fn hull_certificate(&self, tuple: &[u32]) -> (Option<bool>, Option<Wrench6>) {
+        let face = if tuple.len() > 1 { self.rest_face(&tuple[1..]) } else { Vec::new() };
+        self.hull_certificate_from(tuple, &face)
+    }
+
+    /// [`Self::hull_certificate`] with the face of `tuple[1..]` given (kept by a caller that
+    /// decides many tuples with the same other contacts).
+    pub fn hull_certificate_from(&self, tuple: &[u32], rest_face: &[usize]) -> (Option<bool>, Option<Wrench6>) {
         let gens = self.generators(tuple);
-        match around_origin(&gens) {
+        let per_contact = self.records.first().map_or(0, |r| r.edges.len());
+        let start: Vec<usize> = rest_face.iter().map(|&j| j + per_contact).collect();
+        match around_origin_from(&gens, &start).0 {
             Around::Simplex(s) => (simplex_holds_origin(&gens, &s).then_some(true), None),
             Around::Outside(v) => {
                 let y = -v.normalize();
@@ -504,6 +520,13 @@ impl SolidProblem {
             }
             Around::Unknown => (None, None),
         }
+    }
+
+    /// Where the small fit on the edge wrenches of `contacts` stops short of the origin, as
+    /// indices into them (empty where it does not): the start of [`Self::hull_certificate`]
+    /// for the tuples that add one contact in front.
+    pub fn rest_face(&self, contacts: &[u32]) -> Face {
+        around_origin_from(&self.generators(contacts), &[]).1
     }
 
     /// Σ G_i n_i and Σ |G_i n_i| over `tuple`.

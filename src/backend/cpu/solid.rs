@@ -22,6 +22,7 @@ use super::super::separate::{separate, P6};
 use super::super::shared::SEARCH_MARGIN;
 use super::super::{walk_regrasp, walk_rows, Filler};
 use crate::index::{Binomials, MapId, MapKind, MAX_K};
+use crate::model::convex::Face;
 use crate::model::decide::feasible_by;
 use crate::model::solid::{Load, SolidProblem, Test, Wrench6};
 use crate::Result;
@@ -252,7 +253,11 @@ impl Chunk {
             self.counts.separated += 1;
             return Some(false);
         }
-        match problem.hull_certificate(tuple) {
+        let face = match &self.row.face {
+            Some(face) => face,
+            None => self.row.face.insert(if rest.is_empty() { Vec::new() } else { problem.rest_face(rest) }),
+        };
+        match problem.hull_certificate_from(tuple, face) {
             (Some(true), _) => {
                 self.counts.inside += 1;
                 Some(true)
@@ -313,6 +318,8 @@ const ROW_DIRECTIONS: usize = 8;
 struct Row {
     rest: Vec<u32>,
     directions: Vec<Wrench6>,
+    /// [`SolidProblem::rest_face`] of `rest`, once asked.
+    face: Option<Face>,
 }
 
 impl Row {
@@ -322,6 +329,7 @@ impl Row {
             self.rest.clear();
             self.rest.extend_from_slice(rest);
             self.directions.retain(|y| problem.separates_hull(rest, y));
+            self.face = None;
         }
     }
 
