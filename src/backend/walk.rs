@@ -29,7 +29,7 @@ pub fn walk_rows(b: &Binomials, k: usize, bits: Range<u64>, mut f: impl FnMut(u6
     let mut bit = bits.start;
     while bit < bits.end {
         let limit = if k > 1 { t[1] } else { n };
-        let run = (limit - t[0]).min((bits.end - bit) as u32);
+        let run = ((limit - t[0]) as u64).min(bits.end - bit) as u32;
         f(bit, &t[1..k], t[0]..t[0] + run);
         bit += run as u64;
         t[0] = limit - 1;

@@ -173,8 +173,8 @@ fn least_squares<const W: usize>(gens: &[SVector<f64, W>], q: &SVector<f64, W>, 
     out
 }
 
-/// How deep inside conv(points) the origin must lie for [`origin_deep_inside`] (a ball of this
-/// radius around it in the hull).
+/// How deep inside conv(points) the origin must lie for [`simplex_holds_origin`] (a ball of
+/// this radius around it in the hull).
 pub const INTERIOR_MARGIN: f64 = 1e-6;
 
 /// The interior certificate is for wrenches in space: W = 6, simplices of V = 7 points.
@@ -187,8 +187,8 @@ const V: usize = W + 1;
 /// from facet i, ∇λ_i being row i of M⁻¹ without its last column. M⁻¹ is taken from an
 /// approximate inverse R with the residual E = I − R·M: where ‖E‖ < 1, ‖M⁻¹ − R‖ ≤
 /// ‖R‖‖E‖ / (1 − ‖E‖) (∞-norms, E's own rounding added), and every λ_i and |∇λ_i| is bounded
-/// with that. The simplex comes from [`around_origin`], a pure function of the points,
-/// so every backend that asks gets the same answer. A "no" proves nothing.
+/// with that. The simplex comes from [`around_origin`] (from no point; the backends start it
+/// from a face instead: `SolidProblem::hull_certificate`). A "no" proves nothing.
 ///
 /// Why it is worth having (docs/BACKENDS.md, "Solids"): where it holds, the certified hull fit
 /// cannot end anywhere but at a zero residual, so it is a certificate of the fit's "yes".
@@ -197,7 +197,7 @@ pub fn origin_deep_inside(points: &[SVector<f64, W>]) -> bool {
 }
 
 /// Whether the simplex of `points[simplex]` holds a ball of [`INTERIOR_MARGIN`] around the
-/// origin ([`origin_deep_inside`]).
+/// origin (the proof is described at [`origin_deep_inside`]).
 pub fn simplex_holds_origin(points: &[SVector<f64, W>], simplex: &[usize; V]) -> bool {
     let m = SMatrix::<f64, V, V>::from_fn(|r, c| if r < W { points[simplex[c]][r] } else { 1.0 });
     let Some(inverse) = m.lu().try_inverse() else { return false };
@@ -232,7 +232,8 @@ pub enum Around {
     Unknown,
 }
 
-/// The fit of [`Around`], fixed-size and allocation-free; a pure function of the points.
+/// The fit of [`Around`] from no point: fixed-size active sets, buffers kept per thread; a
+/// pure function of the points.
 pub fn around_origin(points: &[SVector<f64, W>]) -> Around {
     around_origin_from(points, &[]).0
 }
@@ -280,7 +281,7 @@ pub fn around_origin_from(points: &[SVector<f64, W>], start: &[usize]) -> (Aroun
 }
 
 thread_local! {
-    /// [`fit_around_origin`]'s buffers, kept between calls (it runs millions of times a map).
+    /// [`around_origin_from`]'s buffers, kept between calls (it runs millions of times a map).
     static SCRATCH: std::cell::RefCell<(Vec<bool>, Columns, Vec<f64>)> = Default::default();
 }
 
@@ -338,11 +339,11 @@ fn fit_from(
             if leaving == usize::MAX || !step.is_finite() || fit.points[leaving] == t {
                 return None; // the entering point would leave at once: rounding, give up
             }
-            let keep: [bool; V] = std::array::from_fn(|a| {
-                let v = fit.x[a] + step * (s[a] - fit.x[a]);
-                fit.x[a] = v;
-                a < count && a != leaving && v > 0.0
-            });
+            let mut keep = [false; V];
+            for a in 0..count {
+                fit.x[a] += step * (s[a] - fit.x[a]);
+                keep[a] = a != leaving && fit.x[a] > 0.0;
+            }
             for a in 0..count {
                 inactive[fit.points[a]] |= !keep[a];
             }

@@ -507,7 +507,9 @@ impl SolidProblem {
     }
 
     /// [`Self::hull_certificate`] with the face of `tuple[1..]` given (kept by a caller that
-    /// decides many tuples with the same other contacts).
+    /// decides many tuples with the same other contacts). `rest_face` must be
+    /// [`Self::rest_face`] of `tuple[1..]` (empty for one contact) for the answer to be the
+    /// reference's.
     pub fn hull_certificate_from(&self, tuple: &[u32], rest_face: &[usize]) -> (Option<bool>, Option<Wrench6>) {
         let gens = self.generators(tuple);
         let per_contact = self.records.first().map_or(0, |r| r.edges.len());

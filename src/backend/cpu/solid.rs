@@ -110,11 +110,12 @@ impl<'a> SolidDecider<'a> {
             return;
         }
         let load = self.problem.load();
-        let all = load == Load::Witnessed || load == Load::None && k >= 3 && self.problem.some_pair_held(rest);
-        if all {
-            let members = self.feasible_run(rest, firsts, out);
-            let counts = &mut chunk.counts;
-            *(if load == Load::Witnessed { &mut counts.witnessed } else { &mut counts.paired }) += members;
+        if load == Load::Witnessed {
+            chunk.counts.witnessed += self.feasible_run(rest, firsts, out);
+            return;
+        }
+        if load == Load::None && k >= 3 && self.problem.some_pair_held(rest) {
+            chunk.counts.paired += self.feasible_run(rest, firsts, out);
             return;
         }
         for a in firsts.filter(|&a| rest.iter().all(|&r| self.compatible(r, a))) {
@@ -181,8 +182,9 @@ impl<'a> SolidDecider<'a> {
     }
 }
 
-/// A chunk's state: the last direction that separated or that a fit found, the last R of D_k
-/// and whether it holds, the search's scratch, and what decided its tests.
+/// A chunk's state: the last direction that separated or that a fit found, the current row's
+/// kept directions and face, the last R of D_k and whether it holds, the search's scratch, and
+/// what decided its tests.
 #[derive(Default)]
 pub(crate) struct Chunk {
     direction: Option<Wrench6>,
