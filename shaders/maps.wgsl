@@ -1,19 +1,10 @@
 // Map kernels: one thread fills one u32 word (32 consecutive bits) of a tile of M_k or D_k, and
 // a second word of "unsure" flags that the CPU resolves with the reference. Shared pieces:
-// the generated constants (src/backend/shared.rs), shared/u64.wgsl, shared/certify.wgsl
-// (prepended when the module is built).
+// the generated constants (src/backend/shared.rs), shared/u64.wgsl, shared/colex.wgsl,
+// shared/certify.wgsl (prepended when the module is built).
 
 struct Params {
-    n: u32,
-    k: u32,
-    words: u32,       // words in this tile
-    unloaded: u32,    // 1: no adhesion and no external wrench, so b = 0 exactly
-    start: vec2<u32>, // M: first bit of the tile; D: rank of R at the first bit
-    rho0: u32,        // D: removed finger at the first bit
-    stride: u32,      // words per row of the compatibility matrix
-    bits_left: vec2<u32>, // bits of the map from the tile's first bit to its end
-    exact: u32,       // D: 1 for the exact adhesion model, 0 for eq7
-    dispatch_x: u32,  // workgroups per row of the dispatch grid
+    tile: Tile,       // shared/colex.wgsl
     pull_off: f32,
     band: f32,
     pad0: f32,
@@ -60,7 +51,7 @@ fn balance_target(sum: vec3<f32>, mag: f32) -> vec4<f32> {
 // Decide the tuple in t[0..count) (generators already loaded) against its own target.
 // 0 no, 1 yes, 2 unsure.
 fn equilibrium_of(count: u32) -> u32 {
-    if (prm.unloaded == 1u) {
+    if (prm.tile.load == UNLOADED) {
         return certify(2u * count, false, vec3<f32>(0.0), 1.0, prm.band);
     }
     var sum = vec3<f32>(0.0);
@@ -77,13 +68,13 @@ fn equilibrium_of(count: u32) -> u32 {
 @compute @workgroup_size(WORKGROUP)
 fn equilibrium(@builtin(global_invocation_id) gid: vec3<u32>) {
     let w = thread_word(gid);
-    if (w >= prm.words) { return; }
-    let k = prm.k;
-    unrank(u64_add32(prm.start, w * 32u), k);
+    if (w >= prm.tile.words) { return; }
+    let k = prm.tile.k;
+    unrank(u64_add32(prm.tile.start, w * 32u), k);
     var bits = 0u;
     var unsure = 0u;
     for (var l = 0u; l < 32u; l++) {
-        if (u64_le(prm.bits_left, vec2<u32>(w * 32u + l, 0u))) { break; }
+        if (u64_le(prm.tile.bits_left, vec2<u32>(w * 32u + l, 0u))) { break; }
         var feasible = true;
         for (var a = 0u; a < k; a++) {
             for (var b = a + 1u; b < k; b++) {
@@ -105,16 +96,16 @@ fn equilibrium(@builtin(global_invocation_id) gid: vec3<u32>) {
 @compute @workgroup_size(WORKGROUP)
 fn regrasp(@builtin(global_invocation_id) gid: vec3<u32>) {
     let w = thread_word(gid);
-    if (w >= prm.words) { return; }
-    let kr = prm.k - 1u;
-    let off = prm.rho0 + w * 32u;
-    unrank(u64_add32(prm.start, off / prm.n), kr);
-    var rho = off % prm.n;
+    if (w >= prm.tile.words) { return; }
+    let kr = prm.tile.k - 1u;
+    let off = prm.tile.rho0 + w * 32u;
+    unrank(u64_add32(prm.tile.start, off / prm.tile.n), kr);
+    var rho = off % prm.tile.n;
     var bits = 0u;
     var unsure = 0u;
     var row = 3u; // R's own test, redone when R changes: 0 no, 1 yes, 2 unsure, 3 not yet
     for (var l = 0u; l < 32u; l++) {
-        if (u64_le(prm.bits_left, vec2<u32>(w * 32u + l, 0u))) { break; }
+        if (u64_le(prm.tile.bits_left, vec2<u32>(w * 32u + l, 0u))) { break; }
         if (row == 3u) {
             var ok = true;
             for (var a = 0u; a < kr; a++) {
@@ -129,12 +120,12 @@ fn regrasp(@builtin(global_invocation_id) gid: vec3<u32>) {
         var feasible = row != 0u;
         for (var a = 0u; a < kr; a++) { feasible = feasible && compatible(t[a], rho); }
         if (feasible) {
-            if (prm.unloaded == 1u) {
+            if (prm.tile.load == UNLOADED) {
                 if (row == 1u) { bits |= 1u << l; } else { unsure |= 1u << l; }
             } else {
                 var sum = contacts[rho].push.xyz;
                 var mag = contacts[rho].push.w;
-                if (prm.exact == 1u) {
+                if (prm.tile.exact == 1u) {
                     for (var i = 0u; i < kr; i++) {
                         sum += contacts[t[i]].push.xyz;
                         mag += contacts[t[i]].push.w;
@@ -151,7 +142,7 @@ fn regrasp(@builtin(global_invocation_id) gid: vec3<u32>) {
             }
         }
         rho += 1u;
-        if (rho == prm.n) {
+        if (rho == prm.tile.n) {
             rho = 0u;
             next_colex(kr);
             row = 3u;

@@ -10,16 +10,7 @@
 // constants (src/backend/shared.rs), shared/u64.wgsl and shared/colex.wgsl.
 
 struct Params {
-    n: u32,
-    k: u32,
-    words: u32,       // words in this tile
-    mode: u32,        // 0: b = 0 (no adhesion, no w_ext); 1: M_k held by the adhesion witness; 2: loaded
-    start: vec2<u32>, // M: first bit of the tile; D: rank of R at the first bit
-    rho0: u32,        // D: removed finger at the first bit
-    stride: u32,      // words per row of the compatibility matrix
-    bits_left: vec2<u32>, // bits of the map from the tile's first bit to its end
-    exact: u32,       // D: 1 for the exact adhesion model, 0 for eq7
-    dispatch_x: u32,  // workgroups per row of the dispatch grid
+    tile: Tile,       // shared/colex.wgsl
     edges: u32,       // edge wrenches per contact
     pull_off: f32,
     wext_norm: f32,   // |w_ext| in wrench coordinates, as the reference's zero test scales it
@@ -102,7 +93,7 @@ fn load_target(count: u32, also: u32) -> f32 {
     var sf = vec3<f32>(0.0);
     var st = vec3<f32>(0.0);
     var mag = 0.0;
-    let terms = count + select(0u, 1u, also < prm.n);
+    let terms = count + select(0u, 1u, also < prm.tile.n);
     var added = 0u;
     for (var i = 0u; i < terms; i++) {
         var c = also;
@@ -125,9 +116,9 @@ fn load_target(count: u32, also: u32) -> f32 {
 // The M_k test of the feasible tuple in t[0..count): 0 no, 1 yes, 2 unsure.
 fn equilibrium_of(count: u32) -> u32 {
     let gens = count * prm.edges;
-    if (prm.mode == 1u) { return 1u; }
-    if (prm.mode == 0u) { return select(2u, 0u, separate(gens, gens, 0.0)); }
-    let extra = load_target(count, prm.n);
+    if (prm.tile.load == WITNESSED) { return 1u; }
+    if (prm.tile.load == UNLOADED) { return select(2u, 0u, separate(gens, gens, 0.0)); }
+    let extra = load_target(count, prm.tile.n);
     if (extra < 0.0) { return 2u; }
     return select(2u, 0u, separate(gens + 1u, gens, extra));
 }
@@ -151,7 +142,7 @@ fn gather(local: u32, global_bit: u32, member: bool, unsure: bool) {
     if (unsure) { atomicOr(&acc[2u + slot], 1u << (local % 32u)); }
     workgroupBarrier();
     let w = global_bit / 32u;
-    if (local % 32u == 0u && w < prm.words) {
+    if (local % 32u == 0u && w < prm.tile.words) {
         out_bits[w] = atomicLoad(&acc[slot]);
         out_unsure[w] = atomicLoad(&acc[2u + slot]);
     }
@@ -168,9 +159,9 @@ fn equilibrium(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_inv
     let b = thread_word(gid); // thread_word counts threads: here, this thread's bit in the tile
     var member = false;
     var unsure = false;
-    if (b < prm.words * 32u && !u64_le(prm.bits_left, vec2<u32>(b, 0u))) {
-        let k = prm.k;
-        unrank(u64_add32(prm.start, b), k);
+    if (b < prm.tile.words * 32u && !u64_le(prm.tile.bits_left, vec2<u32>(b, 0u))) {
+        let k = prm.tile.k;
+        unrank(u64_add32(prm.tile.start, b), k);
         if (feasible(k)) {
             let r = equilibrium_of(k);
             member = r == 1u;
@@ -185,11 +176,11 @@ fn regrasp(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocat
     clear_acc(local);
     let b = thread_word(gid); // thread_word counts threads: here, this thread's bit in the tile
     var unsure = false;
-    if (b < prm.words * 32u && !u64_le(prm.bits_left, vec2<u32>(b, 0u))) {
-        let kr = prm.k - 1u;
-        let off = prm.rho0 + b;
-        unrank(u64_add32(prm.start, off / prm.n), kr);
-        let rho = off % prm.n;
+    if (b < prm.tile.words * 32u && !u64_le(prm.tile.bits_left, vec2<u32>(b, 0u))) {
+        let kr = prm.tile.k - 1u;
+        let off = prm.tile.rho0 + b;
+        unrank(u64_add32(prm.tile.start, off / prm.tile.n), kr);
+        let rho = off % prm.tile.n;
         var ok = feasible(kr) && compatible(t[0], rho);
         if (kr >= 2u) { ok = ok && compatible(t[1], rho); }
         if (kr >= 3u) { ok = ok && compatible(t[2], rho); }
@@ -199,8 +190,8 @@ fn regrasp(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocat
         if (row != 0u) {
             // The pull-off test (b_D = 0 without load: R ∈ M_{k−1} decides, and is not "yes" here).
             var separated = false;
-            if (prm.mode != 0u) {
-                let extra = load_target(select(0u, kr, prm.exact == 1u), rho);
+            if (prm.tile.load != UNLOADED) {
+                let extra = load_target(select(0u, kr, prm.tile.exact == 1u), rho);
                 separated = extra >= 0.0 && separate(kr * prm.edges + 1u, kr * prm.edges, extra);
             }
             unsure = !separated;

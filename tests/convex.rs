@@ -2,7 +2,9 @@
 //! against an independent LP solver (microlp) in six dimensions, degenerate inputs included;
 //! the friction pyramids of SPEC §5.
 
-use gaitmap::model::convex::{cone_fit, hull_fit, origin_deep_inside, ConeFit, INTERIOR_MARGIN, ZERO_RESIDUAL};
+use gaitmap::model::convex::{
+    around_origin_from, cone_fit, hull_fit, simplex_holds_origin, Around, ConeFit, INTERIOR_MARGIN, ZERO_RESIDUAL,
+};
 use gaitmap::model::geometry::{cone_distance, hull_distance};
 use gaitmap::model::pyramid::pyramid_edges;
 use microlp::{ComparisonOp, OptimizationDirection};
@@ -236,6 +238,11 @@ fn pyramid_edges_lie_on_the_cone_and_nest() {
     assert!((e[1] - SVector::<f64, 3>::new(0.0, 0.5, 1.0)).norm() <= 1e-16);
 }
 
+/// The interior certificate from a cold start: the simplex the small fit proposes, checked.
+fn origin_deep_inside(points: &[V6]) -> bool {
+    matches!(around_origin_from(points, &[]), Around::Simplex(s) if simplex_holds_origin(points, &s))
+}
+
 /// The interior certificate says "deep inside" only where the origin is in the hull (an LP
 /// agrees) and every direction has a point at least the margin beyond it; it finds most random
 /// clouds that surround the origin, and never a cloud with the origin on its boundary or a flat
@@ -286,25 +293,31 @@ fn the_interior_certificate_is_sound_and_finds_surrounded_origins() {
 /// is the cold start.
 #[test]
 fn the_fit_started_from_a_face_proposes_as_well() {
-    use gaitmap::model::convex::{around_origin, around_origin_from, simplex_holds_origin, Around};
     let mut rng = fastrand::Rng::with_seed(78);
     let (mut cold, mut warm) = (0, 0);
     for round in 0..300 {
         let n = 16 + round % 24;
         let points: Vec<V6> = (0..n).map(|_| unit::<6>(&mut rng)).collect();
         // The face of the points after the first eight, shifted past them.
-        let (_, face) = around_origin_from(&points[8..], &[]);
+        let face = match around_origin_from(&points[8..], &[]) {
+            Around::Outside(_, face) => face,
+            _ => Vec::new(),
+        };
         let start: Vec<usize> = face.iter().map(|j| j + 8).collect();
         let holds = |a: Around| matches!(a, Around::Simplex(s) if simplex_holds_origin(&points, &s));
         let surrounds = lp(&points, &V6::zeros(), true);
-        let (from_face, _) = around_origin_from(&points, &start);
+        let from_face = around_origin_from(&points, &start);
         if holds(from_face) {
             warm += 1;
             assert!(surrounds, "round {round}: certified from the face, but the LP finds the origin outside");
         }
-        cold += holds(around_origin(&points)) as usize;
+        cold += origin_deep_inside(&points) as usize;
         for bad in [vec![n], vec![0, 0], (0..8).collect::<Vec<_>>()] {
-            assert_eq!(around_origin_from(&points, &bad).0, around_origin(&points), "round {round}: start {bad:?}");
+            assert_eq!(
+                around_origin_from(&points, &bad),
+                around_origin_from(&points, &[]),
+                "round {round}: start {bad:?}"
+            );
         }
     }
     assert!(warm * 10 >= cold * 9 && cold > 0, "from a face {warm}, cold {cold}");

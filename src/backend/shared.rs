@@ -44,6 +44,13 @@ pub(crate) const SEARCH_ITERATIONS: u32 = 24;
 /// (docs/BACKENDS.md, "Solids").
 pub(crate) const SEARCH_MARGIN: f32 = 1.0 / 131072.0;
 
+/// The kernels' `Tile::load`: b = 0 exactly (no adhesion, no external wrench).
+pub(crate) const UNLOADED: u32 = 0;
+/// `Tile::load`: adhesion and no external wrench (M_k held by the witness, SPEC §5).
+pub(crate) const WITNESSED: u32 = 1;
+/// `Tile::load`: a target b to decide tuple by tuple.
+pub(crate) const TARGETED: u32 = 2;
+
 /// Threads per workgroup of the map kernels.
 pub(crate) const WORKGROUP: u32 = 64;
 
@@ -61,6 +68,9 @@ pub(crate) fn wgsl_prelude() -> String {
          const F32_UNIT: f32 = {F32_UNIT:?};\n\
          const WORKGROUP: u32 = {WORKGROUP}u;\n\
          const SEARCH_ITERATIONS: u32 = {SEARCH_ITERATIONS}u;\n\
-         const SEARCH_MARGIN: f32 = {SEARCH_MARGIN:?};\n"
+         const SEARCH_MARGIN: f32 = {SEARCH_MARGIN:?};\n\
+         const UNLOADED: u32 = {UNLOADED}u;\n\
+         const WITNESSED: u32 = {WITNESSED}u;\n\
+         const TARGETED: u32 = {TARGETED}u;\n"
     )
 }

@@ -181,23 +181,17 @@ pub const INTERIOR_MARGIN: f64 = 1e-6;
 const W: usize = 6;
 const V: usize = W + 1;
 
-/// Whether a ball of radius [`INTERIOR_MARGIN`] around the origin lies inside conv(`points`)
-/// in R⁶, proved by a simplex of W + 1 = 7 of the points: with M the (W+1)×(W+1) matrix of the columns
-/// (p_i, 1) and λ = M⁻¹ e_{W+1} the origin's barycentric coordinates, the origin lies λ_i / |∇λ_i|
-/// from facet i, ∇λ_i being row i of M⁻¹ without its last column. M⁻¹ is taken from an
-/// approximate inverse R with the residual E = I − R·M: where ‖E‖ < 1, ‖M⁻¹ − R‖ ≤
+/// Whether a ball of radius [`INTERIOR_MARGIN`] around the origin lies inside the simplex of
+/// `points[simplex]` in R⁶, and so inside conv(`points`): with M the (W+1)×(W+1) matrix of the
+/// columns (p_i, 1) and λ = M⁻¹ e_{W+1} the origin's barycentric coordinates, the origin lies
+/// λ_i / |∇λ_i| from facet i, ∇λ_i being row i of M⁻¹ without its last column. M⁻¹ is taken
+/// from an approximate inverse R with the residual E = I − R·M: where ‖E‖ < 1, ‖M⁻¹ − R‖ ≤
 /// ‖R‖‖E‖ / (1 − ‖E‖) (∞-norms, E's own rounding added), and every λ_i and |∇λ_i| is bounded
-/// with that. The simplex comes from [`around_origin`] (from no point; the backends start it
-/// from a face instead: `SolidProblem::hull_certificate`). A "no" proves nothing.
+/// with that. The simplex is proposed by [`around_origin_from`]
+/// (`SolidProblem::hull_certificate`). A "no" proves nothing.
 ///
 /// Why it is worth having (docs/BACKENDS.md, "Solids"): where it holds, the certified hull fit
 /// cannot end anywhere but at a zero residual, so it is a certificate of the fit's "yes".
-pub fn origin_deep_inside(points: &[SVector<f64, W>]) -> bool {
-    matches!(around_origin(points), Around::Simplex(s) if simplex_holds_origin(points, &s))
-}
-
-/// Whether the simplex of `points[simplex]` holds a ball of [`INTERIOR_MARGIN`] around the
-/// origin (the proof is described at [`origin_deep_inside`]).
 pub fn simplex_holds_origin(points: &[SVector<f64, W>], simplex: &[usize; V]) -> bool {
     let m = SMatrix::<f64, V, V>::from_fn(|r, c| if r < W { points[simplex[c]][r] } else { 1.0 });
     let Some(inverse) = m.lu().try_inverse() else { return false };
@@ -221,33 +215,26 @@ pub fn simplex_holds_origin(points: &[SVector<f64, W>], simplex: &[usize; V]) ->
 
 /// What a small Lawson–Hanson fit of (0, 1) against the lifted points (p, 1) found: proposals
 /// for the checks that decide, never decisions.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum Around {
     /// W + 1 points whose simplex holds the origin with every barycentric coordinate positive.
     Simplex([usize; V]),
-    /// The fit stopped on the KKT conditions short of the origin, at this point of the hull:
-    /// −v/|v| is a candidate separating direction.
-    Outside(SVector<f64, W>),
+    /// The fit stopped on the KKT conditions short of the origin, at this point v of the hull
+    /// (−v/|v| is a candidate separating direction), on the face of these points.
+    Outside(SVector<f64, W>, Face),
     /// The origin reached on fewer points (a boundary), or the fit gave up.
     Unknown,
-}
-
-/// The fit of [`Around`] from no point: fixed-size active sets, buffers kept per thread; a
-/// pure function of the points.
-pub fn around_origin(points: &[SVector<f64, W>]) -> Around {
-    around_origin_from(points, &[]).0
 }
 
 /// The points of a face of a hull: where [`around_origin_from`] stopped short of the origin.
 pub type Face = Vec<usize>;
 
-/// [`around_origin`] started from the points `start` (distinct indices into `points`, at most
-/// W + 1),
-/// where the least-squares point of their lifted span lies inside their own hull; from no point
-/// otherwise. Also returns the face it stopped on when it stopped short of the origin (empty
-/// otherwise). A pure function of `points` and `start`: a tuple's fit started from the face
+/// The fit of [`Around`], started from the points `start` (distinct indices into `points`, at
+/// most W + 1) where the least-squares point of their lifted span lies inside their own hull,
+/// and from no point otherwise (or for an empty `start`). Fixed-size active sets, buffers kept
+/// per thread; a pure function of `points` and `start`. A tuple's fit started from the face
 /// where a sub-tuple's fit stopped needs a few steps instead of W + 1 or more.
-pub fn around_origin_from(points: &[SVector<f64, W>], start: &[usize]) -> (Around, Face) {
+pub fn around_origin_from(points: &[SVector<f64, W>], start: &[usize]) -> Around {
     // The lifted points are (p, 1) and the target (0, 1): the residual is (−Σx_a p_a, 1 − Σx_a).
     // The active set's Gram entries p_a·p_b + 1 are kept as points enter and leave, so each
     // least-squares solve factorises them without recomputing a dot product.
@@ -273,11 +260,7 @@ pub fn around_origin_from(points: &[SVector<f64, W>], start: &[usize]) -> (Aroun
         }
         fit_from(points, &mut fit, inactive, columns, gradient)
     });
-    match around {
-        Some(Around::Outside(v)) => (Around::Outside(v), fit.points[..fit.count].to_vec()),
-        Some(a) => (a, Vec::new()),
-        None => (Around::Unknown, Vec::new()),
-    }
+    around.unwrap_or(Around::Unknown)
 }
 
 thread_local! {
@@ -318,7 +301,11 @@ fn fit_from(
             // KKT: the point Σx_a p_a / Σx_a of the hull is where the lifted fit stopped.
             let total: f64 = fit.x[..count].iter().sum();
             let v = (0..count).fold(SVector::<f64, W>::zeros(), |v, a| v + points[fit.points[a]] * (fit.x[a] / total));
-            return Some(if total > 0.0 && v.norm() > 0.0 { Around::Outside(v) } else { Around::Unknown });
+            return Some(if total > 0.0 && v.norm() > 0.0 {
+                Around::Outside(v, fit.points[..count].to_vec())
+            } else {
+                Around::Unknown
+            });
         }
         if count == V {
             return None; // a full simplex short of the origin: rounding
@@ -402,7 +389,7 @@ fn block_gradients(blocks: &[[[f64; BLOCK]; W]], s: &[f64; W], last: f64, out: &
     }
 }
 
-/// The active points of [`around_origin`]'s fit: their indices, coefficients, lifted Gram
+/// The active points of [`around_origin_from`]'s fit: their indices, coefficients, lifted Gram
 /// matrix p_a·p_b + 1 and its Cholesky factor L (lower triangles), in entry order. Row a of L
 /// and of the forward solution z of L·z = 1 depend only on the points up to a, so they are kept
 /// while those stay: a point entering costs one row, and a point leaving refactors only the

@@ -264,6 +264,11 @@ impl SolidProblem {
         SolidProblem { params, records, wext, origin, torque_scale: l, pairs: Default::default() }
     }
 
+    /// Edge wrenches per contact: m, or 2m for soft fingers (the same for every contact).
+    pub fn edges_per_contact(&self) -> usize {
+        self.records.first().map_or(0, |r| r.edges.len())
+    }
+
     /// Distinct, both reachable, and the finger spheres do not overlap (|c_i − c_j| ≥ 2r, with
     /// the planar model's relative slack of 10⁻¹²).
     pub fn compatible(&self, i: u32, j: u32) -> bool {
@@ -502,21 +507,18 @@ impl SolidProblem {
     /// for one contact, from no point): a pure function of the tuple, so every backend that
     /// asks gets the same answer, in a few steps where the face is most of the way.
     pub fn hull_certificate(&self, tuple: &[u32]) -> (Option<bool>, Option<Wrench6>) {
-        let face = if tuple.len() > 1 { self.rest_face(&tuple[1..]) } else { Vec::new() };
-        self.hull_certificate_from(tuple, &face)
+        self.hull_certificate_from(tuple, &self.rest_face(tuple.get(1..).unwrap_or_default()))
     }
 
     /// [`Self::hull_certificate`] with the face of `tuple[1..]` given (kept by a caller that
     /// decides many tuples with the same other contacts). `rest_face` must be
-    /// [`Self::rest_face`] of `tuple[1..]` (empty for one contact) for the answer to be the
-    /// reference's.
+    /// [`Self::rest_face`] of `tuple[1..]` for the answer to be the reference's.
     pub fn hull_certificate_from(&self, tuple: &[u32], rest_face: &[usize]) -> (Option<bool>, Option<Wrench6>) {
         let gens = self.generators(tuple);
-        let per_contact = self.records.first().map_or(0, |r| r.edges.len());
-        let start: Vec<usize> = rest_face.iter().map(|&j| j + per_contact).collect();
-        match around_origin_from(&gens, &start).0 {
+        let start: Vec<usize> = rest_face.iter().map(|&j| j + self.edges_per_contact()).collect();
+        match around_origin_from(&gens, &start) {
             Around::Simplex(s) => (simplex_holds_origin(&gens, &s).then_some(true), None),
-            Around::Outside(v) => {
+            Around::Outside(v, _) => {
                 let y = -v.normalize();
                 (self.separates(tuple, &Test::Hull, &y).then_some(false), Some(y))
             }
@@ -525,10 +527,13 @@ impl SolidProblem {
     }
 
     /// Where the small fit on the edge wrenches of `contacts` stops short of the origin, as
-    /// indices into them (empty where it does not): the start of [`Self::hull_certificate`]
-    /// for the tuples that add one contact in front.
+    /// indices into them (empty where it does not, and for no contacts): the start of
+    /// [`Self::hull_certificate`] for the tuples that add one contact in front.
     pub fn rest_face(&self, contacts: &[u32]) -> Face {
-        around_origin_from(&self.generators(contacts), &[]).1
+        match around_origin_from(&self.generators(contacts), &[]) {
+            Around::Outside(_, face) => face,
+            _ => Vec::new(),
+        }
     }
 
     /// Σ G_i n_i and Σ |G_i n_i| over `tuple`.
@@ -550,8 +555,7 @@ impl SolidProblem {
     }
 
     fn generators(&self, tuple: &[u32]) -> Vec<Wrench6> {
-        let per_contact = self.records.first().map_or(0, |r| r.edges.len());
-        let mut gens = Vec::with_capacity(tuple.len() * per_contact);
+        let mut gens = Vec::with_capacity(tuple.len() * self.edges_per_contact());
         for &i in tuple {
             gens.extend_from_slice(&self.records[i as usize].edges);
         }

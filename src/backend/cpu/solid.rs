@@ -48,7 +48,7 @@ impl<'a> SolidDecider<'a> {
     pub(crate) fn new(problem: &'a SolidProblem) -> Result<Self> {
         let n = problem.records.len();
         let (compat, stride) = super::super::compat_bits(n, |i, j| problem.compatible(i, j))?;
-        let per_contact = problem.records.first().map_or(0, |r| r.edges.len());
+        let per_contact = problem.edges_per_contact();
         let points =
             problem.records.iter().flat_map(|r| r.edges.iter().map(|g| std::array::from_fn(|c| g[c] as f32))).collect();
         Ok(SolidDecider { problem, binomials: Binomials::new(n), compat, stride, points, per_contact })
@@ -182,8 +182,8 @@ impl<'a> SolidDecider<'a> {
     }
 }
 
-/// A chunk's state: the last direction that separated or that a fit found, the current row's
-/// kept directions and face, the last R of D_k and whether it holds, the search's scratch, and
+/// A chunk's state: the last direction that separated a cone test or that its fit found, the
+/// current row's kept directions and face (hull tests), the last R of D_k and whether it holds, the search's scratch, and
 /// what decided its tests.
 #[derive(Default)]
 pub(crate) struct Chunk {
@@ -236,10 +236,11 @@ impl Chunk {
         self.counts.fitted += 1;
         let (held, direction) = d.problem.fit(tuple, test);
         if let Some(y) = direction.filter(|y| y.iter().all(|v| v.is_finite())) {
-            if test == Test::Hull && d.problem.separates_hull(tuple, &y) {
-                self.row.keep(y);
+            match test {
+                Test::Hull if d.problem.separates_hull(tuple, &y) => self.row.keep(y),
+                Test::Cone(_) => self.direction = Some(y),
+                _ => {}
             }
-            self.direction = Some(y);
         }
         held
     }
@@ -255,10 +256,7 @@ impl Chunk {
             self.counts.separated += 1;
             return Some(false);
         }
-        let face = match &self.row.face {
-            Some(face) => face,
-            None => self.row.face.insert(if rest.is_empty() { Vec::new() } else { problem.rest_face(rest) }),
-        };
+        let face = self.row.face.get_or_insert_with(|| problem.rest_face(rest));
         match problem.hull_certificate_from(tuple, face) {
             (Some(true), _) => {
                 self.counts.inside += 1;
@@ -266,13 +264,10 @@ impl Chunk {
             }
             (Some(false), Some(y)) => {
                 self.row.keep(y);
-                self.separated_by(y);
+                self.counts.separated += 1;
                 Some(false)
             }
-            (_, direction) => {
-                self.direction = direction.or(self.direction);
-                None
-            }
+            _ => None,
         }
     }
 
@@ -298,13 +293,11 @@ impl Chunk {
         let found = separate(&self.points, warm.as_ref(), SEARCH_MARGIN)
             .and_then(|y| Wrench6::from_fn(|r, _| y[r] as f64).try_normalize(0.0))
             .filter(|y| problem.separates(tuple, &test, y));
-        found.inspect(|&y| self.separated_by(y)).is_some()
-    }
-
-    /// Count a "no" by `y`, which separates the current tuple, and keep `y` for the next ones.
-    fn separated_by(&mut self, y: Wrench6) {
-        self.direction = Some(y);
-        self.counts.separated += 1;
+        if found.is_some() {
+            self.direction = found;
+            self.counts.separated += 1;
+        }
+        found.is_some()
     }
 }
 

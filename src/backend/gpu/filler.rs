@@ -2,7 +2,7 @@
 //! two sub-tiles in flight; unsure bits go to the reference ([`crate::backend::resolve_unsure`]).
 
 use super::engine::Engine;
-use super::slot::{pipelined, Slot};
+use super::slot::{binomial_table, pipelined, Slot, Tile, TARGETED, UNLOADED};
 use crate::backend::shared::{BAND, CERT_WORDS, WORKGROUP};
 use crate::backend::tables::Tables;
 use crate::backend::Filler;
@@ -65,30 +65,11 @@ impl Stats {
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 pub(super) struct Params {
-    n: u32,
-    k: u32,
-    words: u32,
-    unloaded: u32,
-    start: [u32; 2],
-    rho0: u32,
-    stride: u32,
-    bits_left: [u32; 2],
-    exact: u32,
-    dispatch_x: u32,
+    tile: Tile,
     pull_off: f32,
     band: f32,
     pad: [f32; 2],
     wext: [f32; 4],
-}
-
-/// A u64 as the shaders' vec2<u32> (lo, hi).
-pub(super) fn split(v: u64) -> [u32; 2] {
-    [v as u32, (v >> 32) as u32]
-}
-
-/// C(i, j) for i ≤ N, j ≤ MAX_K, in the shaders' layout (at i · (MAX_K + 1) + j).
-pub(super) fn binomial_table(binomials: &Binomials) -> Vec<u32> {
-    (0..=binomials.n()).flat_map(|i| (0..=MAX_K).flat_map(move |j| split(binomials.c(i, j)))).collect()
 }
 
 impl<'a> GpuFiller<'a> {
@@ -133,28 +114,20 @@ impl<'a> GpuFiller<'a> {
         Ok(filler)
     }
 
+    /// Workgroups for a sub-tile of `words` words: one thread per word.
+    fn groups(words: u64) -> u32 {
+        (words as u32).div_ceil(WORKGROUP)
+    }
+
     fn params(&self, id: MapId, first_bit: u64, words: u64) -> Params {
         let p = self.problem;
-        let n = p.n() as u64;
-        let bit_count = id.bit_count(p.n()).expect("checked");
-        let (start, rho0) = match id.kind {
-            MapKind::Equilibrium => (first_bit, 0),
-            MapKind::Regrasp => self.binomials.split_regrasp_bit(first_bit),
-        };
-        let groups = (words as u32).div_ceil(WORKGROUP);
-        let dispatch_x = groups.min(self.engine.device.limits().max_compute_workgroups_per_dimension);
+        // The planar kernel tells only b = 0 apart: it has no use for the witness.
+        let load = if p.params.unloaded() { UNLOADED } else { TARGETED };
+        let exact = p.params.adhesion_model == AdhesionModel::Exact;
+        let sub_tile = (first_bit, words, Self::groups(words));
         let w = p.wext;
         Params {
-            n: n as u32,
-            k: id.k as u32,
-            words: words as u32,
-            unloaded: p.params.unloaded() as u32,
-            start: split(start),
-            rho0,
-            stride: self.stride,
-            bits_left: split(bit_count - first_bit),
-            exact: (p.params.adhesion_model == AdhesionModel::Exact) as u32,
-            dispatch_x,
+            tile: Tile::new(&self.engine, &self.binomials, id, sub_tile, self.stride, load, exact),
             pull_off: p.params.pull_off as f32,
             band: BAND,
             pad: [0.0; 2],
@@ -211,8 +184,8 @@ impl Filler for GpuFiller<'_> {
         let submit = |slot: &Slot, first_bit: u64, words: u64| {
             let params = self.params(id, first_bit, words);
             let inputs = [&self.contacts, &self.compat, &self.binom, certs];
-            let groups = (words as u32).div_ceil(WORKGROUP);
-            slot.submit(e, pipeline, bytemuck::bytes_of(&params), inputs, words, (groups, params.dispatch_x))
+            let grid = (Self::groups(words), params.tile.dispatch_x);
+            slot.submit(e, pipeline, bytemuck::bytes_of(&params), inputs, words, grid)
         };
         let collect = |slot: &Slot, done, first_bit: u64, out: &mut [u32]| {
             let back = slot.read(e, done, out)?;
@@ -234,43 +207,18 @@ impl Filler for GpuFiller<'_> {
 }
 
 #[cfg(test)]
-pub(super) mod tests {
+mod tests {
+    use super::super::slot::tests::shader_struct;
     use super::Params;
     use std::mem::offset_of;
-    use wgpu::naga;
-
-    /// The fields of the shader's `struct Params` in `source`, with offsets, and its size.
-    pub(in crate::backend::gpu) fn shader_params(source: &str) -> (Vec<(String, usize)>, usize) {
-        let module = naga::front::wgsl::parse_str(source).expect("shader parses");
-        let (members, span) = module
-            .types
-            .iter()
-            .find_map(|(_, t)| match &t.inner {
-                naga::TypeInner::Struct { members, span } if t.name.as_deref() == Some("Params") => {
-                    Some((members.clone(), *span))
-                }
-                _ => None,
-            })
-            .expect("struct Params in the shader");
-        (members.iter().map(|m| (m.name.clone().unwrap_or_default(), m.offset as usize)).collect(), span as usize)
-    }
 
     /// The Rust `Params` and the shader's `struct Params` have the same fields at the same
     /// offsets, read from the parsed shader.
     #[test]
     fn params_layout_matches_the_shader() {
-        let (shader, span) = shader_params(&super::super::shader_source());
+        let (shader, span) = shader_struct(&super::super::shader_source(), "Params");
         let rust = [
-            ("n", offset_of!(Params, n)),
-            ("k", offset_of!(Params, k)),
-            ("words", offset_of!(Params, words)),
-            ("unloaded", offset_of!(Params, unloaded)),
-            ("start", offset_of!(Params, start)),
-            ("rho0", offset_of!(Params, rho0)),
-            ("stride", offset_of!(Params, stride)),
-            ("bits_left", offset_of!(Params, bits_left)),
-            ("exact", offset_of!(Params, exact)),
-            ("dispatch_x", offset_of!(Params, dispatch_x)),
+            ("tile", offset_of!(Params, tile)),
             ("pull_off", offset_of!(Params, pull_off)),
             ("band", offset_of!(Params, band)),
             ("pad0", offset_of!(Params, pad)),

@@ -3,8 +3,71 @@
 //! planar and the solid kernels, which differ only in their parameters and inputs.
 
 use super::engine::Engine;
+pub(super) use crate::backend::shared::{TARGETED, UNLOADED, WITNESSED};
+use crate::index::{Binomials, MapId, MapKind, MAX_K};
 use crate::{Error, Result};
 use std::time::Instant;
+
+/// What both kernels' `Params` start with: the tile's place in its map, as shaders/shared/
+/// colex.wgsl's `struct Tile` declares it (the layout tests check both kernels' `Params`).
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+pub(super) struct Tile {
+    pub(super) n: u32,
+    pub(super) k: u32,
+    pub(super) words: u32,
+    pub(super) load: u32,
+    pub(super) start: [u32; 2],
+    pub(super) rho0: u32,
+    pub(super) stride: u32,
+    pub(super) bits_left: [u32; 2],
+    pub(super) exact: u32,
+    pub(super) dispatch_x: u32,
+}
+
+impl Tile {
+    /// The header of a sub-tile of map `id` of `words` words from bit `first_bit`, dispatched as
+    /// `groups` workgroups; `stride` words per compatibility row, `load` one of
+    /// [`crate::backend::shared`]'s `UNLOADED`, `WITNESSED` and `TARGETED`, `exact` for the exact
+    /// adhesion model of D_k.
+    pub(super) fn new(
+        e: &Engine,
+        binomials: &Binomials,
+        id: MapId,
+        (first_bit, words, groups): (u64, u64, u32),
+        stride: u32,
+        load: u32,
+        exact: bool,
+    ) -> Tile {
+        let bit_count = id.bit_count(binomials.n()).expect("map size checked before generation");
+        let (start, rho0) = match id.kind {
+            MapKind::Equilibrium => (first_bit, 0),
+            MapKind::Regrasp => binomials.split_regrasp_bit(first_bit),
+        };
+        Tile {
+            n: binomials.n() as u32,
+            k: id.k as u32,
+            words: words as u32,
+            load,
+            start: split(start),
+            rho0,
+            stride,
+            bits_left: split(bit_count - first_bit),
+            exact: exact as u32,
+            dispatch_x: groups.min(e.device.limits().max_compute_workgroups_per_dimension),
+        }
+    }
+}
+
+/// A u64 as the shaders' vec2<u32> (lo, hi).
+pub(super) fn split(v: u64) -> [u32; 2] {
+    [v as u32, (v >> 32) as u32]
+}
+
+/// C(i, j) for i ≤ N, j ≤ MAX_K, in the shaders' layout (at i · (MAX_K + 1) + j).
+pub(super) fn binomial_table(binomials: &Binomials) -> Vec<u32> {
+    (0..=binomials.n()).flat_map(|i| (0..=MAX_K).flat_map(move |j| split(binomials.c(i, j)))).collect()
+}
 
 /// Buffers for one sub-tile in flight.
 pub(super) struct Slot {
@@ -163,4 +226,51 @@ pub(super) fn pipelined(
         collect(&slots[last % 2], idx, bit_of(s), &mut out[s..e])?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+pub(super) mod tests {
+    use super::Tile;
+    use std::mem::offset_of;
+    use wgpu::naga;
+
+    /// The fields of the struct `name` in shader `source`, with offsets, and its size.
+    pub(in crate::backend::gpu) fn shader_struct(source: &str, name: &str) -> (Vec<(String, usize)>, usize) {
+        let module = naga::front::wgsl::parse_str(source).expect("shader parses");
+        let (members, span) = module
+            .types
+            .iter()
+            .find_map(|(_, t)| match &t.inner {
+                naga::TypeInner::Struct { members, span } if t.name.as_deref() == Some(name) => {
+                    Some((members.clone(), *span))
+                }
+                _ => None,
+            })
+            .unwrap_or_else(|| panic!("struct {name} in the shader"));
+        (members.iter().map(|m| (m.name.clone().unwrap_or_default(), m.offset as usize)).collect(), span as usize)
+    }
+
+    /// The Rust `Tile` and shared/colex.wgsl's `struct Tile` agree field by field, as both
+    /// kernels build it.
+    #[test]
+    fn tile_layout_matches_the_shaders() {
+        let rust = [
+            ("n", offset_of!(Tile, n)),
+            ("k", offset_of!(Tile, k)),
+            ("words", offset_of!(Tile, words)),
+            ("load", offset_of!(Tile, load)),
+            ("start", offset_of!(Tile, start)),
+            ("rho0", offset_of!(Tile, rho0)),
+            ("stride", offset_of!(Tile, stride)),
+            ("bits_left", offset_of!(Tile, bits_left)),
+            ("exact", offset_of!(Tile, exact)),
+            ("dispatch_x", offset_of!(Tile, dispatch_x)),
+        ];
+        let rust: Vec<(String, usize)> = rust.iter().map(|(n, o)| (n.to_string(), *o)).collect();
+        for source in [super::super::shader_source(), super::super::solid_shader_source()] {
+            let (shader, span) = shader_struct(&source, "Tile");
+            assert_eq!(shader, rust);
+            assert_eq!(span, std::mem::size_of::<Tile>());
+        }
+    }
 }

@@ -4,8 +4,8 @@
 //! reference's.
 
 use super::engine::Engine;
-use super::filler::{binomial_table, split, Stats};
-use super::slot::{pipelined, Slot};
+use super::filler::Stats;
+use super::slot::{binomial_table, pipelined, Slot, Tile, TARGETED, UNLOADED, WITNESSED};
 use crate::backend::cpu::solid::{report, Chunk, Counts, SolidDecider};
 use crate::backend::shared::WORKGROUP;
 use crate::backend::Filler;
@@ -23,16 +23,7 @@ use wgpu::util::DeviceExt;
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 struct Params {
-    n: u32,
-    k: u32,
-    words: u32,
-    mode: u32,
-    start: [u32; 2],
-    rho0: u32,
-    stride: u32,
-    bits_left: [u32; 2],
-    exact: u32,
-    dispatch_x: u32,
+    tile: Tile,
     edges: u32,
     pull_off: f32,
     wext_norm: f32,
@@ -63,8 +54,7 @@ impl<'a> SolidGpuFiller<'a> {
     pub(super) fn new(engine: Arc<Engine>, problem: &'a SolidProblem) -> Result<Self> {
         let t0 = Instant::now();
         let decider = SolidDecider::new(problem)?;
-        let edge_bytes =
-            problem.records.len() as u64 * problem.records.first().map_or(0, |r| r.edges.len()) as u64 * 24;
+        let edge_bytes = problem.records.len() as u64 * problem.edges_per_contact() as u64 * 24;
         let limit = engine.device.limits().max_storage_buffer_binding_size;
         if edge_bytes > limit {
             return Err(Error::param(
@@ -101,7 +91,7 @@ impl<'a> SolidGpuFiller<'a> {
             pushes: init("pushes", bytemuck::cast_slice(&pushes)),
             compat: init("compatibility", bytemuck::cast_slice(compat)),
             binom: init("binomials", bytemuck::cast_slice(&binomial_table(&decider.binomials))),
-            per_contact: problem.records.first().map_or(0, |r| r.edges.len()) as u32,
+            per_contact: problem.edges_per_contact() as u32,
             stride: stride as u32,
             slots: Mutex::new((0..2).map(|_| Slot::new(&engine, std::mem::size_of::<Params>() as u64)).collect()),
             stats: Mutex::new(Stats { upload_s: t0.elapsed().as_secs_f64(), ..Default::default() }),
@@ -115,31 +105,16 @@ impl<'a> SolidGpuFiller<'a> {
 
     fn params(&self, id: MapId, first_bit: u64, words: u64) -> Params {
         let p = self.decider.problem;
-        let n = p.records.len() as u64;
-        let bit_count = id.bit_count(p.records.len()).expect("checked");
-        let (start, rho0) = match id.kind {
-            MapKind::Equilibrium => (first_bit, 0),
-            MapKind::Regrasp => self.decider.binomials.split_regrasp_bit(first_bit),
+        let load = match p.load() {
+            Load::None => UNLOADED,
+            Load::Witnessed => WITNESSED,
+            Load::Target => TARGETED,
         };
-        let groups = Self::groups(words);
-        let dispatch_x = groups.min(self.engine.device.limits().max_compute_workgroups_per_dimension);
-        let mode = match p.load() {
-            Load::None => 0,
-            Load::Witnessed => 1,
-            Load::Target => 2,
-        };
+        let exact = p.params.adhesion_model == AdhesionModel::Exact;
+        let sub_tile = (first_bit, words, Self::groups(words));
         let w = p.wext.map(|v| v as f32);
         Params {
-            n: n as u32,
-            k: id.k as u32,
-            words: words as u32,
-            mode,
-            start: split(start),
-            rho0,
-            stride: self.stride,
-            bits_left: split(bit_count - first_bit),
-            exact: (p.params.adhesion_model == AdhesionModel::Exact) as u32,
-            dispatch_x,
+            tile: Tile::new(&self.engine, &self.decider.binomials, id, sub_tile, self.stride, load, exact),
             edges: self.per_contact,
             pull_off: p.params.pull_off as f32,
             wext_norm: p.wext.norm() as f32,
@@ -237,7 +212,7 @@ impl Filler for SolidGpuFiller<'_> {
                 bytemuck::bytes_of(&params),
                 inputs,
                 words,
-                (Self::groups(words), params.dispatch_x),
+                (Self::groups(words), params.tile.dispatch_x),
             )
         };
         let collect = |slot: &Slot, done, first_bit: u64, out: &mut [u32]| {
@@ -267,24 +242,16 @@ impl Filler for SolidGpuFiller<'_> {
 
 #[cfg(test)]
 mod tests {
+    use super::super::slot::tests::shader_struct;
     use super::Params;
     use std::mem::offset_of;
 
     /// The Rust `Params` and shaders/solid.wgsl's `struct Params` agree field by field.
     #[test]
     fn params_layout_matches_the_shader() {
-        let (shader, span) = super::super::filler::tests::shader_params(&super::super::solid_shader_source());
+        let (shader, span) = shader_struct(&super::super::solid_shader_source(), "Params");
         let rust = [
-            ("n", offset_of!(Params, n)),
-            ("k", offset_of!(Params, k)),
-            ("words", offset_of!(Params, words)),
-            ("mode", offset_of!(Params, mode)),
-            ("start", offset_of!(Params, start)),
-            ("rho0", offset_of!(Params, rho0)),
-            ("stride", offset_of!(Params, stride)),
-            ("bits_left", offset_of!(Params, bits_left)),
-            ("exact", offset_of!(Params, exact)),
-            ("dispatch_x", offset_of!(Params, dispatch_x)),
+            ("tile", offset_of!(Params, tile)),
             ("edges", offset_of!(Params, edges)),
             ("pull_off", offset_of!(Params, pull_off)),
             ("wext_norm", offset_of!(Params, wext_norm)),
