@@ -1,5 +1,6 @@
 //! A cheap search for a certificate of "no" on solids, in f32: the CPU twin of `separate` in
-//! shaders/solid.wgsl, and the CPU backend's own first try before a fit.
+//! shaders/solid.wgsl, and the CPU backend's last try before a cone test's fit (hull tests have
+//! cheaper certificates there: [`crate::backend::cpu::solid`]).
 //!
 //! A test asks whether the origin lies in the convex hull of a point set P in R⁶: the tuple's
 //! unit edge wrenches for the hull test (b = 0), and the same plus −b̂ for a cone test, since

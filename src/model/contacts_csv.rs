@@ -207,7 +207,7 @@ pub fn parse_solid(text: &str, path: &Path) -> Result<SolidSet> {
         contacts.push(SolidContact { p, normal: normal / len, reachable: table.reachable(lineno, &fields)? });
     }
     let set = SolidSet { contacts, centroid: None };
-    set.frame(None).map_err(|msg| Error::Input { path: path.to_path_buf(), msg })?;
+    set.frame(None).map_err(|e| Error::Input { path: path.to_path_buf(), msg: e.to_string() })?;
     Ok(set)
 }
 

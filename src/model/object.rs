@@ -2,7 +2,7 @@
 //! (SPEC §1) or solid (SPEC §5). The driver, the map file and the command line see only these;
 //! the dimension decides once, here, which model answers.
 
-use super::solid::{SolidParams, SolidProblem, SolidSet, Vec3};
+use super::solid::{FrameError, SolidParams, SolidProblem, SolidSet, Vec3};
 use super::{decide, ContactSet, Params, Problem};
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
@@ -114,12 +114,10 @@ impl Model {
                 Ok(Model::Plane(Problem::new(set, *p)))
             }
             (Object::Space(set), Physics::Space(p)) => {
-                // The frame's complaints about the torque reference point are about --origin.
-                let (o, l, size) =
-                    set.frame(origin).map_err(|m| match m.starts_with("the torque reference point") {
-                        true if origin.is_some() => Error::param("--origin", m),
-                        _ => domain(m),
-                    })?;
+                let (o, l, size) = set.frame(origin).map_err(|e| match e {
+                    FrameError::Origin(m) if origin.is_some() => Error::param("--origin", m),
+                    e => domain(e.to_string()),
+                })?;
                 p.validate(size, l)?;
                 Ok(Model::Space(SolidProblem::new(&set.contacts, *p, o)))
             }

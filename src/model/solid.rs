@@ -46,6 +46,25 @@ pub struct SolidSet {
 /// than rounding.
 pub const MAX_ORIGIN_REACH: f64 = 1e3;
 
+/// Why a solid's contacts or its torque reference point are outside the input domain
+/// ([`SolidSet::frame`]).
+#[derive(Clone, Debug, PartialEq)]
+pub enum FrameError {
+    /// The contacts themselves.
+    Set(String),
+    /// Where the torque reference point lies (outside the coordinate limits, or too far from
+    /// the contacts): a given `--origin`'s fault.
+    Origin(String),
+}
+
+impl std::fmt::Display for FrameError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            FrameError::Set(m) | FrameError::Origin(m) => f.write_str(m),
+        }
+    }
+}
+
 /// Largest friction-pyramid edge count m (`--cone-edges`).
 pub const MAX_CONE_EDGES: usize = 64;
 
@@ -66,49 +85,49 @@ impl SolidSet {
     /// limits on counts, coordinates, extent and offset, points that span space (against S),
     /// normals that mostly point away from o, and o within [`MAX_ORIGIN_REACH`] · S of the
     /// contacts. Finger sizes are bounded against S, torques against L.
-    pub fn frame(&self, origin: Option<Vec3>) -> std::result::Result<(Vec3, f64, f64), String> {
+    pub fn frame(&self, origin: Option<Vec3>) -> std::result::Result<(Vec3, f64, f64), FrameError> {
         let n = self.len();
         if n < 4 {
-            return Err(format!("need at least 4 contacts on a solid, found {n}"));
+            return Err(FrameError::Set(format!("need at least 4 contacts on a solid, found {n}")));
         }
         if n > domain::MAX_CONTACTS {
-            return Err(format!("{n} contacts (at most {})", domain::MAX_CONTACTS));
+            return Err(FrameError::Set(format!("{n} contacts (at most {})", domain::MAX_CONTACTS)));
         }
         let show = |v: &Vec3| format!("({}, {}, {})", domain::show(v.x), domain::show(v.y), domain::show(v.z));
         if let Some((i, c)) = self.contacts.iter().enumerate().find(|(_, c)| c.p.amax() > domain::MAX_COORD) {
-            return Err(format!(
+            return Err(FrameError::Set(format!(
                 "contact {i} at {} is outside |x|, |y|, |z| ≤ {}",
                 show(&c.p),
                 domain::show(domain::MAX_COORD)
-            ));
+            )));
         }
         let mean = self.contacts.iter().fold(Vec3::zeros(), |a, c| a + c.p) / n as f64;
         let o = origin.or(self.centroid).unwrap_or(mean);
         if o.amax() > domain::MAX_COORD {
-            return Err(format!(
+            return Err(FrameError::Origin(format!(
                 "the torque reference point {} is outside |x|, |y|, |z| ≤ {}",
                 show(&o),
                 domain::show(domain::MAX_COORD)
-            ));
+            )));
         }
         let l = self.contacts.iter().map(|c| (c.p - o).norm()).fold(0.0, f64::max);
         let size = self.contacts.iter().map(|c| (c.p - mean).norm()).fold(0.0, f64::max);
         if !(l >= domain::EXTENT.0 && l <= domain::EXTENT.1) {
-            return Err(format!(
+            return Err(FrameError::Set(format!(
                 "the solid's extent L = {} is outside [{}, {}]; rescale the units",
                 domain::show(l),
                 domain::show(domain::EXTENT.0),
                 domain::show(domain::EXTENT.1)
-            ));
+            )));
         }
         let far = self.contacts.iter().map(|c| c.p.norm()).fold(o.norm(), f64::max);
         if far > domain::MAX_OFFSET * l {
-            return Err(format!(
+            return Err(FrameError::Set(format!(
                 "the solid (extent {}) lies {} from the coordinate origin; move it closer (at most {} times its extent)",
                 domain::show(l),
                 domain::show(far),
                 domain::show(domain::MAX_OFFSET)
-            ));
+            )));
         }
         // The spread's smallest principal extent: points on a plane or a line are no solid.
         let spread = self.contacts.iter().fold(nalgebra::Matrix3::zeros(), |a, c| {
@@ -117,29 +136,29 @@ impl SolidSet {
         }) / n as f64;
         let thinnest = spread.symmetric_eigenvalues().min().max(0.0).sqrt();
         if thinnest < domain::MIN_AREA * size {
-            return Err(format!(
+            return Err(FrameError::Set(format!(
                 "the contacts lie in a plane or on a line (thinnest spread {} for a size of {}): sample the \
                  whole surface of a solid",
                 domain::show(thinnest),
                 domain::show(size)
-            ));
+            )));
         }
         if l > MAX_ORIGIN_REACH * size {
-            return Err(format!(
+            return Err(FrameError::Origin(format!(
                 "the torque reference point {} lies {} from the farthest contact, over {} times the solid's size {}; \
                  put --origin in or near the solid",
                 show(&o),
                 domain::show(l),
                 domain::show(MAX_ORIGIN_REACH),
                 domain::show(size)
-            ));
+            )));
         }
         let inward = self.contacts.iter().filter(|c| c.normal.dot(&(c.p - mean)) < 0.0).count();
         if 2 * inward > n {
-            return Err(format!(
+            return Err(FrameError::Set(format!(
                 "the normals point into the solid at {inward} of {n} contacts; give outward unit normals (negate nx, \
                  ny and nz)"
-            ));
+            )));
         }
         Ok((o, l, size))
     }

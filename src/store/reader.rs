@@ -133,7 +133,8 @@ fn check_frame(meta: &Meta) -> std::result::Result<(), String> {
             ((crate::model::Vec2::new(x, y) - o).norm(), l)
         }
         (Columns::Space(c), Physics::Space(params), &[x, y, z]) => {
-            let (_, l, size) = c.to_set().frame(Some(crate::model::solid::Vec3::new(x, y, z)))?;
+            let (_, l, size) =
+                c.to_set().frame(Some(crate::model::solid::Vec3::new(x, y, z))).map_err(|e| e.to_string())?;
             params.validate(size, l).map_err(|e| e.to_string())?;
             (0.0, l)
         }
