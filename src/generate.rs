@@ -6,11 +6,13 @@ use crate::backend::{Backend, Filler};
 use crate::index::{MapId, Tile, TileIter};
 use crate::model::solid::Vec3;
 use crate::model::{Model, Object, Physics};
-use crate::store::{check_contacts, Columns, MapWriter, Meta, Output};
+use crate::shard::{self, ShardSpec};
+use crate::store::{check_contacts, Columns, MapWriter, Meta, Output, Part};
 use crate::{Error, Result};
 use std::collections::BTreeMap;
 use std::ops::ControlFlow;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
 
 /// Largest number of fingers a map file stores.
 pub use crate::index::MAX_K as MAX_FINGERS;
@@ -55,12 +57,33 @@ impl Request<'_> {
             contacts_hash: format!("{:016x}", self.object.hash()),
             shape: self.shape.clone(),
             contacts: Columns::from(self.object),
+            shard: None,
         }
     }
 }
 
 /// Number of members of each map, by name (`M2`, `D3`, …).
 pub type Counts = BTreeMap<String, u64>;
+
+/// How [`generate_with`] runs beyond what it computes.
+#[derive(Clone, Debug, Default)]
+pub struct Options {
+    /// Compute only this shard of the maps, into a part file for `merge` ([`crate::shard`]).
+    pub shard: Option<ShardSpec>,
+    /// Keep a journal to resume from; without one the file is staged in a temporary file that
+    /// a failure removes.
+    pub journal: Option<Journaling>,
+}
+
+/// A resumable run's journal ([`MapWriter::resumable`]).
+#[derive(Clone, Copy, Debug)]
+pub struct Journaling {
+    /// Continue the run the journal records (a journal found without it is refused).
+    pub resume: bool,
+    /// Checkpoint after a tile once this long has passed since the last checkpoint (each one
+    /// syncs the file, so not after every tile of a fast backend).
+    pub every: Duration,
+}
 
 /// Generate every map of `req` with `backend` into `dest` (atomically). `progress` gets the
 /// number of bits done after each tile; setting `interrupt` stops at the next tile and
@@ -72,36 +95,76 @@ pub fn generate(
     progress: &dyn Fn(u64),
     interrupt: &AtomicBool,
 ) -> Result<Counts> {
+    generate_with(req, backend, dest, &Options::default(), &|done, _| progress(done), interrupt)
+}
+
+/// [`generate`] with [`Options`]: `progress` gets the bits done and the bits this run decides
+/// in all (those of its shard; a resumed run starts past what was done). An interrupted or
+/// failed run with a journal checkpoints what it has, and `--resume` continues it.
+pub fn generate_with(
+    req: &Request<'_>,
+    backend: &dyn Backend,
+    dest: &Output,
+    options: &Options,
+    progress: &dyn Fn(u64, u64),
+    interrupt: &AtomicBool,
+) -> Result<Counts> {
     let model = req.model()?;
     let n = model.view().n();
-    let maps: Vec<(MapId, std::ops::Range<u64>)> =
-        MapId::all_for(req.fingers).into_iter().map(|id| (id, 0..id.word_count(n).expect("validated"))).collect();
-    let meta = req.meta(&model);
+    let mut meta = req.meta(&model);
+    let maps: Vec<(MapId, std::ops::Range<u64>)> = match options.shard {
+        None => {
+            MapId::all_for(req.fingers).into_iter().map(|id| (id, 0..id.word_count(n).expect("validated"))).collect()
+        }
+        Some(spec) => {
+            let request = meta.request_hash();
+            meta.shard = Some(Part { index: spec.index, count: spec.count, request });
+            shard::plan(model.view(), req.fingers, spec.count).swap_remove(spec.index)
+        }
+    };
     // What a reader would refuse is never written (library callers build their own contacts).
     check_contacts(&meta).map_err(|m| Error::param("contacts", m))?;
-    let mut writer = MapWriter::create(dest, &meta, &maps)?;
+    let (mut writer, mut skip) = match options.journal {
+        None => (MapWriter::create(dest, &meta, &maps)?, 0),
+        Some(j) => MapWriter::resumable(dest, &meta, &maps, j.resume)?,
+    };
+    let bits_of = |id: MapId, words: &std::ops::Range<u64>| {
+        let bit_count = id.bit_count(n).expect("validated");
+        (words.end * 32).min(bit_count).saturating_sub(words.start * 32)
+    };
+    let total: u64 = maps.iter().map(|(id, words)| bits_of(*id, words)).sum();
     let filler = backend.prepare(model.view())?;
-    let mut counts = Counts::new();
+    let every = options.journal.map(|j| j.every);
+    let mut last = Instant::now();
     let mut done = 0u64;
     for (id, words) in &maps {
-        let bit_count = id.bit_count(n).expect("validated");
-        let mut members = 0u64;
-        drive(
+        let skipped = skip.min(words.end - words.start);
+        skip -= skipped;
+        done += bits_of(*id, &(words.start..words.start + skipped));
+        progress(done, total);
+        let run = drive(
             filler.as_ref(),
             *id,
-            TileIter::new(words.clone(), crate::backend::tile_words(backend, filler.as_ref())),
+            TileIter::new(words.start + skipped..words.end, crate::backend::tile_words(backend, filler.as_ref())),
             interrupt,
             |tile, buf| {
-                members += popcount(buf);
                 writer.write_words(buf)?;
-                let bits = tile.bits(bit_count);
-                done += bits.end - bits.start;
-                progress(done);
+                done += bits_of(*id, &(tile.first_word..tile.first_word + tile.words));
+                progress(done, total);
+                if every.is_some_and(|e| last.elapsed() >= e) {
+                    writer.checkpoint()?;
+                    last = Instant::now();
+                }
                 Ok(ControlFlow::Continue(()))
             },
-        )?;
-        counts.insert(id.to_string(), members);
+        );
+        if let Err(e) = run {
+            // Keep what was done for --resume; the error says why the run stopped.
+            let _ = writer.checkpoint();
+            return Err(e);
+        }
     }
+    let counts = writer.members().map(|(id, m)| (id.to_string(), m)).collect();
     writer.finish()?;
     Ok(counts)
 }

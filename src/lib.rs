@@ -27,6 +27,7 @@ pub mod index;
 pub mod model;
 pub mod plan;
 pub mod render;
+pub mod shard;
 pub mod store;
 
 pub use error::{Error, Result};

@@ -188,7 +188,7 @@ fn signal(child: &std::process::Child, sig: &str) {
 
 #[cfg(unix)]
 #[test]
-fn sigint_and_sigterm_stop_generate_and_leave_nothing() {
+fn sigint_and_sigterm_stop_generate_and_keep_only_its_journal() {
     let mut backends = vec!["reference", "cpu"];
     if !gaitmap::backend::adapters().is_empty() {
         backends.push("gpu"); // lavapipe in CI: slow, so its tiles must be short too
@@ -207,17 +207,23 @@ fn sigint_and_sigterm_stop_generate_and_leave_nothing() {
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
+        let (partial, journal) = (dir.path().join("big.gmap.partial"), dir.path().join("big.gmap.journal"));
         let start = Instant::now();
-        while temp_files(dir.path()).is_empty() && start.elapsed() < Duration::from_secs(20) {
+        while !journal.exists() && start.elapsed() < Duration::from_secs(20) {
             std::thread::sleep(Duration::from_millis(20));
         }
-        assert!(!temp_files(dir.path()).is_empty(), "generate never started writing");
+        assert!(journal.exists(), "generate never started writing");
         std::thread::sleep(Duration::from_millis(200));
         assert!(child.try_wait().unwrap().is_none(), "{backend} finished too fast to test");
         signal(&child, sig);
         assert_eq!(wait_for(&mut child, Duration::from_secs(1)), Some(130), "{sig} {backend}: not stopped within 1 s");
+        // The work done stays for --resume (tests/shard.rs); nothing else is left, and the
+        // output is not written.
         assert!(temp_files(dir.path()).is_empty(), "{sig} left {:?}", temp_files(dir.path()));
         assert!(!out.exists());
+        assert!(partial.exists());
+        let kept: serde_json::Value = serde_json::from_slice(&std::fs::read(&journal).unwrap()).unwrap();
+        assert!(kept["done"].as_u64().is_some(), "{kept}");
     }
 }
 

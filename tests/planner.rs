@@ -205,7 +205,7 @@ fn plans_validate_and_on_demand_equals_file() {
         let req = Request { object: &object, physics: Physics::Plane(p), fingers: 3, shape: None, origin: None };
         generate(&req, &Reference, &Output::new(&path, &[], false).unwrap(), &|_| {}, &AtomicBool::new(false)).unwrap();
         let file = MapFile::open(&path, true).unwrap();
-        let maps = FileMaps::new(&file);
+        let maps = FileMaps::new(&file).unwrap();
         // The file's stored o and L give the same kinematics as the contacts' own frame.
         let kin = Kinematics::of_map(file.meta()).unwrap();
         let own = Kinematics::new(&contacts, p.radius);
@@ -383,7 +383,7 @@ fn validate_recomputes_every_claim_and_never_panics() {
     let req = Request { object: &object, physics: Physics::Plane(p), fingers: 3, shape: None, origin: None };
     generate(&req, &Reference, &Output::new(&path, &[], false).unwrap(), &|_| {}, &AtomicBool::new(false)).unwrap();
     let file = MapFile::open(&path, true).unwrap();
-    let maps = FileMaps::new(&file);
+    let maps = FileMaps::new(&file).unwrap();
     let kin = Kinematics::new(&file.meta().planar("test").unwrap().contacts.to_set(), p.radius);
     let good = plan(&kin, &maps, &request(400.0, true)).unwrap();
     assert!(validate(&good, &kin, &maps).is_empty());

@@ -27,9 +27,18 @@ pub(crate) fn stats(a: StatsArgs) -> Result<()> {
         counts.insert(e.id.to_string(), file.map(e.id)?.count().into());
     }
     let text = if a.json {
-        let out = serde_json::json!({
+        let mut out = serde_json::json!({
             "n": meta.n, "fingers": meta.fingers, "counts": counts, "params": meta.params, "origin": meta.origin,
         });
+        if let Some(p) = file.part() {
+            let words: serde_json::Map<String, serde_json::Value> = file
+                .entries()
+                .iter()
+                .map(|e| (e.id.to_string(), serde_json::json!([e.first_word, e.first_word + e.word_count])))
+                .collect();
+            out["shard"] =
+                serde_json::json!({ "index": p.index, "count": p.count, "request": p.request, "words": words });
+        }
         format!("{out}\n")
     } else {
         let p = &meta.params;
@@ -57,14 +66,28 @@ pub(crate) fn stats(a: StatsArgs) -> Result<()> {
             p.pull_off(),
             p.radius()
         );
+        if let Some(p) = file.part() {
+            text += &format!(
+                "  a part: shard {} of {} (request {}); members counted in the words it holds\n",
+                p.index, p.count, p.request
+            );
+        }
         for e in file.entries() {
             let c = file.map(e.id)?.count();
+            let end = e.first_word + e.word_count;
+            let (bits, held) = match file.part() {
+                None => (e.bit_count, String::new()),
+                Some(_) => (
+                    (end * 32).min(e.bit_count).saturating_sub(e.first_word * 32),
+                    format!("  (words {}..{end} of {})", e.first_word, e.bit_count.div_ceil(32)),
+                ),
+            };
             text += &format!(
-                "  {:<3} {:>14} of {:>16} ({:.4}%)\n",
+                "  {:<3} {:>14} of {:>16} ({:.4}%){held}\n",
                 e.id.to_string(),
                 c,
-                e.bit_count,
-                100.0 * c as f64 / e.bit_count.max(1) as f64
+                bits,
+                100.0 * c as f64 / bits.max(1) as f64
             );
         }
         text
@@ -87,6 +110,7 @@ pub(crate) struct ListArgs {
 pub(crate) fn list(a: ListArgs) -> Result<()> {
     let id: MapId = a.map.parse()?;
     let file = MapFile::open(&a.file, !a.no_verify)?;
+    file.whole("list")?;
     let view = file.map(id)?;
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::with_capacity(1 << 16, stdout.lock());

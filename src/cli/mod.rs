@@ -3,6 +3,7 @@
 mod bench;
 mod generate;
 mod inspect;
+mod merge;
 mod plan;
 mod render;
 mod sample;
@@ -107,6 +108,8 @@ enum Command {
     Sample(sample::Args),
     /// Compute the maps M_1..M_K and D_2..D_K into a .gmap file.
     Generate(generate::Args),
+    /// Join the part files of a sharded run (`generate --shard`) into the whole map file.
+    Merge(merge::Args),
     /// Print the member counts of every map of a file.
     Stats(inspect::StatsArgs),
     /// Print every member of one map, one tuple per line.
@@ -135,6 +138,7 @@ pub(crate) fn run() -> i32 {
     let result = match cli.command {
         Command::Sample(a) => sample::run(a),
         Command::Generate(a) => generate::run(a),
+        Command::Merge(a) => merge::run(a),
         Command::Stats(a) => inspect::stats(a),
         Command::List(a) => inspect::list(a),
         Command::Render(a) => render::run(a),

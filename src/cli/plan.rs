@@ -132,7 +132,7 @@ pub(crate) fn run(a: Args) -> Result<()> {
         let file = MapFile::open(path, !a.no_verify)?;
         let meta = file.meta();
         let kin = Kinematics::of_map(meta)?;
-        let maps = FileMaps::new(&file);
+        let maps = FileMaps::new(&file)?;
         let fingers = a.fingers.unwrap_or(meta.fingers);
         let plan = searching(&a, |report| plan::plan(&kin, &maps, &request(&a, fingers, report)))?;
         (plan, meta.planar("the planner")?.contacts.to_set(), kin, String::new())
@@ -343,7 +343,7 @@ pub(crate) fn validate(a: ValidateArgs) -> Result<()> {
     let file = MapFile::open(&a.file, !a.no_verify)?;
     let meta = file.meta();
     let kin = Kinematics::of_map(meta)?;
-    let maps = FileMaps::new(&file);
+    let maps = FileMaps::new(&file)?;
     let errs = plan::validate(&plan, &kin, &maps as &dyn MapSource);
     if errs.is_empty() {
         super::print(&format!(

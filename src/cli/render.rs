@@ -37,6 +37,7 @@ pub(crate) struct Args {
 pub(crate) fn run(a: Args) -> Result<()> {
     let output = super::output(&a.output, &[&a.file])?;
     let file = MapFile::open(&a.file, !a.no_verify)?;
+    file.whole("render")?;
     if a.surface {
         return surface(&a, &file, &output);
     }

@@ -166,6 +166,23 @@ impl<'a> ModelRef<'a> {
         }
     }
 
+    /// No adhesion and no external wrench: every target b is zero, so D_k asks nothing of R
+    /// beyond R ∈ M_{k−1}.
+    pub fn unloaded(&self) -> bool {
+        match self {
+            ModelRef::Plane(p) => p.params.unloaded(),
+            ModelRef::Space(p) => p.load() == crate::model::solid::Load::None,
+        }
+    }
+
+    /// Whether a finger can be on every contact of `tuple` at once.
+    pub fn feasible(&self, tuple: &[u32]) -> bool {
+        match self {
+            ModelRef::Plane(p) => decide::feasible(p, tuple),
+            ModelRef::Space(p) => p.feasible(tuple),
+        }
+    }
+
     /// I ∈ M_k.
     pub fn equilibrium(&self, tuple: &[u32]) -> bool {
         match self {

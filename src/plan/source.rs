@@ -36,15 +36,16 @@ pub struct FileMaps<'a> {
 }
 
 impl<'a> FileMaps<'a> {
-    /// Maps of an open file.
-    pub fn new(file: &'a MapFile) -> Self {
+    /// Maps of an open file; a part file is refused ([`MapFile::whole`]).
+    pub fn new(file: &'a MapFile) -> Result<Self> {
+        file.whole("the planner")?;
         let view = |id: MapId| file.map(id).ok();
         let views = [std::array::from_fn(|k| view(MapId::m(k))), std::array::from_fn(|k| view(MapId::d(k)))];
-        FileMaps { binomials: Binomials::new(file.meta().n), file, views }
+        Ok(FileMaps { binomials: Binomials::new(file.meta().n), file, views })
     }
 
     fn bit(&self, id: MapId, bit: u64) -> bool {
-        // A map the file lacks, or a bit outside a shard's range, answers false.
+        // A map the file lacks answers false.
         let kind = (id.kind == MapKind::Regrasp) as usize;
         self.views[kind][id.k].as_ref().and_then(|v| v.bit(bit)).unwrap_or(false)
     }

@@ -220,6 +220,22 @@ pub struct Meta {
     pub shape: Option<String>,
     /// The embedded contact set.
     pub contacts: Columns,
+    /// Which shard of the request a part file holds (`generate --shard`); absent in a whole
+    /// file, so whole files are byte-identical to those written before shards existed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shard: Option<Part>,
+}
+
+/// What a part file records of its shard.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Part {
+    /// This shard, 0..count.
+    pub index: usize,
+    /// Number of shards the request was cut into.
+    pub count: usize,
+    /// [`Meta::request_hash`] of the whole file: the parts of one request share it.
+    pub request: String,
 }
 
 /// What the planar tools (the planner, slices over arc length) read from a planar file.
@@ -233,6 +249,14 @@ pub struct Planar<'m> {
 }
 
 impl Meta {
+    /// xxh3-64 (hex) of the whole file's metadata: the contacts, every parameter, the shape
+    /// and the tool version, so that parts of different requests or versions never merge.
+    pub fn request_hash(&self) -> String {
+        let whole = Meta { shard: None, ..self.clone() };
+        let json = serde_json::to_vec(&whole).expect("metadata serialises");
+        format!("{:016x}", xxhash_rust::xxh3::xxh3_64(&json))
+    }
+
     /// The planar part of a planar file, or an error saying that `what` needs one.
     pub fn planar(&self, what: &str) -> Result<Planar<'_>> {
         match (&self.params, &self.contacts, self.origin.as_slice()) {

@@ -18,13 +18,15 @@
 //! 64-byte-aligned offset and carry their own CRC-32. A file may hold only a word range of a
 //! map (a shard); the entry records which.
 
+mod merge;
 mod meta;
 pub mod npy;
 pub mod output;
 mod reader;
 mod writer;
 
-pub use meta::{Columns, ContactColumns, Meta, Planar, SolidColumns};
+pub use merge::merge;
+pub use meta::{Columns, ContactColumns, Meta, Part, Planar, SolidColumns};
 pub use output::{Output, OutputDir, StagedDir};
 pub(crate) use reader::check_contacts;
 pub use reader::{MapFile, MapView};

@@ -19,6 +19,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 /// written.
 /// Setting `interrupt` stops between chunks of words and removes the partial folder.
 pub fn export(file: &MapFile, dir: &Path, force: bool, interrupt: &AtomicBool) -> Result<Vec<std::path::PathBuf>> {
+    file.whole("export")?;
     let checked = OutputDir::new(dir, &[file.path()], force, |name| name == "meta.json" || name.ends_with(".npy"))?;
     let out = checked.begin()?;
     let bytes = file.entries().iter().map(|e| e.word_count * 4 + 4096).sum();

@@ -147,13 +147,18 @@ impl Output {
     pub fn temp_file(&self) -> Result<tempfile::NamedTempFile> {
         match &self.target {
             Target::Replace { path, mode } => temp_file_in(parent_of(path), *mode),
-            Target::Stream { what, .. } => Err(Error::Input {
-                path: self.given.clone(),
-                msg: format!(
-                    "is {what}; a map file is written in place and renamed, so give a regular file \
-                     (`gaitmap sweep` or `bench` compute maps without storing them)"
-                ),
-            }),
+            Target::Stream { what, .. } => Err(self.not_a_file(what)),
+        }
+    }
+
+    /// Why a map file cannot go to a FIFO or device.
+    fn not_a_file(&self, what: &str) -> Error {
+        Error::Input {
+            path: self.given.clone(),
+            msg: format!(
+                "is {what}; a map file is written in place and renamed, so give a regular file \
+                 (`gaitmap sweep` or `bench` compute maps without storing them)"
+            ),
         }
     }
 
@@ -166,6 +171,38 @@ impl Output {
         set_mode(tmp.path(), *mode).map_err(io)?;
         tmp.as_file().sync_all().map_err(io)?;
         tmp.persist(path).map_err(|e| Error::io(path, e.error))?;
+        Ok(())
+    }
+
+    /// The partial file and journal of a resumable writer, beside the destination
+    /// (`NAME.partial`, `NAME.journal`); refuses FIFOs and devices as [`Output::temp_file`]
+    /// does. They keep their names across runs, so a killed run can be continued.
+    pub fn partial_paths(&self) -> Result<(PathBuf, PathBuf)> {
+        match &self.target {
+            Target::Replace { path, .. } => {
+                let with = |ext: &str| {
+                    let mut name = path.file_name().unwrap_or_default().to_os_string();
+                    name.push(ext);
+                    path.with_file_name(name)
+                };
+                Ok((with(".partial"), with(".journal")))
+            }
+            Target::Stream { what, .. } => Err(self.not_a_file(what)),
+        }
+    }
+
+    /// Rename the complete partial file `partial` (open as `file`) over the destination, with
+    /// the destination's mode, after syncing it; the folder is synced too, so the rename
+    /// survives a power loss.
+    pub fn publish_partial(&self, partial: &Path, file: &std::fs::File) -> Result<()> {
+        let Target::Replace { path, mode } = &self.target else {
+            unreachable!("partial_paths refuses streams");
+        };
+        let io = |e| Error::io(partial, e);
+        set_mode(partial, *mode).map_err(io)?;
+        file.sync_all().map_err(io)?;
+        std::fs::rename(partial, path).map_err(|e| Error::io(path, e))?;
+        sync_folder(parent_of(path));
         Ok(())
     }
 
@@ -321,6 +358,13 @@ fn swap_in(staged: &Path, dest: &Path) -> std::io::Result<Option<PathBuf>> {
             return Err(e);
         }
         Ok(Some(old))
+    }
+}
+
+/// Make a rename in `dir` durable (best effort: some file systems refuse to sync a folder).
+pub(crate) fn sync_folder(dir: &Path) {
+    if let Ok(d) = std::fs::File::open(dir) {
+        let _ = d.sync_all();
     }
 }
 

@@ -79,6 +79,7 @@ impl MapFile {
                 names.join(", ")
             )));
         }
+        check_ranges(&meta, &entries).map_err(|m| bad(format!("inconsistent metadata: {m}")))?;
         if verify {
             for e in &entries {
                 let bytes = &b[e.offset as usize..(e.offset + e.word_count * 4) as usize];
@@ -106,6 +107,26 @@ impl MapFile {
         &self.entries
     }
 
+    /// Which shard a part file holds (`generate --shard`); `None` for a whole file.
+    pub fn part(&self) -> Option<&super::Part> {
+        self.meta.shard.as_ref()
+    }
+
+    /// Refuse a part file where `what` needs every bit of the maps.
+    pub fn whole(&self, what: &str) -> Result<()> {
+        match self.part() {
+            None => Ok(()),
+            Some(p) => Err(Error::Format {
+                path: self.path.clone(),
+                msg: format!(
+                    "is shard {} of {} of a map file, not a whole one; {what} needs the whole file (join the parts \
+                     with `gaitmap merge`)",
+                    p.index, p.count
+                ),
+            }),
+        }
+    }
+
     /// A zero-copy view of one map, or a clear error if the file lacks it.
     pub fn map(&self, id: MapId) -> Result<MapView<'_>> {
         let entry = *self.entries.iter().find(|e| e.id == id).ok_or_else(|| {
@@ -116,6 +137,20 @@ impl MapFile {
         // Offsets are 64-byte aligned within a page-aligned mapping, so the cast cannot fail.
         let words: &[u32] = bytemuck::cast_slice(bytes);
         Ok(MapView { entry, words, binomials: &self.binomials })
+    }
+}
+
+/// A whole file holds every word of every map; a part, any range (its shard in range).
+fn check_ranges(meta: &Meta, entries: &[MapEntry]) -> std::result::Result<(), String> {
+    match &meta.shard {
+        None => match entries.iter().find(|e| e.first_word != 0 || e.word_count != e.bit_count.div_ceil(32)) {
+            Some(e) => Err(format!("a whole file holding only words {}.. of {}", e.first_word, e.id)),
+            None => Ok(()),
+        },
+        Some(p) if p.count == 0 || p.count > crate::shard::MAX_SHARDS || p.index >= p.count => {
+            Err(format!("shard {} of {}", p.index, p.count))
+        }
+        Some(_) => Ok(()),
     }
 }
 

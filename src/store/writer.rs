@@ -1,12 +1,21 @@
-//! Streaming writer: maps are written word range by word range into a temporary file next
-//! to the destination, checksummed on the way, and renamed into place only when complete —
-//! an interrupted or failed run never leaves a half-written map.
+//! Streaming writer: maps are written word range by word range into a file beside the
+//! destination, checksummed on the way, and renamed into place only when complete — an
+//! interrupted or failed run never leaves a half-written map. The header (magic included) is
+//! written last, so an unfinished file is never taken for a map file.
+//!
+//! A resumable writer ([`MapWriter::resumable`]) writes `NAME.partial` and keeps a journal,
+//! `NAME.journal`, of the words written so far and their checksums, replaced atomically at
+//! each [`MapWriter::checkpoint`] after the words are synced; a run killed in any way
+//! continues from its last checkpoint and writes the same bytes as an uninterrupted run.
 
 use super::{align_up, MapEntry, Meta, Output, ALIGN, ENTRY_LEN, FORMAT_VERSION, HEADER_LEN, MAGIC};
 use crate::index::MapId;
 use crate::{Error, Result};
-use std::io::{BufWriter, Seek, SeekFrom, Write};
+use serde::{Deserialize, Serialize};
+use std::fs::File;
+use std::io::{BufWriter, Read, Seek, SeekFrom, Write};
 use std::ops::Range;
+use std::path::{Path, PathBuf};
 
 #[cfg(target_endian = "big")]
 compile_error!("gaitmap writes little-endian words straight from memory");
@@ -14,8 +23,8 @@ compile_error!("gaitmap writes little-endian words straight from memory");
 /// Writes one `.gmap` file.
 pub struct MapWriter<'o> {
     dest: &'o Output,
-    tmp: tempfile::NamedTempFile,
-    out: BufWriter<std::fs::File>,
+    staging: Staging,
+    out: BufWriter<File>,
     prefix: Vec<u8>,
     table_offset: usize,
     entries: Vec<MapEntry>,
@@ -23,14 +32,115 @@ pub struct MapWriter<'o> {
     current: usize,
     done: u64,
     hasher: crc32fast::Hasher,
+    /// Set bits written, per map.
+    members: Vec<u64>,
+    /// xxh3-64 of the metadata, for the journal.
+    meta_hash: String,
+}
+
+/// Where the file is staged.
+enum Staging {
+    /// A temporary file, removed unless published.
+    Temp(tempfile::NamedTempFile),
+    /// A partial file kept across runs with its journal; `lock` holds an exclusive lock on it.
+    Partial { path: PathBuf, journal: PathBuf, lock: File },
+}
+
+/// What a journal records: the run it belongs to and how far it got.
+#[derive(Serialize, Deserialize, PartialEq, Debug)]
+#[serde(deny_unknown_fields)]
+struct Journal {
+    /// xxh3-64 of the file's metadata (the request, and the shard of a part).
+    meta: String,
+    /// Each map's name and word range, as in the table.
+    maps: Vec<(String, u64, u64)>,
+    /// Words written, all maps in order.
+    done: u64,
+    /// CRC-32 of each map's words written so far (maps not begun: none).
+    crcs: Vec<u32>,
 }
 
 impl<'o> MapWriter<'o> {
-    /// Start a file at `dest` holding, for each `(map, words)`, that word range of the map.
-    /// Refuses, before writing anything, a file larger than the free space.
+    /// Start a file at `dest` holding, for each `(map, words)`, that word range of the map, in
+    /// a temporary file. Refuses, before writing anything, a file larger than the free space.
     pub fn create(dest: &'o Output, meta: &Meta, maps: &[(MapId, Range<u64>)]) -> Result<MapWriter<'o>> {
         let tmp = dest.temp_file()?;
-        let out = BufWriter::with_capacity(1 << 20, tmp.reopen().map_err(|e| Error::io(tmp.path(), e))?);
+        let file = tmp.reopen().map_err(|e| Error::io(tmp.path(), e))?;
+        let mut w = MapWriter::new(dest, Staging::Temp(tmp), file, meta, maps)?;
+        w.begin()?;
+        Ok(w)
+    }
+
+    /// [`MapWriter::create`] in the resumable partial file of `dest`, continuing the run its
+    /// journal records when `resume` is set (a journal without `resume` is refused, so that
+    /// no run's work is discarded unasked). Returns the writer and the number of words already
+    /// written, all maps in order; the caller computes the rest.
+    pub fn resumable(
+        dest: &'o Output,
+        meta: &Meta,
+        maps: &[(MapId, Range<u64>)],
+        resume: bool,
+    ) -> Result<(MapWriter<'o>, u64)> {
+        let (path, journal) = dest.partial_paths()?;
+        let file = open_own(&path, false)?;
+        if rustix::fs::flock(&file, rustix::fs::FlockOperation::NonBlockingLockExclusive).is_err() {
+            return Err(Error::Input {
+                path: path.clone(),
+                msg: "another gaitmap run is writing this partial file (it is locked); wait for it or stop it".into(),
+            });
+        }
+        let lock = file.try_clone().map_err(|e| Error::io(&path, e))?;
+        let record = read_journal(&journal, &path)?;
+        let kept = file.metadata().map_err(|e| Error::io(&path, e))?.len();
+        if record.is_none() && kept > 0 {
+            // Not a run of ours to continue or to overwrite: gaitmap writes a journal before
+            // any word.
+            return Err(Error::Input {
+                path: path.clone(),
+                msg: format!("exists without its journal {}; move or delete it first", journal.display()),
+            });
+        }
+        let mut w = MapWriter::new(
+            dest,
+            Staging::Partial { path: path.clone(), journal: journal.clone(), lock },
+            file,
+            meta,
+            maps,
+        )?;
+        let Some(record) = record else {
+            if let Err(e) = w.begin().and_then(|()| w.checkpoint()) {
+                let _ = std::fs::remove_file(&path); // ours, and holding nothing yet
+                return Err(e);
+            }
+            return Ok((w, 0));
+        };
+        let bad = |msg: String| Error::Input { path: journal.clone(), msg };
+        let (done, of) = (record.done, w.entries.iter().map(|e| e.word_count).sum::<u64>().max(1));
+        if !resume {
+            return Err(bad(format!(
+                "an interrupted run ({:.1}% done) is kept in {}; add --resume to continue it, or delete both files to \
+                 start over",
+                100.0 * done as f64 / of as f64,
+                path.display()
+            )));
+        }
+        if record != w.journal(&record.crcs, done) {
+            return Err(bad(format!(
+                "records a run of other inputs, parameters or shard than this one; delete it and {} to start over",
+                path.display()
+            )));
+        }
+        w.reopen_at(done, &record.crcs)?;
+        Ok((w, done))
+    }
+
+    fn new(
+        dest: &'o Output,
+        staging: Staging,
+        file: File,
+        meta: &Meta,
+        maps: &[(MapId, Range<u64>)],
+    ) -> Result<MapWriter<'o>> {
         let meta_json = serde_json::to_vec(meta).expect("metadata serialises");
         let table_offset = (HEADER_LEN + meta_json.len()).div_ceil(8) * 8;
         let mut offset = align_up((table_offset + ENTRY_LEN * maps.len()) as u64);
@@ -52,10 +162,10 @@ impl<'o> MapWriter<'o> {
         prefix[40..48].copy_from_slice(&offset.to_le_bytes());
         prefix[HEADER_LEN..HEADER_LEN + meta_json.len()].copy_from_slice(&meta_json);
         dest.ensure_space(offset)?;
-        let mut w = MapWriter {
+        Ok(MapWriter {
             dest,
-            tmp,
-            out,
+            staging,
+            out: BufWriter::with_capacity(1 << 20, file),
             prefix,
             table_offset,
             entries,
@@ -63,12 +173,74 @@ impl<'o> MapWriter<'o> {
             current: 0,
             done: 0,
             hasher: crc32fast::Hasher::new(),
+            members: vec![0; maps.len()],
+            meta_hash: format!("{:016x}", xxhash_rust::xxh3::xxh3_64(&meta_json)),
+        })
+    }
+
+    /// Write the file's start from scratch: zeros where the header goes (it is written last),
+    /// then the padding before the first map.
+    fn begin(&mut self) -> Result<()> {
+        let io = |e| Error::io(self.staging.path(), e);
+        self.out.get_mut().set_len(0).map_err(io)?;
+        self.out.seek(SeekFrom::Start(0)).map_err(io)?;
+        self.put(&vec![0u8; self.prefix.len()])?;
+        self.pad_to(self.entries.first().map_or(self.file_len, |e| e.offset))?;
+        self.skip_empty()
+    }
+
+    /// Continue after the first `done` words, checking them against the journal's `crcs` by
+    /// reading them back (a partial file damaged since is refused, not trusted).
+    fn reopen_at(&mut self, done: u64, crcs: &[u32]) -> Result<()> {
+        let path = self.staging.path().to_path_buf();
+        let damaged = |what: String| Error::Input {
+            path: path.clone(),
+            msg: format!("{what}; delete it and its journal to start over"),
         };
-        let prefix = w.prefix.clone();
-        w.put(&prefix)?;
-        w.pad_to(w.entries.first().map_or(w.file_len, |e| e.offset))?;
-        w.skip_empty()?;
-        Ok(w)
+        let mut left = done;
+        let mut end = self.entries.first().map_or(self.file_len, |e| e.offset);
+        let mut current = 0;
+        let file = self.out.get_mut();
+        while current < self.entries.len() {
+            let e = self.entries[current];
+            let take = left.min(e.word_count);
+            let mut hasher = crc32fast::Hasher::new();
+            file.seek(SeekFrom::Start(e.offset)).map_err(|err| Error::io(&path, err))?;
+            let mut reader = file.take(take * 4);
+            let mut sink = HashWriter { hasher: &mut hasher, ones: 0 };
+            let read = std::io::copy(&mut reader, &mut sink).map_err(|err| Error::io(&path, err))?;
+            self.members[current] = sink.ones;
+            if read != take * 4 {
+                return Err(damaged(format!(
+                    "is shorter than its journal says ({} of {} bytes of {})",
+                    read,
+                    take * 4,
+                    e.id
+                )));
+            }
+            if crcs.get(current) != Some(&hasher.clone().finalize()) {
+                return Err(damaged(format!("map {} does not match its journal's checksum", e.id)));
+            }
+            left -= take;
+            if take < e.word_count {
+                self.hasher = hasher;
+                self.done = take;
+                end = e.offset + take * 4;
+                break;
+            }
+            self.entries[current].crc = hasher.finalize();
+            end = self.entries.get(current + 1).map_or(self.file_len, |n| n.offset);
+            // The padding after a complete map, written anew: nothing but words is checked.
+            let map_end = e.offset + e.word_count * 4;
+            file.seek(SeekFrom::Start(map_end)).map_err(|err| Error::io(&path, err))?;
+            file.write_all(&vec![0u8; (end - map_end) as usize]).map_err(|err| Error::io(&path, err))?;
+            current += 1;
+        }
+        self.current = current;
+        let file = self.out.get_mut();
+        file.set_len(end).map_err(|err| Error::io(&path, err))?;
+        file.seek(SeekFrom::Start(end)).map_err(|err| Error::io(&path, err))?;
+        self.skip_empty()
     }
 
     /// Append the next words, in map order and word order.
@@ -81,12 +253,50 @@ impl<'o> MapWriter<'o> {
             let take = ((entry.word_count - self.done) as usize).min(words.len());
             let bytes: &[u8] = bytemuck::cast_slice(&words[..take]);
             self.hasher.update(bytes);
+            self.members[self.current] += words[..take].iter().map(|w| w.count_ones() as u64).sum::<u64>();
             self.put(bytes)?;
             self.done += take as u64;
             words = &words[take..];
             self.skip_empty()?;
         }
         Ok(())
+    }
+
+    /// Each map with its set bits written so far.
+    pub fn members(&self) -> impl Iterator<Item = (MapId, u64)> + '_ {
+        self.entries.iter().zip(&self.members).map(|(e, &m)| (e.id, m))
+    }
+
+    /// Make the words written so far durable and record them in the journal (a resumable
+    /// writer only), so that a run killed after this continues from here.
+    pub fn checkpoint(&mut self) -> Result<()> {
+        let Staging::Partial { path, journal, .. } = &self.staging else { return Ok(()) };
+        let io = |e| Error::io(path, e);
+        self.out.flush().map_err(io)?;
+        self.out.get_ref().sync_data().map_err(io)?;
+        let mut crcs: Vec<u32> = self.entries[..self.current].iter().map(|e| e.crc).collect();
+        if self.current < self.entries.len() {
+            crcs.push(self.hasher.clone().finalize());
+        }
+        let done = self.entries[..self.current].iter().map(|e| e.word_count).sum::<u64>() + self.done;
+        let record = serde_json::to_vec(&self.journal(&crcs, done)).expect("journal serialises");
+        let staged = journal.with_extension("journal.new");
+        let jio = |e| Error::io(journal, e);
+        let mut f = open_own(&staged, true)?;
+        f.write_all(&record).and_then(|()| f.sync_all()).map_err(jio)?;
+        std::fs::rename(&staged, journal).map_err(jio)?;
+        super::output::sync_folder(journal.parent().unwrap_or(Path::new(".")));
+        Ok(())
+    }
+
+    /// The journal of this file after `done` words with checksums `crcs`.
+    fn journal(&self, crcs: &[u32], done: u64) -> Journal {
+        Journal {
+            meta: self.meta_hash.clone(),
+            maps: self.entries.iter().map(|e| (e.id.to_string(), e.first_word, e.word_count)).collect(),
+            done,
+            crcs: crcs.to_vec(),
+        }
     }
 
     /// Close the current map(s) once all their words are in, padding to the next offset.
@@ -106,7 +316,8 @@ impl<'o> MapWriter<'o> {
         Ok(())
     }
 
-    /// Write the table and header checksums, sync and rename into place.
+    /// Write the table and the header with its checksum, sync and rename into place (and
+    /// remove the journal of a resumable writer).
     pub fn finish(mut self) -> Result<()> {
         if self.current != self.entries.len() {
             return Err(Error::param("map writer", "finished before every map was written"));
@@ -117,17 +328,22 @@ impl<'o> MapWriter<'o> {
         }
         let crc = crc32fast::hash(&self.prefix);
         self.prefix[48..52].copy_from_slice(&crc.to_le_bytes());
-        let tmp_path = self.tmp.path().to_path_buf();
-        let io = |e| Error::io(&tmp_path, e);
+        let io = |e| Error::io(self.staging.path(), e);
         self.out.flush().map_err(io)?;
         let file = self.out.get_mut();
         file.seek(SeekFrom::Start(0)).map_err(io)?;
         file.write_all(&self.prefix).map_err(io)?;
-        self.dest.publish(self.tmp)
+        match self.staging {
+            Staging::Temp(tmp) => self.dest.publish(tmp),
+            Staging::Partial { path, journal, lock } => {
+                self.dest.publish_partial(&path, &lock)?;
+                std::fs::remove_file(&journal).map_err(|e| Error::io(&journal, e))
+            }
+        }
     }
 
     fn put(&mut self, bytes: &[u8]) -> Result<()> {
-        self.out.write_all(bytes).map_err(|e| Error::io(self.tmp.path(), e))
+        self.out.write_all(bytes).map_err(|e| Error::io(self.staging.path(), e))
     }
 
     fn pad_to(&mut self, offset: u64) -> Result<()> {
@@ -137,5 +353,72 @@ impl<'o> MapWriter<'o> {
     fn pad_bytes(&mut self, n: u64) -> Result<()> {
         debug_assert!(n < ALIGN + 8);
         self.put(&vec![0u8; n as usize])
+    }
+}
+
+impl Staging {
+    fn path(&self) -> &Path {
+        match self {
+            Staging::Temp(tmp) => tmp.path(),
+            Staging::Partial { path, .. } => path,
+        }
+    }
+}
+
+/// Open (creating) a file of the writer's own for writing, `truncate`d or not: never through a
+/// symbolic link and never anything but a regular file, so that a link or FIFO planted at
+/// `NAME.partial` cannot make gaitmap overwrite another file or block.
+fn open_own(path: &Path, truncate: bool) -> Result<File> {
+    let mut options = std::fs::OpenOptions::new();
+    options.read(true).write(true).create(true).truncate(truncate);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        let flags = rustix::fs::OFlags::NOFOLLOW | rustix::fs::OFlags::NONBLOCK;
+        options.custom_flags(flags.bits() as i32);
+    }
+    let file = options.open(path).map_err(|e| Error::Input {
+        path: path.to_path_buf(),
+        msg: format!("cannot be opened for writing ({e}); gaitmap keeps its work here until the map file is complete, and follows no symbolic link to it"),
+    })?;
+    if !file.metadata().map_err(|e| Error::io(path, e))?.is_file() {
+        return Err(Error::Input { path: path.to_path_buf(), msg: "is not a regular file; move it away first".into() });
+    }
+    Ok(file)
+}
+
+/// The journal at `journal`, if there is one to continue (a journal whose partial file is gone
+/// is stale: a run that finished but was killed before removing it).
+fn read_journal(journal: &Path, partial: &Path) -> Result<Option<Journal>> {
+    let text = match std::fs::read(journal) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(Error::io(journal, e)),
+        Ok(text) => text,
+    };
+    if std::fs::metadata(partial).map(|m| m.len()).unwrap_or(0) == 0 {
+        std::fs::remove_file(journal).map_err(|e| Error::io(journal, e))?;
+        return Ok(None);
+    }
+    serde_json::from_slice(&text).map(Some).map_err(|e| Error::Input {
+        path: journal.to_path_buf(),
+        msg: format!("is not a gaitmap journal ({e}); delete it and {} to start over", partial.display()),
+    })
+}
+
+/// Feeds what is copied into it to a CRC, counting its set bits.
+struct HashWriter<'h> {
+    hasher: &'h mut crc32fast::Hasher,
+    ones: u64,
+}
+
+impl Write for HashWriter<'_> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.hasher.update(buf);
+        self.ones += buf.iter().map(|b| b.count_ones() as u64).sum::<u64>();
+        Ok(buf.len())
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
     }
 }
