@@ -17,9 +17,11 @@ flags=("$@")
 work=$(mktemp -d "${TMPDIR:-/tmp}/gaitmap-bench-shards.XXXXXX")
 trap 'rm -rf "$work"' EXIT
 repeat=${REPEAT:-3}
-run() { # prints "seconds peak-KB", the fastest of $repeat runs
+run() { # prints "seconds peak-KB", the fastest of $repeat runs; a failed run stops the script
   for _ in $(seq "$repeat"); do
-    /usr/bin/time -f "%e %M" -o "$work/time" "$gaitmap" generate "${flags[@]}" --force "$@" 2>/dev/null
+    if ! /usr/bin/time -f "%e %M" -o "$work/time" "$gaitmap" generate "${flags[@]}" --force "$@" 2>"$work/err"; then
+      echo "bench-shards: gaitmap generate $* failed:" >&2; cat "$work/err" >&2; kill $$; exit 1
+    fi
     cat "$work/time"
   done | sort -n | head -1
 }
@@ -35,4 +37,5 @@ done
 "$gaitmap" merge "$work"/part-*.gmap -o "$work/merged.gmap" 2>/dev/null
 cmp -s "$work/whole.gmap" "$work/merged.gmap" && same=yes || same=NO
 echo "unsharded: $whole s, $whole_kb KB peak"
-echo "shards in all: $total s ($(echo "scale=3; $total / $whole" | bc)x the unsharded run); most/least expensive shard: $(echo "scale=2; $max / $min" | bc)x; merged file identical: $same"
+ratio() { if [ "$(echo "$2 > 0" | bc)" = 1 ]; then echo "scale=$3; $1 / $2" | bc; else echo "n/a (a run under 0.01 s)"; fi; }
+echo "shards in all: $total s ($(ratio "$total" "$whole" 3)x the unsharded run); most/least expensive shard: $(ratio "$max" "$min" 2)x; merged file identical: $same"

@@ -24,6 +24,11 @@ chmod 755 "$work"
 pids=()
 cleanup() {
   local rc=$?
+  # Jobs first (their steps outlive slurmd otherwise), then the daemons.
+  if [ -n "${SLURM_CONF:-}" ] && [ ${#pids[@]} -gt 1 ]; then
+    scancel --quiet --full -u root 2>/dev/null || true
+    for _ in $(seq 50); do [ -z "$(squeue -h -o %i 2>/dev/null)" ] && break; sleep 0.2; done
+  fi
   for pid in "${pids[@]}"; do kill "$pid" 2>/dev/null || true; done
   for pid in "${pids[@]}"; do
     for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
@@ -97,12 +102,13 @@ flags=(--shape "$root/data/part.csv" --samples 240 --fingers 3 --mu 0.3 --adhesi
 GAITMAP="$gaitmap" "$root/deploy/slurm/submit.sh" "$shards" "$work/parts" "$work/merged.gmap" -- "${flags[@]}" \
   | tee "$work/submit.log"
 start=$(date +%s)
-until [ -z "$(squeue -h -o %i 2>/dev/null)" ]; do
+while queued=$(squeue -h -o %i) && [ -n "$queued" ]; do
   if [ $(($(date +%s) - start)) -gt "$limit" ]; then
     echo "slurm-e2e: jobs still queued after $limit s:" >&2; squeue >&2; exit 1
   fi
   sleep 1
 done
+squeue -h -o %i >/dev/null || { echo "slurm-e2e: squeue failed" >&2; exit 1; }
 [ -f "$work/merged.gmap" ] || { echo "slurm-e2e: the merge job wrote no file" >&2; exit 1; }
 parts=$(ls "$work/parts"/part-*.gmap | wc -l)
 [ "$parts" = "$shards" ] || { echo "slurm-e2e: $parts parts, expected $shards" >&2; exit 1; }

@@ -116,6 +116,9 @@ pub fn generate_with(
         None => {
             MapId::all_for(req.fingers).into_iter().map(|id| (id, 0..id.word_count(n).expect("validated"))).collect()
         }
+        Some(spec) if spec.count == 0 || spec.count > shard::MAX_SHARDS || spec.index >= spec.count => {
+            return Err(Error::param("--shard", format!("{}/{} does not exist", spec.index, spec.count)));
+        }
         Some(spec) => {
             let request = meta.request_hash();
             meta.shard = Some(Part { index: spec.index, count: spec.count, request });
@@ -124,16 +127,18 @@ pub fn generate_with(
     };
     // What a reader would refuse is never written (library callers build their own contacts).
     check_contacts(&meta).map_err(|m| Error::param("contacts", m))?;
+    // Prepared first: a backend that cannot start leaves nothing to resume behind.
+    let filler = backend.prepare(model.view())?;
     let (mut writer, mut skip) = match options.journal {
         None => (MapWriter::create(dest, &meta, &maps)?, 0),
         Some(j) => MapWriter::resumable(dest, &meta, &maps, j.resume)?,
     };
+    let resumed = skip;
     let bits_of = |id: MapId, words: &std::ops::Range<u64>| {
         let bit_count = id.bit_count(n).expect("validated");
         (words.end * 32).min(bit_count).saturating_sub(words.start * 32)
     };
     let total: u64 = maps.iter().map(|(id, words)| bits_of(*id, words)).sum();
-    let filler = backend.prepare(model.view())?;
     let every = options.journal.map(|j| j.every);
     let mut last = Instant::now();
     let mut done = 0u64;
@@ -159,8 +164,13 @@ pub fn generate_with(
             },
         );
         if let Err(e) = run {
-            // Keep what was done for --resume; the error says why the run stopped.
-            let _ = writer.checkpoint();
+            // Keep what was done for --resume (the error says why the run stopped); a fresh
+            // run that wrote nothing leaves nothing.
+            if resumed == 0 && writer.words_done() == 0 {
+                writer.discard();
+            } else {
+                let _ = writer.checkpoint();
+            }
             return Err(e);
         }
     }
@@ -233,7 +243,7 @@ pub fn check_size(n: usize, fingers: usize) -> Result<()> {
     Ok(())
 }
 
-/// Total number of bits a request decides (for progress bars).
+/// Total number of bits a request decides, all maps together.
 pub fn total_bits(n: usize, fingers: usize) -> u64 {
     MapId::all_for(fingers).iter().filter_map(|id| id.bit_count(n)).sum()
 }

@@ -352,4 +352,26 @@ fn a_kept_run_is_never_silently_discarded_or_trusted() {
     ok(cli("0.3", &["--force"]));
     assert!(!journal.exists());
     assert_eq!(std::fs::read(&out).unwrap(), whole);
+    // A partial file without a journal is no run of gaitmap's: never overwritten, nor a link's
+    // target.
+    std::fs::write(&partial, b"someone's notes").unwrap();
+    fails(cli("0.3", &["--force"]), &["exists without its journal"]);
+    std::fs::remove_file(&partial).unwrap();
+    let notes = d.join("notes.txt");
+    std::fs::write(&notes, b"someone's notes").unwrap();
+    std::os::unix::fs::symlink(&notes, &partial).unwrap();
+    fails(cli("0.3", &["--force"]), &["follows no symbolic link"]);
+    assert_eq!(std::fs::read(&notes).unwrap(), b"someone's notes");
+    std::fs::remove_file(&partial).unwrap();
+    // A run stopped before its first word leaves nothing to resume.
+    let stop = AtomicBool::new(true);
+    let again = d.join("again.gmap");
+    let r = generate_with(&req, &Cpu::new(), &Output::new(&again, &[], false).unwrap(), &options, &|_, _| {}, &stop);
+    assert!(matches!(r, Err(Error::Interrupted)));
+    let left: Vec<_> = std::fs::read_dir(d)
+        .unwrap()
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().starts_with("again"))
+        .collect();
+    assert!(left.is_empty(), "{left:?}");
 }

@@ -12,11 +12,17 @@ here=$(cd "$(dirname "$0")" && pwd)
 [ $# -ge 5 ] && [ "$4" = "--" ] || { echo "usage: $0 SHARDS PARTS OUT -- GENERATE_FLAGS..." >&2; exit 2; }
 shards=$1 parts=$2 out=$3
 shift 4
-export GAITMAP="${GAITMAP:-$(command -v gaitmap)}" GAITMAP_ARGS="$*" SHARDS="$shards" PARTS="$parts" OUT="$out"
+export GAITMAP="${GAITMAP:-$(command -v gaitmap)}" SHARDS="$shards" PARTS="$parts" OUT="$out"
 mkdir -p "$parts"
+# Parts of an earlier run would make the merge refuse the set (or, of the same request, stand in
+# for the tasks' own): start from an empty folder.
+if compgen -G "$parts/part-*.gmap" >/dev/null; then
+  echo "$0: $parts already holds part files of an earlier run; remove them or choose another folder" >&2
+  exit 1
+fi
 # shellcheck disable=SC2086 # extra sbatch options are a list of flags
 array=$(sbatch --parsable --export=ALL --array="0-$((shards - 1))" ${SBATCH_GENERATE:-} \
-  --output="$parts/generate-%A_%a.log" "$here/generate.sbatch")
+  --output="$parts/generate-%A_%a.log" "$here/generate.sbatch" "$@")
 array=${array%%;*}
 # shellcheck disable=SC2086
 merge=$(sbatch --parsable --export=ALL --dependency="afterok:$array" --kill-on-invalid-dep=yes ${SBATCH_MERGE:-} \

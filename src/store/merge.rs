@@ -27,7 +27,7 @@ pub fn merge(
     let files = parts.iter().map(|p| open_part(p)).collect::<Result<Vec<_>>>()?;
     let first = files.first().ok_or_else(|| Error::param("PARTS", "give the part files to merge"))?;
     check_same_request(&files)?;
-    let meta = Meta { shard: None, ..first.meta().clone() };
+    let meta = whole(first);
     let maps: Vec<(MapId, Range<u64>)> = first.entries().iter().map(|e| (e.id, 0..e.bit_count.div_ceil(32))).collect();
     let sources = check_coverage(&files, &maps)?;
     let total: u64 = maps.iter().map(|(_, w)| w.end).sum();
@@ -38,7 +38,7 @@ pub fn merge(
         for &p in pieces {
             let (file, entry) = (&files[p], files[p].entries()[m]);
             let io = |e| Error::io(file.path(), e);
-            let mut f = std::fs::File::open(file.path()).map_err(io)?;
+            let mut f = reopen(file)?;
             f.seek(SeekFrom::Start(entry.offset)).map_err(io)?;
             let mut hasher = crc32fast::Hasher::new();
             let mut left = entry.word_count;
@@ -84,6 +84,30 @@ fn open_part(path: &Path) -> Result<MapFile> {
     Ok(file)
 }
 
+/// The whole file's metadata of a part.
+fn whole(part: &MapFile) -> Meta {
+    Meta { shard: None, ..part.meta().clone() }
+}
+
+/// The part's file opened again to stream its words (the words are checked against the
+/// validated table's checksums as they go), refusing anything swapped in that is not a regular
+/// file.
+fn reopen(part: &MapFile) -> Result<std::fs::File> {
+    let path = part.path();
+    let mut options = std::fs::OpenOptions::new();
+    options.read(true);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        options.custom_flags(rustix::fs::OFlags::NONBLOCK.bits() as i32);
+    }
+    let file = options.open(path).map_err(|e| Error::io(path, e))?;
+    if !file.metadata().map_err(|e| Error::io(path, e))?.is_file() {
+        return Err(Error::Format { path: path.to_path_buf(), msg: "is no longer a regular file".into() });
+    }
+    Ok(file)
+}
+
 /// All parts of one request, one version and one shard count, each shard at most once.
 fn check_same_request(files: &[MapFile]) -> Result<()> {
     let first = &files[0];
@@ -101,7 +125,8 @@ fn check_same_request(files: &[MapFile]) -> Result<()> {
         if p.count != p0.count {
             return Err(differ(format!("is shard {} of {}, another shard count", p.index, p.count)));
         }
-        if p.request != p0.request {
+        // The metadata themselves, not only their hashes: a crafted collision must not merge.
+        if p.request != p0.request || whole(file) != whole(first) {
             return Err(differ("has other contacts or parameters".into()));
         }
         if let Some(other) = seen[p.index].replace(file.path()) {

@@ -198,10 +198,17 @@ impl Output {
         let Target::Replace { path, mode } = &self.target else {
             unreachable!("partial_paths refuses streams");
         };
-        let io = |e| Error::io(partial, e);
-        set_mode(partial, *mode).map_err(io)?;
-        file.sync_all().map_err(io)?;
+        file.sync_all().map_err(|e| Error::io(partial, e))?;
         std::fs::rename(partial, path).map_err(|e| Error::io(path, e))?;
+        // The final mode only once renamed (a partial file stays writable for --resume), and
+        // on the open file, not by a path that might have been swapped.
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            file.set_permissions(std::fs::Permissions::from_mode(*mode)).map_err(|e| Error::io(path, e))?;
+        }
+        #[cfg(not(unix))]
+        let _ = mode;
         sync_folder(parent_of(path));
         Ok(())
     }

@@ -66,7 +66,7 @@ impl<'o> MapWriter<'o> {
     pub fn create(dest: &'o Output, meta: &Meta, maps: &[(MapId, Range<u64>)]) -> Result<MapWriter<'o>> {
         let tmp = dest.temp_file()?;
         let file = tmp.reopen().map_err(|e| Error::io(tmp.path(), e))?;
-        let mut w = MapWriter::new(dest, Staging::Temp(tmp), file, meta, maps)?;
+        let mut w = MapWriter::new(dest, Staging::Temp(tmp), file, meta, maps, 0)?;
         w.begin()?;
         Ok(w)
     }
@@ -83,7 +83,11 @@ impl<'o> MapWriter<'o> {
     ) -> Result<(MapWriter<'o>, u64)> {
         let (path, journal) = dest.partial_paths()?;
         let file = open_own(&path, false)?;
-        if rustix::fs::flock(&file, rustix::fs::FlockOperation::NonBlockingLockExclusive).is_err() {
+        // Only a lock held elsewhere stops the run: a file system without locks (NFS mounted
+        // `nolock`, Lustre without `flock`) says so with another error, and the run goes on.
+        if rustix::fs::flock(&file, rustix::fs::FlockOperation::NonBlockingLockExclusive)
+            == Err(rustix::io::Errno::WOULDBLOCK)
+        {
             return Err(Error::Input {
                 path: path.clone(),
                 msg: "another gaitmap run is writing this partial file (it is locked); wait for it or stop it".into(),
@@ -100,13 +104,8 @@ impl<'o> MapWriter<'o> {
                 msg: format!("exists without its journal {}; move or delete it first", journal.display()),
             });
         }
-        let mut w = MapWriter::new(
-            dest,
-            Staging::Partial { path: path.clone(), journal: journal.clone(), lock },
-            file,
-            meta,
-            maps,
-        )?;
+        let staging = Staging::Partial { path: path.clone(), journal: journal.clone(), lock };
+        let mut w = MapWriter::new(dest, staging, file, meta, maps, kept)?;
         let Some(record) = record else {
             if let Err(e) = w.begin().and_then(|()| w.checkpoint()) {
                 let _ = std::fs::remove_file(&path); // ours, and holding nothing yet
@@ -140,6 +139,7 @@ impl<'o> MapWriter<'o> {
         file: File,
         meta: &Meta,
         maps: &[(MapId, Range<u64>)],
+        kept: u64,
     ) -> Result<MapWriter<'o>> {
         let meta_json = serde_json::to_vec(meta).expect("metadata serialises");
         let table_offset = (HEADER_LEN + meta_json.len()).div_ceil(8) * 8;
@@ -161,7 +161,8 @@ impl<'o> MapWriter<'o> {
         prefix[32..40].copy_from_slice(&(table_offset as u64).to_le_bytes());
         prefix[40..48].copy_from_slice(&offset.to_le_bytes());
         prefix[HEADER_LEN..HEADER_LEN + meta_json.len()].copy_from_slice(&meta_json);
-        dest.ensure_space(offset)?;
+        // `kept`: the bytes of a partial file already there, which a resumed run reuses.
+        dest.ensure_space(offset.saturating_sub(kept))?;
         Ok(MapWriter {
             dest,
             staging,
@@ -201,6 +202,10 @@ impl<'o> MapWriter<'o> {
         let mut end = self.entries.first().map_or(self.file_len, |e| e.offset);
         let mut current = 0;
         let file = self.out.get_mut();
+        // The header's place and the padding before the first map, written anew: only words
+        // are checked against the journal.
+        file.seek(SeekFrom::Start(0)).map_err(|err| Error::io(&path, err))?;
+        file.write_all(&vec![0u8; end as usize]).map_err(|err| Error::io(&path, err))?;
         while current < self.entries.len() {
             let e = self.entries[current];
             let take = left.min(e.word_count);
@@ -252,9 +257,11 @@ impl<'o> MapWriter<'o> {
                 .ok_or_else(|| Error::param("map writer", "more words than the maps hold"))?;
             let take = ((entry.word_count - self.done) as usize).min(words.len());
             let bytes: &[u8] = bytemuck::cast_slice(&words[..take]);
+            // Counted once written, so that a failed write leaves the journal's words and
+            // checksums in step.
+            self.put(bytes)?;
             self.hasher.update(bytes);
             self.members[self.current] += words[..take].iter().map(|w| w.count_ones() as u64).sum::<u64>();
-            self.put(bytes)?;
             self.done += take as u64;
             words = &words[take..];
             self.skip_empty()?;
@@ -278,10 +285,13 @@ impl<'o> MapWriter<'o> {
         if self.current < self.entries.len() {
             crcs.push(self.hasher.clone().finalize());
         }
-        let done = self.entries[..self.current].iter().map(|e| e.word_count).sum::<u64>() + self.done;
-        let record = serde_json::to_vec(&self.journal(&crcs, done)).expect("journal serialises");
+        let record = serde_json::to_vec(&self.journal(&crcs, self.words_done())).expect("journal serialises");
         let staged = journal.with_extension("journal.new");
         let jio = |e| Error::io(journal, e);
+        match std::fs::remove_file(&staged) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(jio(e)),
+            _ => {}
+        }
         let mut f = open_own(&staged, true)?;
         f.write_all(&record).and_then(|()| f.sync_all()).map_err(jio)?;
         std::fs::rename(&staged, journal).map_err(jio)?;
@@ -337,9 +347,26 @@ impl<'o> MapWriter<'o> {
             Staging::Temp(tmp) => self.dest.publish(tmp),
             Staging::Partial { path, journal, lock } => {
                 self.dest.publish_partial(&path, &lock)?;
-                std::fs::remove_file(&journal).map_err(|e| Error::io(&journal, e))
+                match std::fs::remove_file(&journal) {
+                    Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(Error::io(&journal, e)),
+                    _ => Ok(()),
+                }
             }
         }
+    }
+
+    /// Give up a run that wrote no words: its partial file and journal go too (a temporary
+    /// file goes anyway), so that nothing blocks the next run.
+    pub fn discard(self) {
+        if let Staging::Partial { path, journal, .. } = &self.staging {
+            let _ = std::fs::remove_file(journal);
+            let _ = std::fs::remove_file(path);
+        }
+    }
+
+    /// Words written so far, all maps in order (by this run and the one it resumes).
+    pub fn words_done(&self) -> u64 {
+        self.entries[..self.current].iter().map(|e| e.word_count).sum::<u64>() + self.done
     }
 
     fn put(&mut self, bytes: &[u8]) -> Result<()> {
@@ -390,9 +417,17 @@ fn open_own(path: &Path, truncate: bool) -> Result<File> {
 /// The journal at `journal`, if there is one to continue (a journal whose partial file is gone
 /// is stale: a run that finished but was killed before removing it).
 fn read_journal(journal: &Path, partial: &Path) -> Result<Option<Journal>> {
-    let text = match std::fs::read(journal) {
+    let text = match read_own(journal) {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-        Err(e) => return Err(Error::io(journal, e)),
+        Err(e) => {
+            return Err(Error::Input {
+                path: journal.to_path_buf(),
+                msg: format!(
+                    "cannot be read as gaitmap's journal ({e}); delete it and {} to start over",
+                    partial.display()
+                ),
+            })
+        }
         Ok(text) => text,
     };
     if std::fs::metadata(partial).map(|m| m.len()).unwrap_or(0) == 0 {
@@ -403,6 +438,29 @@ fn read_journal(journal: &Path, partial: &Path) -> Result<Option<Journal>> {
         path: journal.to_path_buf(),
         msg: format!("is not a gaitmap journal ({e}); delete it and {} to start over", partial.display()),
     })
+}
+
+/// Largest journal read: a real one takes a few hundred bytes.
+const MAX_JOURNAL_BYTES: u64 = 1 << 16;
+
+/// The bytes of a regular file of at most [`MAX_JOURNAL_BYTES`], read without following a
+/// symbolic link or blocking on a FIFO.
+fn read_own(path: &Path) -> std::io::Result<Vec<u8>> {
+    let mut options = std::fs::OpenOptions::new();
+    options.read(true);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        options.custom_flags((rustix::fs::OFlags::NOFOLLOW | rustix::fs::OFlags::NONBLOCK).bits() as i32);
+    }
+    let file = options.open(path)?;
+    let meta = file.metadata()?;
+    if !meta.is_file() || meta.len() > MAX_JOURNAL_BYTES {
+        return Err(std::io::Error::other("not a small regular file"));
+    }
+    let mut text = Vec::new();
+    file.take(MAX_JOURNAL_BYTES).read_to_end(&mut text)?;
+    Ok(text)
 }
 
 /// Feeds what is copied into it to a CRC, counting its set bits.
