@@ -21,9 +21,9 @@ pub(crate) struct Args {
 }
 
 pub(crate) fn run(a: Args) -> gaitmap::Result<()> {
-    let inputs: Vec<&std::path::Path> = super::source::shape_file(&a.shape).into_iter().collect();
+    let inputs: Vec<&std::path::Path> = Object::shape_file(&a.shape).into_iter().collect();
     let output = super::output(&a.output, &inputs)?;
-    let object = super::source::sample(&a.shape, a.samples, a.radius)?;
+    let object = Object::sample(&a.shape, a.samples, a.radius)?;
     let mut buf = Vec::new();
     let what = match &object {
         Object::Plane(set) => {

@@ -1,10 +1,8 @@
 //! Where a command's contacts come from — a contact-set CSV (planar or solid, by its header)
 //! or a shape sampled on the fly — and the physics flags, read in the contacts' dimension.
 
-use gaitmap::model::mesh::Mesh;
-use gaitmap::model::solid::{SolidParams, SolidSet, Vec3};
-use gaitmap::model::solid_shape::SolidShape;
-use gaitmap::model::{contacts_csv, shape::Shape, AdhesionModel, Object, Params, Physics};
+use gaitmap::model::solid::{SolidParams, Vec3};
+use gaitmap::model::{contacts_csv, AdhesionModel, Object, Params, Physics};
 use gaitmap::{Error, Result};
 use std::path::{Path, PathBuf};
 
@@ -30,7 +28,7 @@ impl ContactSource {
 
     /// The files this source reads (outputs must differ from them).
     pub(crate) fn inputs(&self) -> Vec<&Path> {
-        let shape = self.shape.as_deref().and_then(shape_file);
+        let shape = self.shape.as_deref().and_then(Object::shape_file);
         self.contacts.as_deref().into_iter().chain(shape).collect()
     }
 
@@ -44,7 +42,7 @@ impl ContactSource {
                 if let Some(k) = fingers {
                     gaitmap::generate::check_size(n, k)?;
                 }
-                Ok((sample(spec, n, radius)?, Some(spec.clone())))
+                Ok((Object::sample(spec, n, radius)?, Some(spec.clone())))
             }
             (None, None) => Err(Error::param("--contacts", "give --contacts FILE or --shape SPEC --samples N")),
         }
@@ -56,38 +54,6 @@ impl ContactSource {
             (Object::Plane(set), shape) => Ok((set, shape)),
             (Object::Space(_), _) => Err(Error::param("--contacts", format!("{what} works on planar parts only"))),
         }
-    }
-}
-
-/// The file a shape spec reads, if any (outputs must differ from it).
-pub(crate) fn shape_file(spec: &str) -> Option<&Path> {
-    if Mesh::names_mesh(spec) {
-        Some(Path::new(spec))
-    } else {
-        Shape::file_of(spec).map(|(p, _)| p)
-    }
-}
-
-/// `n` contacts of the shape `spec`, planar or solid by its name (a mesh by its extension).
-pub(crate) fn sample(spec: &str, n: usize, radius: f64) -> Result<Object> {
-    let solid = SolidShape::names_solid(spec) || Mesh::names_mesh(spec);
-    if solid && !(radius.is_finite() && radius > 0.0) {
-        return Err(Error::param("--radius", format!("{radius} (must be a finite number > 0)")));
-    }
-    if solid {
-        let set = match Mesh::names_mesh(spec) {
-            true => Mesh::read(Path::new(spec))?.sample(n, radius)?,
-            false => SolidShape::parse(spec)?.sample(n, radius)?,
-        };
-        // What `generate` would refuse, from the shape or from the CSV (without the centroid),
-        // is refused here too, before a file is written.
-        let csv = SolidSet { centroid: None, ..set.clone() };
-        for s in [&set, &csv] {
-            s.frame(None).map_err(|m| Error::param("--shape", format!("the sampled contacts: {m}")))?;
-        }
-        Ok(Object::Space(set))
-    } else {
-        Ok(Object::Plane(Shape::parse(spec)?.sample(n, radius)?))
     }
 }
 

@@ -45,6 +45,39 @@ impl Object {
             Object::Space(s) => s.contacts.iter().filter(|c| !c.reachable).count(),
         }
     }
+
+    /// `n` contacts of the shape `spec`, planar or solid by its name (a mesh by its extension;
+    /// `gaitmap sample --help` lists the shapes), reachable by a finger of `radius`. A solid
+    /// that `generate` would refuse, from the shape or from its CSV (without the centroid), is
+    /// refused here, before a file is written.
+    pub fn sample(spec: &str, n: usize, radius: f64) -> Result<Object> {
+        use super::{mesh::Mesh, shape::Shape, solid_shape::SolidShape};
+        let solid = SolidShape::names_solid(spec) || Mesh::names_mesh(spec);
+        if !solid {
+            return Ok(Object::Plane(Shape::parse(spec)?.sample(n, radius)?));
+        }
+        if !(radius.is_finite() && radius > 0.0) {
+            return Err(Error::param("--radius", format!("{radius} (must be a finite number > 0)")));
+        }
+        let set = match Mesh::names_mesh(spec) {
+            true => Mesh::read(std::path::Path::new(spec))?.sample(n, radius)?,
+            false => SolidShape::parse(spec)?.sample(n, radius)?,
+        };
+        let csv = SolidSet { centroid: None, ..set.clone() };
+        for s in [&set, &csv] {
+            s.frame(None).map_err(|m| Error::param("--shape", format!("the sampled contacts: {m}")))?;
+        }
+        Ok(Object::Space(set))
+    }
+
+    /// The file a shape spec reads, if any (outputs must differ from it).
+    pub fn shape_file(spec: &str) -> Option<&std::path::Path> {
+        if super::mesh::Mesh::names_mesh(spec) {
+            Some(std::path::Path::new(spec))
+        } else {
+            super::shape::Shape::file_of(spec).map(|(p, _)| p)
+        }
+    }
 }
 
 /// The physics of either dimension. In a map file's metadata it reads as the planar
