@@ -77,11 +77,14 @@ impl ShardSpec {
 
 /// A SLURM array of other than N tasks numbered from 0 would leave shards out or repeat them.
 fn check_slurm_array(count: usize, env: &impl Fn(&str) -> Option<String>) -> std::result::Result<(), String> {
-    let number = |v: &str| env(v).and_then(|s| s.trim().parse::<usize>().ok());
-    if let Some(min) = number("SLURM_ARRAY_TASK_MIN").filter(|&m| m != 0) {
+    let number = |v: &str| match env(v) {
+        None => Ok(None),
+        Some(s) => s.trim().parse::<usize>().map(Some).map_err(|_| format!("{v} = '{s}' is not a whole number")),
+    };
+    if let Some(min) = number("SLURM_ARRAY_TASK_MIN")?.filter(|&m| m != 0) {
         return Err(format!("the SLURM array starts at {min}; submit it as --array=0-{}", count - 1));
     }
-    if let Some(tasks) = number("SLURM_ARRAY_TASK_COUNT").filter(|&t| t != count) {
+    if let Some(tasks) = number("SLURM_ARRAY_TASK_COUNT")?.filter(|&t| t != count) {
         return Err(format!("the SLURM array has {tasks} tasks, not {count}; submit it as --array=0-{}", count - 1));
     }
     Ok(())

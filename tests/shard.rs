@@ -133,7 +133,7 @@ fn merge_refuses_parts_that_do_not_make_one_file() {
     fails(&["merge", p0, p2, "-o", s(&out)], &["missing shard 1 of 3", "are in no part"]);
     fails(&["merge", p0, p1, p1, p2, "-o", s(&out)], &["shard 1 of 3, and so is", "give each part once"]);
     let other = cli_part(d, 1, 3, "0.5");
-    fails(&["merge", p0, s(&other), p2, "-o", s(&out)], &["other contacts or parameters"]);
+    fails(&["merge", p0, s(&other), p2, "-o", s(&out)], &["has other parameters", "\"mu\":0.5"]);
     let four = cli_part(d, 1, 4, "0.3");
     fails(&["merge", p0, s(&four), p2, "-o", s(&out)], &["another shard count"]);
     let whole = d.join("whole.gmap");
@@ -149,6 +149,13 @@ fn merge_refuses_parts_that_do_not_make_one_file() {
     std::fs::write(&damaged, &bytes).unwrap();
     fails(&["merge", p0, p1, s(&damaged), "-o", s(&out)], &["damaged.gmap", "checksum mismatch"]);
     assert!(!out.exists());
+    // Every shard must be given, even one that holds no words.
+    let many: Vec<PathBuf> = (0..64).map(|i| cli_part(d, i, 64, "0.3")).collect();
+    let empty = many.iter().position(|p| MapFile::open(p, true).unwrap().entries().iter().all(|e| e.word_count == 0));
+    let empty = empty.expect("64 shards of N = 60 leave some empty");
+    let rest: Vec<&str> = many.iter().enumerate().filter(|&(i, _)| i != empty).map(|(_, p)| s(p)).collect();
+    let missing = format!("missing shard {empty} of 64");
+    fails(&[&["merge"][..], &rest, &["-o", s(&out)]].concat(), &[&missing]);
     // The right parts, in any order, merge into the unsharded file.
     ok(&["merge", p2, p0, p1, "-o", s(&out)]);
     assert_eq!(std::fs::read(&out).unwrap(), std::fs::read(&whole).unwrap());
@@ -200,6 +207,7 @@ fn shard_indices_come_from_the_scheduler() {
     refused("auto/4", &[("SLURM_ARRAY_TASK_ID", "1"), ("SLURM_ARRAY_TASK_COUNT", "5")], "5 tasks, not 4");
     refused("auto/4", &[("SLURM_ARRAY_TASK_ID", "1"), ("JOB_COMPLETION_INDEX", "2")], "disagree");
     refused("auto/4", &[("JOB_COMPLETION_INDEX", "-1")], "not a whole number");
+    refused("auto/4", &[("SLURM_ARRAY_TASK_ID", "1"), ("SLURM_ARRAY_TASK_MIN", "one")], "SLURM_ARRAY_TASK_MIN");
 }
 
 #[test]
@@ -338,6 +346,7 @@ fn a_kept_run_is_never_silently_discarded_or_trusted() {
     damaged[at] ^= 1;
     std::fs::write(&partial, &damaged).unwrap();
     fails(cli("0.3", &["--resume"]), &["does not match its journal's checksum"]);
+    assert_eq!(std::fs::read(&partial).unwrap(), damaged, "a refused resume leaves the file as it was");
     std::fs::write(&partial, &kept).unwrap();
     let saved = std::fs::read(&journal).unwrap();
     std::fs::write(&journal, b"{ not a journal").unwrap();
@@ -352,6 +361,12 @@ fn a_kept_run_is_never_silently_discarded_or_trusted() {
     ok(cli("0.3", &["--force"]));
     assert!(!journal.exists());
     assert_eq!(std::fs::read(&out).unwrap(), whole);
+    // A file of someone else's at the journal's name is kept, and the run refused.
+    std::fs::write(&journal, b"my notes").unwrap();
+    fails(cli("0.3", &["--force"]), &["is not a gaitmap journal"]);
+    assert_eq!(std::fs::read(&journal).unwrap(), b"my notes");
+    assert!(!partial.exists(), "the refused run leaves no partial file");
+    std::fs::remove_file(&journal).unwrap();
     // A partial file without a journal is no run of gaitmap's: never overwritten, nor a link's
     // target.
     std::fs::write(&partial, b"someone's notes").unwrap();

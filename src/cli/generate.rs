@@ -101,7 +101,7 @@ pub(crate) fn run(a: Args) -> Result<()> {
     let counts = match counts {
         Err(e @ (gaitmap::Error::Interrupted | gaitmap::Error::Io { .. })) if done > 0 => {
             let (partial, _) = output.partial_paths()?;
-            eprintln!(
+            note!(
                 "gaitmap: stopped at {:.1}%; {} keeps the work done: run the same command with --resume to continue",
                 100.0 * done as f64 / total.max(1) as f64,
                 partial.display()
@@ -111,7 +111,7 @@ pub(crate) fn run(a: Args) -> Result<()> {
         c => c?,
     };
     let summary: Vec<String> = counts.iter().map(|(k, v)| format!("|{k}| = {v}")).collect();
-    eprintln!(
+    note!(
         "{}: {}{part} ({:.2} s, backend {})",
         a.output.display(),
         summary.join(", "),

@@ -138,7 +138,7 @@ pub(crate) fn export(a: ExportArgs) -> Result<()> {
     let file = MapFile::open(&a.file, !a.no_verify)?;
     let written = super::with_cleanup(|| npy::export(&file, &a.npy, super::forced(), &super::INTERRUPTED))?;
     for p in written {
-        eprintln!("wrote {}", p.display());
+        note!("wrote {}", p.display());
     }
     Ok(())
 }

@@ -33,7 +33,7 @@ pub(crate) fn run(a: Args) -> Result<()> {
     let counts = super::with_cleanup(|| gaitmap::store::merge(&a.parts, &output, &progress, &INTERRUPTED));
     bar.finish_and_clear();
     let summary: Vec<String> = counts?.iter().map(|(id, m)| format!("|{id}| = {m}")).collect();
-    eprintln!(
+    note!(
         "{}: {} parts merged: {} ({:.2} s)",
         a.output.display(),
         a.parts.len(),

@@ -1,5 +1,14 @@
 //! Command-line front (SPEC §6): argument parsing and wiring only; the work is in the library.
 
+/// `eprintln!` that shrugs off a closed or full stderr (`2>/dev/full`, `2>&1 | true`): a
+/// report is not worth a panic, and the exit status still says what happened.
+macro_rules! note {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
+
 mod bench;
 mod generate;
 mod inspect;
@@ -51,7 +60,7 @@ pub(crate) fn write(out: &Output, bytes: &[u8]) -> Result<()> {
 fn on_signal() {
     INTERRUPTED.store(true, Ordering::SeqCst);
     if CLEANING.compare_exchange(0, EXITING, Ordering::SeqCst, Ordering::SeqCst).is_ok() {
-        eprintln!("gaitmap: interrupted; nothing was left half-written");
+        note!("gaitmap: interrupted; nothing was left half-written");
         std::process::exit(130);
     }
 }
@@ -135,7 +144,7 @@ pub(crate) fn run() -> i32 {
     let cli = Cli::parse();
     FORCE.store(cli.force, Ordering::Relaxed);
     let _ = ctrlc::set_handler(on_signal);
-    let result = match cli.command {
+    let result = check_threads().and_then(|()| match cli.command {
         Command::Sample(a) => sample::run(a),
         Command::Generate(a) => generate::run(a),
         Command::Merge(a) => merge::run(a),
@@ -148,11 +157,11 @@ pub(crate) fn run() -> i32 {
         Command::ValidatePlan(a) => plan::validate(a),
         Command::Sweep(a) => sweep::run(a),
         Command::Adapters => adapters(),
-    };
+    });
     match result {
         Ok(()) => 0,
         Err(Error::Interrupted) => {
-            eprintln!("gaitmap: interrupted; nothing was left half-written");
+            note!("gaitmap: interrupted; nothing was left half-written");
             130
         }
         Err(Error::Io { path, source })
@@ -161,9 +170,23 @@ pub(crate) fn run() -> i32 {
             0
         }
         Err(e) => {
-            eprintln!("gaitmap: error: {e}");
+            note!("gaitmap: error: {e}");
             1
         }
+    }
+}
+
+/// Most worker threads `RAYON_NUM_THREADS` may ask for: far more than any machine's cores,
+/// far fewer than would exhaust memory for their stacks (rayon aborts then).
+const MAX_THREADS: usize = 4096;
+
+/// Refuse a `RAYON_NUM_THREADS` that rayon could not start.
+fn check_threads() -> Result<()> {
+    match std::env::var("RAYON_NUM_THREADS").ok().and_then(|v| v.trim().parse::<usize>().ok()) {
+        Some(n) if n > MAX_THREADS => {
+            Err(Error::param("RAYON_NUM_THREADS", format!("{n} (at most {MAX_THREADS} threads)")))
+        }
+        _ => Ok(()),
     }
 }
 

@@ -165,7 +165,7 @@ fn warn_overshoot(plan: &Plan) {
     if over > 1.0 && over > 0.1 * plan.rotate_deg.abs() {
         let thetas: Vec<f64> = std::iter::once(0.0).chain(plan.steps.iter().map(|s| s.theta_deg)).collect();
         let largest = thetas.windows(2).map(|w| (w[1] - w[0]).abs()).fold(0.0, f64::max);
-        eprintln!(
+        note!(
             "gaitmap: warning: the plan turns {}° for the {}° asked: one step turns the object by up to {}°; \
              sample the contour more finely for finer rotations",
             format_deg(plan.achieved_deg),
@@ -192,7 +192,7 @@ fn write_pictures(dir: &OutputDir, contacts: &ContactSet, kin: &Kinematics, plan
     dir.publish()?;
     let of =
         if keys + 1 > frames.len() { format!(" (of {} key steps, evenly spaced)", keys + 1) } else { String::new() };
-    eprintln!("wrote {} key-step pictures{of} and sheet.png to {}", frames.len(), shown.display());
+    note!("wrote {} key-step pictures{of} and sheet.png to {}", frames.len(), shown.display());
     Ok(())
 }
 
@@ -355,7 +355,7 @@ pub(crate) fn validate(a: ValidateArgs) -> Result<()> {
         ))
     } else {
         for e in &errs {
-            eprintln!("  {e}");
+            note!("  {e}");
         }
         Err(Error::Input {
             path: a.plan.clone(),

@@ -113,7 +113,7 @@ fn save(a: &Args, output: &Output, img: &image::RgbImage) -> Result<()> {
     img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
         .map_err(|e| Error::param("--output", format!("PNG encoding failed: {e}")))?;
     super::write(output, &png)?;
-    eprintln!("wrote {} ({}×{})", a.output.display(), img.width(), img.height());
+    note!("wrote {} ({}×{})", a.output.display(), img.width(), img.height());
     Ok(())
 }
 

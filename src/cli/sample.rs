@@ -38,7 +38,7 @@ pub(crate) fn run(a: Args) -> gaitmap::Result<()> {
         }
     };
     super::write(&output, &buf)?;
-    eprintln!(
+    note!(
         "{}: {} contacts, {what}, {} unreachable by a finger of radius {}",
         a.output.display(),
         object.len(),

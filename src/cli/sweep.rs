@@ -113,7 +113,7 @@ pub(crate) fn run(a: Args) -> Result<()> {
             counts.push(c);
         }
         csv += &format!("{mu},{fpo},{}\n", counts.iter().map(u64::to_string).collect::<Vec<_>>().join(","));
-        eprintln!(
+        note!(
             "µ = {mu}, f_po = {fpo}: {}",
             maps.iter().zip(&counts).map(|(m, c)| format!("|{m}| = {c}")).collect::<Vec<_>>().join(", ")
         );

@@ -199,6 +199,13 @@ impl Output {
             unreachable!("partial_paths refuses streams");
         };
         file.sync_all().map_err(|e| Error::io(partial, e))?;
+        // The name must still be this file's: another program may have put a file there.
+        if !same_inode(partial, file) {
+            return Err(Error::Input {
+                path: partial.to_path_buf(),
+                msg: "was replaced by another file while gaitmap wrote it; nothing was published".into(),
+            });
+        }
         std::fs::rename(partial, path).map_err(|e| Error::io(path, e))?;
         // The final mode only once renamed (a partial file stays writable for --resume), and
         // on the open file, not by a path that might have been swapped.
@@ -332,7 +339,9 @@ impl StagedDir<'_> {
                 // The replaced folder may be read-only; its owner may still empty it.
                 let _ = set_mode(&old, 0o700);
                 if let Err(e) = std::fs::remove_dir_all(&old) {
-                    eprintln!("gaitmap: warning: could not remove the replaced folder {}: {e}", old.display());
+                    let warning =
+                        format!("gaitmap: warning: could not remove the replaced folder {}: {e}\n", old.display());
+                    let _ = std::io::Write::write_all(&mut std::io::stderr(), warning.as_bytes());
                 }
                 Ok(())
             }
@@ -366,6 +375,21 @@ fn swap_in(staged: &Path, dest: &Path) -> std::io::Result<Option<PathBuf>> {
         }
         Ok(Some(old))
     }
+}
+
+/// Whether `path` (not followed if a link) names the open `file`.
+#[cfg(unix)]
+fn same_inode(path: &Path, file: &std::fs::File) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (std::fs::symlink_metadata(path), file.metadata()) {
+        (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
+        _ => false,
+    }
+}
+
+#[cfg(not(unix))]
+fn same_inode(_: &Path, _: &std::fs::File) -> bool {
+    true
 }
 
 /// Make a rename in `dir` durable (best effort: some file systems refuse to sync a folder).
@@ -537,7 +561,7 @@ fn temp_builder<T>(make: impl FnOnce(&tempfile::Builder) -> std::io::Result<T>) 
 
 /// A new temporary file in `dir` for an output of final mode `mode`, after removing stale
 /// temporary files of dead processes there.
-fn temp_file_in(dir: &Path, mode: u32) -> Result<tempfile::NamedTempFile> {
+pub(crate) fn temp_file_in(dir: &Path, mode: u32) -> Result<tempfile::NamedTempFile> {
     sweep_stale(dir);
     let tmp = temp_builder(|b| b.tempfile_in(dir)).map_err(|e| Error::io(dir, e))?;
     // Writable by the owner until it is complete; [`Output::publish`] sets `mode`.
@@ -566,7 +590,8 @@ fn sweep_stale(dir: &Path) {
         let path = entry.path();
         let removed = if path.is_dir() { std::fs::remove_dir_all(&path) } else { std::fs::remove_file(&path) };
         if removed.is_ok() {
-            eprintln!("gaitmap: removed {}, left by process {pid}, which has ended", path.display());
+            let note = format!("gaitmap: removed {}, left by process {pid}, which has ended\n", path.display());
+            let _ = std::io::Write::write_all(&mut std::io::stderr(), note.as_bytes());
         }
     }
 }

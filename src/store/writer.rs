@@ -82,7 +82,26 @@ impl<'o> MapWriter<'o> {
         resume: bool,
     ) -> Result<(MapWriter<'o>, u64)> {
         let (path, journal) = dest.partial_paths()?;
+        let existed = std::fs::symlink_metadata(&path).is_ok();
         let file = open_own(&path, false)?;
+        let made = MapWriter::open_partial(dest, meta, maps, resume, &path, &journal, file);
+        if made.is_err() && !existed {
+            let _ = std::fs::remove_file(&path); // made by this run, and holding nothing yet
+        }
+        made
+    }
+
+    /// [`MapWriter::resumable`] once the partial file at `path` is open.
+    fn open_partial(
+        dest: &'o Output,
+        meta: &Meta,
+        maps: &[(MapId, Range<u64>)],
+        resume: bool,
+        path: &Path,
+        journal: &Path,
+        file: File,
+    ) -> Result<(MapWriter<'o>, u64)> {
+        let (path, journal) = (path.to_path_buf(), journal.to_path_buf());
         // Only a lock held elsewhere stops the run: a file system without locks (NFS mounted
         // `nolock`, Lustre without `flock`) says so with another error, and the run goes on.
         if rustix::fs::flock(&file, rustix::fs::FlockOperation::NonBlockingLockExclusive)
@@ -107,10 +126,8 @@ impl<'o> MapWriter<'o> {
         let staging = Staging::Partial { path: path.clone(), journal: journal.clone(), lock };
         let mut w = MapWriter::new(dest, staging, file, meta, maps, kept)?;
         let Some(record) = record else {
-            if let Err(e) = w.begin().and_then(|()| w.checkpoint()) {
-                let _ = std::fs::remove_file(&path); // ours, and holding nothing yet
-                return Err(e);
-            }
+            w.begin()?;
+            w.checkpoint()?;
             return Ok((w, 0));
         };
         let bad = |msg: String| Error::Input { path: journal.clone(), msg };
@@ -194,34 +211,25 @@ impl<'o> MapWriter<'o> {
     /// reading them back (a partial file damaged since is refused, not trusted).
     fn reopen_at(&mut self, done: u64, crcs: &[u32]) -> Result<()> {
         let path = self.staging.path().to_path_buf();
+        let io = |err| Error::io(&path, err);
         let damaged = |what: String| Error::Input {
             path: path.clone(),
             msg: format!("{what}; delete it and its journal to start over"),
         };
-        let mut left = done;
-        let mut end = self.entries.first().map_or(self.file_len, |e| e.offset);
-        let mut current = 0;
+        // First only read, so that a file refused is left as it was.
+        let (mut left, mut current, mut end) = (done, 0, self.entries.first().map_or(self.file_len, |e| e.offset));
         let file = self.out.get_mut();
-        // The header's place and the padding before the first map, written anew: only words
-        // are checked against the journal.
-        file.seek(SeekFrom::Start(0)).map_err(|err| Error::io(&path, err))?;
-        file.write_all(&vec![0u8; end as usize]).map_err(|err| Error::io(&path, err))?;
         while current < self.entries.len() {
             let e = self.entries[current];
             let take = left.min(e.word_count);
             let mut hasher = crc32fast::Hasher::new();
-            file.seek(SeekFrom::Start(e.offset)).map_err(|err| Error::io(&path, err))?;
-            let mut reader = file.take(take * 4);
+            file.seek(SeekFrom::Start(e.offset)).map_err(io)?;
             let mut sink = HashWriter { hasher: &mut hasher, ones: 0 };
-            let read = std::io::copy(&mut reader, &mut sink).map_err(|err| Error::io(&path, err))?;
+            let read = std::io::copy(&mut file.take(take * 4), &mut sink).map_err(io)?;
             self.members[current] = sink.ones;
             if read != take * 4 {
-                return Err(damaged(format!(
-                    "is shorter than its journal says ({} of {} bytes of {})",
-                    read,
-                    take * 4,
-                    e.id
-                )));
+                let bytes = take * 4;
+                return Err(damaged(format!("is shorter than its journal says ({read} of {bytes} bytes of {})", e.id)));
             }
             if crcs.get(current) != Some(&hasher.clone().finalize()) {
                 return Err(damaged(format!("map {} does not match its journal's checksum", e.id)));
@@ -235,16 +243,23 @@ impl<'o> MapWriter<'o> {
             }
             self.entries[current].crc = hasher.finalize();
             end = self.entries.get(current + 1).map_or(self.file_len, |n| n.offset);
-            // The padding after a complete map, written anew: nothing but words is checked.
-            let map_end = e.offset + e.word_count * 4;
-            file.seek(SeekFrom::Start(map_end)).map_err(|err| Error::io(&path, err))?;
-            file.write_all(&vec![0u8; (end - map_end) as usize]).map_err(|err| Error::io(&path, err))?;
             current += 1;
         }
         self.current = current;
-        let file = self.out.get_mut();
-        file.set_len(end).map_err(|err| Error::io(&path, err))?;
-        file.seek(SeekFrom::Start(end)).map_err(|err| Error::io(&path, err))?;
+        // Then the bytes no checksum covers, written anew: the header's place, the padding
+        // before the first map and after each complete one; and whatever followed the
+        // checkpoint, cut off.
+        let mut zeros = vec![(0, self.entries.first().map_or(self.file_len, |e| e.offset))];
+        for (i, e) in self.entries[..current].iter().enumerate() {
+            let next = self.entries.get(i + 1).map_or(self.file_len, |n| n.offset);
+            zeros.push((e.offset + e.word_count * 4, next));
+        }
+        for (from, to) in zeros {
+            file.seek(SeekFrom::Start(from)).map_err(io)?;
+            file.write_all(&vec![0u8; (to - from) as usize]).map_err(io)?;
+        }
+        file.set_len(end).map_err(io)?;
+        file.seek(SeekFrom::Start(end)).map_err(io)?;
         self.skip_empty()
     }
 
@@ -286,16 +301,19 @@ impl<'o> MapWriter<'o> {
             crcs.push(self.hasher.clone().finalize());
         }
         let record = serde_json::to_vec(&self.journal(&crcs, self.words_done())).expect("journal serialises");
-        let staged = journal.with_extension("journal.new");
-        let jio = |e| Error::io(journal, e);
-        match std::fs::remove_file(&staged) {
-            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(jio(e)),
-            _ => {}
+        // Replace only our own journal: a file another program put at its path is not lost.
+        if journal.exists() && !is_journal_of(journal, &self.meta_hash) {
+            return Err(Error::Input {
+                path: journal.clone(),
+                msg: "was replaced by a file that is not this run's journal; stopping (the partial file stays)".into(),
+            });
         }
-        let mut f = open_own(&staged, true)?;
-        f.write_all(&record).and_then(|()| f.sync_all()).map_err(jio)?;
-        std::fs::rename(&staged, journal).map_err(jio)?;
-        super::output::sync_folder(journal.parent().unwrap_or(Path::new(".")));
+        let dir = journal.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        let jio = |e| Error::io(journal, e);
+        let mut staged = super::output::temp_file_in(dir, 0o644)?;
+        staged.write_all(&record).and_then(|()| staged.as_file().sync_all()).map_err(jio)?;
+        staged.persist(journal).map_err(|e| jio(e.error))?;
+        super::output::sync_folder(dir);
         Ok(())
     }
 
@@ -347,10 +365,10 @@ impl<'o> MapWriter<'o> {
             Staging::Temp(tmp) => self.dest.publish(tmp),
             Staging::Partial { path, journal, lock } => {
                 self.dest.publish_partial(&path, &lock)?;
-                match std::fs::remove_file(&journal) {
-                    Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(Error::io(&journal, e)),
-                    _ => Ok(()),
+                if !is_journal_of(&journal, &self.meta_hash) {
+                    return Ok(()); // gone, or another program's file now: not ours to remove
                 }
+                std::fs::remove_file(&journal).map_err(|e| Error::io(&journal, e))
             }
         }
     }
@@ -430,14 +448,20 @@ fn read_journal(journal: &Path, partial: &Path) -> Result<Option<Journal>> {
         }
         Ok(text) => text,
     };
+    let record: Journal = serde_json::from_slice(&text).map_err(|e| Error::Input {
+        path: journal.to_path_buf(),
+        msg: format!("is not a gaitmap journal ({e}); move it away, or delete it and {}", partial.display()),
+    })?;
     if std::fs::metadata(partial).map(|m| m.len()).unwrap_or(0) == 0 {
         std::fs::remove_file(journal).map_err(|e| Error::io(journal, e))?;
         return Ok(None);
     }
-    serde_json::from_slice(&text).map(Some).map_err(|e| Error::Input {
-        path: journal.to_path_buf(),
-        msg: format!("is not a gaitmap journal ({e}); delete it and {} to start over", partial.display()),
-    })
+    Ok(Some(record))
+}
+
+/// Whether `journal` is a gaitmap journal of the file whose metadata hashes to `meta`.
+fn is_journal_of(journal: &Path, meta: &str) -> bool {
+    read_own(journal).ok().and_then(|t| serde_json::from_slice::<Journal>(&t).ok()).is_some_and(|j| j.meta == meta)
 }
 
 /// Largest journal read: a real one takes a few hundred bytes.
