@@ -174,6 +174,11 @@ pub fn generate_with(
             return Err(e);
         }
     }
+    // A stop asked for during the last tile's report still stops: nothing is published.
+    if interrupt.load(Ordering::Relaxed) {
+        let _ = writer.checkpoint();
+        return Err(Error::Interrupted);
+    }
     let counts = writer.members().map(|(id, m)| (id.to_string(), m)).collect();
     writer.finish()?;
     Ok(counts)

@@ -13,9 +13,7 @@ use gaitmap::store::{Columns, MapFile as Store, Output};
 use gaitmap::Error;
 use numpy::ndarray::ArrayView1;
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
-use pyo3::exceptions::{
-    PyFileNotFoundError, PyKeyboardInterrupt, PyOSError, PyPermissionError, PyRuntimeError, PyValueError,
-};
+use pyo3::exceptions::{PyKeyError, PyKeyboardInterrupt, PyMemoryError, PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 use std::path::PathBuf;
@@ -27,10 +25,10 @@ use std::sync::atomic::{AtomicBool, Ordering};
 fn err(e: Error) -> PyErr {
     let text = e.to_string();
     match e {
-        Error::Io { source, .. } => match source.kind() {
-            std::io::ErrorKind::NotFound => PyFileNotFoundError::new_err(text),
-            std::io::ErrorKind::PermissionDenied => PyPermissionError::new_err(text),
-            _ => PyOSError::new_err(text),
+        // OSError(errno, message): Python picks the subclass (FileNotFoundError, ...) itself.
+        Error::Io { source, .. } => match source.raw_os_error() {
+            Some(code) => PyOSError::new_err((code, text)),
+            None => PyOSError::new_err(text),
         },
         Error::Interrupted => PyKeyboardInterrupt::new_err(text),
         Error::Search { .. } => PyRuntimeError::new_err(text),
@@ -146,12 +144,9 @@ impl MapFile {
 
     /// One map by name (`mf["M3"]`).
     fn __getitem__(slf: &Bound<'_, Self>, name: &str) -> PyResult<Map> {
-        let id: MapId = name.parse().map_err(err)?;
+        let id: MapId = name.parse().map_err(|e: Error| PyKeyError::new_err(e.to_string()))?;
         let me = slf.get();
-        me.file.map(id).map_err(|e| match e {
-            Error::Param { msg, .. } => pyo3::exceptions::PyKeyError::new_err(msg),
-            e => err(e),
-        })?;
+        me.file.map(id).map_err(|e| PyKeyError::new_err(e.to_string()))?;
         Ok(Map { file: slf.clone().unbind(), id, binomials: Binomials::new(me.n()) })
     }
 
@@ -254,11 +249,19 @@ impl Map {
     }
 
     /// `contains` over each row of an (n, k) integer array: a bool array of n.
-    fn contains_many<'py>(
-        &self,
-        py: Python<'py>,
-        tuples: PyReadonlyArray2<'py, i64>,
-    ) -> PyResult<Bound<'py, PyArray1<bool>>> {
+    fn contains_many<'py>(&self, py: Python<'py>, tuples: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<bool>>> {
+        // Any integer array (members() gives uint32); floats and others are refused, not cut.
+        let np = py.import("numpy")?;
+        let array = np.call_method1("asarray", (tuples,))?;
+        let kind: String = array.getattr("dtype")?.getattr("kind")?.extract()?;
+        let ndim: usize = array.getattr("ndim")?.extract()?;
+        if !(kind == "i" || kind == "u") || ndim != 2 {
+            return Err(PyValueError::new_err(format!(
+                "contains_many takes an (n, {}) integer array, got {ndim} dimensions of dtype kind '{kind}'",
+                self.id.k
+            )));
+        }
+        let tuples: PyReadonlyArray2<'py, i64> = array.call_method1("astype", ("int64",))?.extract()?;
         let a = tuples.as_array();
         if a.ncols() != self.id.k {
             return Err(PyValueError::new_err(format!(
@@ -281,8 +284,12 @@ impl Map {
     /// ascending, then the removed finger).
     fn members<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<u32>>> {
         let k = self.id.k;
-        let flat: Vec<u32> = self.view().members().flatten().collect();
-        let rows = flat.len() / k;
+        let rows = self.view().count() as usize;
+        let mut flat: Vec<u32> = Vec::new();
+        flat.try_reserve_exact(rows.saturating_mul(k)).map_err(|_| {
+            PyMemoryError::new_err(format!("{} has {rows} members, too many to hold as an array here", self.id))
+        })?;
+        flat.extend(self.view().members().flatten());
         PyArray1::from_vec(py, flat).reshape([rows, k])
     }
 
@@ -294,7 +301,10 @@ impl Map {
         let view = ArrayView1::from(self.view().words);
         // SAFETY: the words live in the read-only mapping that `owner` holds, which never moves
         // or changes while it lives; numpy keeps `owner` as the array's base, and the array is
-        // made read-only before Python sees it (writing to the mapping would fault).
+        // made read-only before Python sees it (writing to the mapping would fault). numpy lets
+        // no view be made writeable again, as its base (a MapFile) offers no writable buffer:
+        // MapFile must never get a buffer protocol or a close().
+
         let array = unsafe { PyArray1::borrow_from_array(&view, owner) };
         array.readwrite().make_nonwriteable();
         Ok(array)
@@ -370,6 +380,12 @@ impl Map {
         of: impl Fn(usize, usize) -> Option<Vec<i64>>,
     ) -> PyResult<Bound<'py, PyArray2<bool>>> {
         let n = self.binomials.n();
+        if n > MAX_PAIR_PICTURE {
+            return Err(PyValueError::new_err(format!(
+                "an N×N array of N = {n} would take {} GB; read members() or words() instead",
+                (n as u64 * n as u64) >> 30
+            )));
+        }
         let mut out = vec![false; n * n];
         for i in 0..n {
             for j in 0..n {
@@ -381,6 +397,9 @@ impl Map {
         PyArray1::from_vec(py, out).reshape([n, n])
     }
 }
+
+/// Largest N of an N×N `dense()` or `slice()` array (2.5 GB of bools).
+const MAX_PAIR_PICTURE: usize = 50_000;
 
 /// A column dictionary of numpy arrays.
 fn columns<'py>(py: Python<'py>, c: &Columns) -> PyResult<Bound<'py, PyDict>> {
@@ -414,8 +433,9 @@ fn json_to_py<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py
 /// the map checksums, as the CLI's `--no-verify`).
 #[pyfunction]
 #[pyo3(signature = (path, verify = true))]
-fn open(path: PathBuf, verify: bool) -> PyResult<MapFile> {
-    let file = Store::open(&path, verify).map_err(err)?;
+fn open(py: Python<'_>, path: PathBuf, verify: bool) -> PyResult<MapFile> {
+    // Checking gigabytes of checksums does not hold the GIL.
+    let file = py.detach(|| Store::open(&path, verify)).map_err(err)?;
     Ok(MapFile { file, temporary: false })
 }
 
@@ -441,6 +461,9 @@ fn contacts_of(source: &Bound<'_, PyAny>, samples: Option<usize>, radius: f64) -
     };
     match samples {
         Some(n) => Ok((Object::sample(&text, n, radius).map_err(err)?, Some(text))),
+        None if text.contains(':') && !std::path::Path::new(&text).exists() => Err(PyValueError::new_err(format!(
+            "'{text}' reads as a shape spec: give samples= to sample it (a contacts CSV path otherwise)"
+        ))),
         None => Ok((contacts_csv::read_any(std::path::Path::new(&text)).map_err(err)?, None)),
     }
 }
@@ -534,8 +557,10 @@ fn generate(
         None => Some(tempfile::tempdir().map_err(|e| err(Error::io(std::env::temp_dir(), e)))?),
     };
     let target = path.clone().unwrap_or_else(|| scratch.as_ref().expect("made above").path().join("maps.gmap"));
+    // The output must not be a file the input is read from: a CSV, or a shape's polygon or mesh.
     let inputs: Vec<PathBuf> = match contacts_or_shape.extract::<PathBuf>() {
         Ok(p) if samples.is_none() => vec![p],
+        Ok(p) => Object::shape_file(&p.to_string_lossy()).map(PathBuf::from).into_iter().collect(),
         _ => Vec::new(),
     };
     let input_refs: Vec<&std::path::Path> = inputs.iter().map(PathBuf::as_path).collect();
@@ -559,7 +584,7 @@ fn generate(
         return Err(e);
     }
     result.map_err(err)?;
-    let file = Store::open(&target, true).map_err(err)?;
+    let file = py.detach(|| Store::open(&target, true)).map_err(err)?;
     drop(scratch);
     Ok(MapFile { file, temporary })
 }

@@ -69,7 +69,10 @@ def test_members_are_the_cli_list(part, name):
     members = mf[name].members()
     assert members.dtype == np.uint32 and members.shape == listed.shape
     assert (members == listed).all()
-    assert mf[name].contains_many(members.astype(np.int64)).all()
+    assert mf[name].contains_many(members).all()  # uint32, as members() gives
+    assert mf[name].contains_many(members.astype(np.int32)).all()
+    with pytest.raises(ValueError, match="integer array"):
+        mf[name].contains_many(members.astype(np.float64))
 
 
 def test_membership_ranks_and_slices_agree(part):
@@ -115,6 +118,9 @@ def test_words_are_a_read_only_view_of_the_mapping_not_a_copy(tmp_path):
     assert not words.flags.writeable and not words.flags.owndata
     with pytest.raises(ValueError):
         words[0] = 1
+    for view in (words, words[::2]):
+        with pytest.raises(ValueError):
+            view.setflags(write=True)
     del mf
     assert int(words[-1]) >= 0  # the view keeps the mapping alive
 
@@ -151,8 +157,16 @@ def test_bad_inputs_raise_the_right_exceptions(tmp_path, part):
         mf["M3"].dense()
     with pytest.raises(KeyError):
         mf["M4"]
-    with pytest.raises(ValueError):
+    with pytest.raises(KeyError):
         mf["Q1"]
+    with pytest.raises(ValueError, match="samples="):
+        gaitmap.generate("circle:10", fingers=3, mu=0.3, radius=1)
+    # The output is never the polygon the shape is read from.
+    polygon = tmp_path / "poly.csv"
+    polygon.write_text((ROOT / "data" / "part.csv").read_text())
+    with pytest.raises(ValueError, match="same file as the input"):
+        gaitmap.generate(polygon, samples=60, fingers=3, mu=0.3, radius=7, path=polygon)
+    assert polygon.read_text() == (ROOT / "data" / "part.csv").read_text()
     with pytest.raises(ValueError):
         gaitmap.plan(mf, 0)
     with pytest.raises(ValueError, match="not a gaitmap plan"):
@@ -195,15 +209,48 @@ def test_progress_is_reported_and_ctrl_c_interrupts(tmp_path):
     seen = []
     gaitmap.generate(PART, samples=60, fingers=3, mu=0.3, radius=7, progress=lambda d, t: seen.append((d, t)))
     assert seen and seen[-1][0] == seen[-1][1] and all(a[0] <= b[0] for a, b in zip(seen, seen[1:]))
+    # Python's own Ctrl-C handler, even where the job runs with SIGINT ignored (a background job).
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+    reached = []
     timer.start()
     try:
         with pytest.raises(KeyboardInterrupt):
             gaitmap.generate(PART, samples=900, fingers=3, mu=0.3, adhesion=1.5, radius=7, backend="reference",
-                             path=tmp_path / "long.gmap")
+                             path=tmp_path / "long.gmap", progress=lambda d, t: reached.append(d < t))
     finally:
         timer.cancel()
-    assert not (tmp_path / "long.gmap").exists()
+        signal.signal(signal.SIGINT, previous)
+    assert all(reached), "the run was interrupted before its end"
+    assert list(tmp_path.iterdir()) == [], "an interrupted generate leaves no file"
+
+
+def test_a_callback_error_stops_generate_and_propagates(tmp_path):
+    def fail(done, total):
+        raise ZeroDivisionError("from the callback")
+
+    with pytest.raises(ZeroDivisionError, match="from the callback"):
+        gaitmap.generate(PART, samples=60, fingers=3, mu=0.3, radius=7, path=tmp_path / "x.gmap", progress=fail)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_the_gil_is_released_while_generating():
+    ticks = []
+    stop = threading.Event()
+
+    def count():
+        while not stop.is_set():
+            ticks.append(1)
+            stop.wait(0.01)
+
+    t = threading.Thread(target=count)
+    t.start()
+    try:
+        gaitmap.generate(PART, samples=400, fingers=3, mu=0.3, adhesion=1.5, radius=7, backend="cpu")
+    finally:
+        stop.set()
+        t.join()
+    assert len(ticks) > 5, "another thread ran while generate computed"
 
 
 def test_help_explains_every_parameter_with_units():

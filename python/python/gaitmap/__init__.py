@@ -121,8 +121,8 @@ def generate(contacts_or_shape, fingers, mu, radius, adhesion=0.0, adhesion_mode
     torsion : float, optional
         Solids: soft fingers with torsional friction γ, a length (default 0, point contacts).
     origin : (float, float, float), optional
-        Solids: the torque reference point (default: the volume centroid of a sampled solid,
-        the mean contact of a CSV).
+        Solids: the torque reference point, in the contacts' unit of length (default: the
+        volume centroid of a sampled solid, the mean contact of a CSV).
 
     Returns
     -------

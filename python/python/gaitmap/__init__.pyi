@@ -1,6 +1,7 @@
 """Type stubs of gaitmap (see the docstrings in __init__.py and help(gaitmap))."""
 
 import os
+import pathlib
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -45,7 +46,7 @@ class MapFile:
     @property
     def fingers(self) -> int: ...
     @property
-    def path(self) -> Optional[str]: ...
+    def path(self) -> Optional[pathlib.Path]: ...
     @property
     def params(self) -> Dict[str, Any]: ...
     @property
