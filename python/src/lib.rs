@@ -233,6 +233,13 @@ impl Map {
         self.view().entry.bit_count
     }
 
+    /// First word of the map that this file holds: 0 in a whole file; in a part
+    /// (`generate --shard`), where its range starts, so `words()[i]` is word `first_word + i`.
+    #[getter]
+    fn first_word(&self) -> u64 {
+        self.view().entry.first_word
+    }
+
     /// Number of members.
     fn __len__(&self) -> usize {
         self.view().count() as usize
@@ -284,12 +291,14 @@ impl Map {
     /// ascending, then the removed finger).
     fn members<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<u32>>> {
         let k = self.id.k;
-        let rows = self.view().count() as usize;
+        let count = self.view().count() as usize;
         let mut flat: Vec<u32> = Vec::new();
-        flat.try_reserve_exact(rows.saturating_mul(k)).map_err(|_| {
-            PyMemoryError::new_err(format!("{} has {rows} members, too many to hold as an array here", self.id))
+        flat.try_reserve_exact(count.saturating_mul(k)).map_err(|_| {
+            PyMemoryError::new_err(format!("{} has {count} members, too many to hold as an array here", self.id))
         })?;
+        // members() skips bits no valid map sets (a damaged file opened with verify=False).
         flat.extend(self.view().members().flatten());
+        let rows = flat.len() / k;
         PyArray1::from_vec(py, flat).reshape([rows, k])
     }
 
@@ -441,8 +450,8 @@ fn open(py: Python<'_>, path: PathBuf, verify: bool) -> PyResult<MapFile> {
 
 /// Sample `samples` contacts of a shape, reachable by fingers of `radius`.
 #[pyfunction]
-fn sample(shape: &str, samples: usize, radius: f64) -> PyResult<Contacts> {
-    let object = Object::sample(shape, samples, radius).map_err(err)?;
+fn sample(py: Python<'_>, shape: &str, samples: usize, radius: f64) -> PyResult<Contacts> {
+    let object = py.detach(|| Object::sample(shape, samples, radius)).map_err(err)?;
     Ok(Contacts { object, shape: Some(shape.to_string()) })
 }
 
@@ -459,12 +468,13 @@ fn contacts_of(source: &Bound<'_, PyAny>, samples: Option<usize>, radius: f64) -
         Ok(s) => s.extract::<String>()?,
         Err(_) => source.extract::<PathBuf>()?.to_string_lossy().into_owned(),
     };
+    let py = source.py();
     match samples {
-        Some(n) => Ok((Object::sample(&text, n, radius).map_err(err)?, Some(text))),
+        Some(n) => Ok((py.detach(|| Object::sample(&text, n, radius)).map_err(err)?, Some(text))),
         None if text.contains(':') && !std::path::Path::new(&text).exists() => Err(PyValueError::new_err(format!(
             "'{text}' reads as a shape spec: give samples= to sample it (a contacts CSV path otherwise)"
         ))),
-        None => Ok((contacts_csv::read_any(std::path::Path::new(&text)).map_err(err)?, None)),
+        None => Ok((py.detach(|| contacts_csv::read_any(std::path::Path::new(&text))).map_err(err)?, None)),
     }
 }
 
@@ -544,6 +554,9 @@ fn generate(
     let (object, shape) = contacts_of(contacts_or_shape, samples, radius)?;
     if origin.is_some() && matches!(object, Object::Plane(_)) {
         return Err(PyValueError::new_err("origin applies to solids only"));
+    }
+    if origin.is_some_and(|(x, y, z)| ![x, y, z].iter().all(|v| v.is_finite())) {
+        return Err(PyValueError::new_err("origin: components must be finite numbers"));
     }
     let physics = physics(&object, mu, radius, adhesion, adhesion_model, wext, cone_edges, torsion)?;
     let origin = origin.map(|(x, y, z)| Vec3::new(x, y, z));

@@ -93,6 +93,7 @@ def test_membership_ranks_and_slices_agree(part):
     assert d3.contains((int(r[1]), int(r[0]), int(r[2])))
     # The words are the bits: bit b of the map is bit b % 32 of word b // 32.
     words = m3.words()
+    assert m3.first_word == 0
     b = m3.rank((i, j, k))
     assert (int(words[b // 32]) >> (b % 32)) & 1 == 1
 
@@ -259,3 +260,18 @@ def test_help_explains_every_parameter_with_units():
                  "path", "progress", "samples", "µm", "µN"]:
         assert word in doc, word
     assert "KeyboardInterrupt" in doc
+
+
+def test_a_part_file_places_its_words(tmp_path, part):
+    d, mf = part
+    flags = ["--shape", PART, "--samples", "120", "--fingers", "3", "--mu", "0.3", "--adhesion", "1.5",
+             "--radius", "7", "--backend", "cpu"]
+    cli("generate", *flags, "--shard", "1/2", "-o", tmp_path / "p1.gmap")
+    p = gaitmap.open(tmp_path / "p1.gmap")
+    assert p.shard["index"] == 1 and p.shard["count"] == 2
+    for name in ["M3", "D3"]:
+        held, whole = p[name].words(), mf[name].words()
+        first = p[name].first_word
+        assert (held == whole[first:first + len(held)]).all()
+    with pytest.raises(ValueError, match="gaitmap merge"):
+        gaitmap.plan(p, 90)

@@ -50,6 +50,12 @@ def open(path, verify=True):
         The file cannot be opened.
     ValueError
         Not a map file, truncated, corrupted or of a newer format.
+
+    Notes
+    -----
+    As with any memory-mapped file, another program truncating the file while it is open
+    makes reading its words fail with SIGBUS. gaitmap itself never does: it writes a new file
+    and renames it over the old one, so open maps keep their old words.
     """
     return _native.open(path, verify)
 
