@@ -116,7 +116,7 @@ pub fn generate_with(
         None => {
             MapId::all_for(req.fingers).into_iter().map(|id| (id, 0..id.word_count(n).expect("validated"))).collect()
         }
-        Some(spec) if spec.count == 0 || spec.count > shard::MAX_SHARDS || spec.index >= spec.count => {
+        Some(spec) if !spec.is_valid() => {
             return Err(Error::param("--shard", format!("{}/{} does not exist", spec.index, spec.count)));
         }
         Some(spec) => {
@@ -142,17 +142,15 @@ pub fn generate_with(
     let every = options.journal.map(|j| j.every);
     let mut last = Instant::now();
     let mut done = 0u64;
-    for (id, words) in &maps {
-        let skipped = skip.min(words.end - words.start);
-        skip -= skipped;
-        done += bits_of(*id, &(words.start..words.start + skipped));
-        progress(done, total);
-        let run = drive(
-            filler.as_ref(),
-            *id,
-            TileIter::new(words.start + skipped..words.end, crate::backend::tile_words(backend, filler.as_ref())),
-            interrupt,
-            |tile, buf| {
+    let mut fill_all = || -> Result<()> {
+        for (id, words) in &maps {
+            let skipped = skip.min(words.end - words.start);
+            skip -= skipped;
+            done += bits_of(*id, &(words.start..words.start + skipped));
+            progress(done, total);
+            let tiles =
+                TileIter::new(words.start + skipped..words.end, crate::backend::tile_words(backend, filler.as_ref()));
+            drive(filler.as_ref(), *id, tiles, interrupt, |tile, buf| {
                 writer.write_words(buf)?;
                 done += bits_of(*id, &(tile.first_word..tile.first_word + tile.words));
                 progress(done, total);
@@ -161,23 +159,23 @@ pub fn generate_with(
                     last = Instant::now();
                 }
                 Ok(ControlFlow::Continue(()))
-            },
-        );
-        if let Err(e) = run {
-            // Keep what was done for --resume (the error says why the run stopped); a fresh
-            // run that wrote nothing leaves nothing.
-            if resumed == 0 && writer.words_done() == 0 {
-                writer.discard();
-            } else {
-                let _ = writer.checkpoint();
-            }
-            return Err(e);
+            })?;
         }
-    }
-    // A stop asked for during the last tile's report still stops: nothing is published.
-    if interrupt.load(Ordering::Relaxed) {
-        let _ = writer.checkpoint();
-        return Err(Error::Interrupted);
+        // A stop asked for during the last tile's report still stops: nothing is published.
+        match interrupt.load(Ordering::Relaxed) {
+            true => Err(Error::Interrupted),
+            false => Ok(()),
+        }
+    };
+    if let Err(e) = fill_all() {
+        // Keep what was done for --resume (the error says why the run stopped); a fresh run
+        // that wrote nothing leaves nothing.
+        if resumed == 0 && writer.words_done() == 0 {
+            writer.discard();
+        } else {
+            let _ = writer.checkpoint();
+        }
+        return Err(e);
     }
     let counts = writer.members().map(|(id, m)| (id.to_string(), m)).collect();
     writer.finish()?;

@@ -40,6 +40,12 @@ pub const MAX_SHARDS: usize = 1 << 16;
 pub const INDEX_VARIABLES: [&str; 2] = ["SLURM_ARRAY_TASK_ID", "JOB_COMPLETION_INDEX"];
 
 impl ShardSpec {
+    /// Whether shard `index` of `count` can exist: 1 ≤ count ≤ [`MAX_SHARDS`], index < count
+    /// (the rule for `--shard`, library callers and part files alike).
+    pub fn is_valid(&self) -> bool {
+        (1..=MAX_SHARDS).contains(&self.count) && self.index < self.count
+    }
+
     /// Parse `I/N` or `auto/N`; `auto` reads the task index from `env` (SLURM's
     /// `SLURM_ARRAY_TASK_ID` or Kubernetes' `JOB_COMPLETION_INDEX`), and checks a SLURM array's
     /// own size and first index against N.
@@ -68,10 +74,11 @@ impl ShardSpec {
         } else {
             index.trim().parse().map_err(|_| bad("I must be a whole number or auto".into()))?
         };
-        if index >= count {
+        let spec = ShardSpec { index, count };
+        if !spec.is_valid() {
             return Err(bad(format!("shard {index} of {count} does not exist (I counts from 0 to N − 1)")));
         }
-        Ok(ShardSpec { index, count })
+        Ok(spec)
     }
 }
 

@@ -147,7 +147,7 @@ impl MapFile {
         let id: MapId = name.parse().map_err(|e: Error| PyKeyError::new_err(e.to_string()))?;
         let me = slf.get();
         me.file.map(id).map_err(|e| PyKeyError::new_err(e.to_string()))?;
-        Ok(Map { file: slf.clone().unbind(), id, binomials: Binomials::new(me.n()) })
+        Ok(Map { file: slf.clone().unbind(), id })
     }
 
     fn __contains__(&self, name: &str) -> bool {
@@ -165,10 +165,14 @@ impl MapFile {
 struct Map {
     file: Py<MapFile>,
     id: MapId,
-    binomials: Binomials,
 }
 
 impl Map {
+    /// The file's rank table.
+    fn binomials(&self) -> &Binomials {
+        self.file.get().file.binomials()
+    }
+
     fn view(&self) -> gaitmap::store::MapView<'_> {
         self.file.get().file.map(self.id).expect("checked when the Map was made")
     }
@@ -176,7 +180,7 @@ impl Map {
     /// The bit of `tuple` (M: any order; D: R in any order, then the removed finger), or a
     /// ValueError naming what is wrong.
     fn bit(&self, tuple: &[i64]) -> PyResult<u64> {
-        let n = self.binomials.n();
+        let n = self.binomials().n();
         let k = self.id.k;
         if tuple.len() != k {
             return Err(PyValueError::new_err(format!("{} takes {k} indices, got {}", self.id, tuple.len())));
@@ -200,8 +204,8 @@ impl Map {
             return Err(PyValueError::new_err(format!("{tuple:?} repeats a contact")));
         }
         Ok(match removed {
-            None => self.binomials.rank(rest),
-            Some(rho) => self.binomials.regrasp_bit(rest, rho),
+            None => self.binomials().rank(rest),
+            Some(rho) => self.binomials().regrasp_bit(rest, rho),
         })
     }
 
@@ -336,7 +340,7 @@ impl Map {
         fixed: Option<i64>,
         removed: Option<i64>,
     ) -> PyResult<Bound<'py, PyArray2<bool>>> {
-        let n = self.binomials.n() as i64;
+        let n = self.binomials().n() as i64;
         let check = |name: &str, v: i64| {
             if (0..n).contains(&v) {
                 Ok(v as usize)
@@ -371,7 +375,7 @@ impl Map {
             return Err(PyValueError::new_err(format!("bit {bit} is past the map's {} bits", self.bit_count())));
         }
         let mut t = vec![0; self.id.k];
-        self.binomials.tuple_of(self.id, bit, &mut t);
+        self.binomials().tuple_of(self.id, bit, &mut t);
         Ok(t)
     }
 
@@ -388,7 +392,7 @@ impl Map {
         py: Python<'py>,
         of: impl Fn(usize, usize) -> Option<Vec<i64>>,
     ) -> PyResult<Bound<'py, PyArray2<bool>>> {
-        let n = self.binomials.n();
+        let n = self.binomials().n();
         if n > MAX_PAIR_PICTURE {
             return Err(PyValueError::new_err(format!(
                 "an N×N array of N = {n} would take {} GB; read members() or words() instead",

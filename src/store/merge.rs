@@ -122,18 +122,9 @@ fn open_part(path: &Path) -> Result<(Piece, Meta)> {
 /// validated table's checksums as they go), refusing anything swapped in that is not a regular
 /// file.
 fn reopen(path: &Path) -> Result<std::fs::File> {
-    let mut options = std::fs::OpenOptions::new();
-    options.read(true);
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::OpenOptionsExt;
-        options.custom_flags(rustix::fs::OFlags::NONBLOCK.bits() as i32);
-    }
-    let file = options.open(path).map_err(|e| Error::io(path, e))?;
-    if !file.metadata().map_err(|e| Error::io(path, e))?.is_file() {
-        return Err(Error::Format { path: path.to_path_buf(), msg: "is no longer a regular file".into() });
-    }
-    Ok(file)
+    super::output::open_regular(path, std::fs::OpenOptions::new().read(true), true)
+        .map_err(|e| Error::io(path, e))?
+        .ok_or_else(|| Error::Format { path: path.to_path_buf(), msg: "is no longer a regular file".into() })
 }
 
 /// A part of one request, one version and one shard count with the first: compared by their

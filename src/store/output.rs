@@ -377,6 +377,27 @@ fn swap_in(staged: &Path, dest: &Path) -> std::io::Result<Option<PathBuf>> {
     }
 }
 
+/// Open `path` with `options`, never blocking on a FIFO and, unless `follow_links`, never
+/// through a symbolic link; `None` when it is not a regular file. The one way gaitmap opens
+/// the files it keeps beside an output (partial files, journals) and the parts it merges.
+pub(crate) fn open_regular(
+    path: &Path,
+    options: &mut OpenOptions,
+    follow_links: bool,
+) -> std::io::Result<Option<std::fs::File>> {
+    #[cfg(unix)]
+    {
+        use rustix::fs::OFlags;
+        use std::os::unix::fs::OpenOptionsExt;
+        let flags = if follow_links { OFlags::NONBLOCK } else { OFlags::NONBLOCK | OFlags::NOFOLLOW };
+        options.custom_flags(flags.bits() as i32);
+    }
+    #[cfg(not(unix))]
+    let _ = follow_links;
+    let file = options.open(path)?;
+    Ok(file.metadata()?.is_file().then_some(file))
+}
+
 /// Whether `path` (not followed if a link) names the open `file`.
 #[cfg(unix)]
 fn same_inode(path: &Path, file: &std::fs::File) -> bool {

@@ -102,6 +102,11 @@ impl MapFile {
         &self.meta
     }
 
+    /// The rank table of the file's N, shared by its views.
+    pub fn binomials(&self) -> &Binomials {
+        &self.binomials
+    }
+
     /// The map table.
     pub fn entries(&self) -> &[MapEntry] {
         &self.entries
@@ -147,7 +152,7 @@ fn check_ranges(meta: &Meta, entries: &[MapEntry]) -> std::result::Result<(), St
             Some(e) => Err(format!("a whole file holding only words {}.. of {}", e.first_word, e.id)),
             None => Ok(()),
         },
-        Some(p) if p.count == 0 || p.count > crate::shard::MAX_SHARDS || p.index >= p.count => {
+        Some(p) if !crate::shard::ShardSpec { index: p.index, count: p.count }.is_valid() => {
             Err(format!("shard {} of {}", p.index, p.count))
         }
         Some(_) => Ok(()),

@@ -42,8 +42,8 @@ pub struct MapWriter<'o> {
 enum Staging {
     /// A temporary file, removed unless published.
     Temp(tempfile::NamedTempFile),
-    /// A partial file kept across runs with its journal; `lock` holds an exclusive lock on it.
-    Partial { path: PathBuf, journal: PathBuf, lock: File },
+    /// A partial file kept across runs with its journal (the open file holds its lock).
+    Partial { path: PathBuf, journal: PathBuf },
 }
 
 /// What a journal records: the run it belongs to and how far it got.
@@ -112,7 +112,6 @@ impl<'o> MapWriter<'o> {
                 msg: "another gaitmap run is writing this partial file (it is locked); wait for it or stop it".into(),
             });
         }
-        let lock = file.try_clone().map_err(|e| Error::io(&path, e))?;
         let record = read_journal(&journal, &path)?;
         let kept = file.metadata().map_err(|e| Error::io(&path, e))?.len();
         if record.is_none() && kept > 0 {
@@ -123,7 +122,7 @@ impl<'o> MapWriter<'o> {
                 msg: format!("exists without its journal {}; move or delete it first", journal.display()),
             });
         }
-        let staging = Staging::Partial { path: path.clone(), journal: journal.clone(), lock };
+        let staging = Staging::Partial { path: path.clone(), journal: journal.clone() };
         let mut w = MapWriter::new(dest, staging, file, meta, maps, kept)?;
         let Some(record) = record else {
             w.begin()?;
@@ -363,8 +362,8 @@ impl<'o> MapWriter<'o> {
         file.write_all(&self.prefix).map_err(io)?;
         match self.staging {
             Staging::Temp(tmp) => self.dest.publish(tmp),
-            Staging::Partial { path, journal, lock } => {
-                self.dest.publish_partial(&path, &lock)?;
+            Staging::Partial { path, journal } => {
+                self.dest.publish_partial(&path, self.out.get_ref())?;
                 if !is_journal_of(&journal, &self.meta_hash) {
                     return Ok(()); // gone, or another program's file now: not ours to remove
                 }
@@ -416,20 +415,19 @@ impl Staging {
 fn open_own(path: &Path, truncate: bool) -> Result<File> {
     let mut options = std::fs::OpenOptions::new();
     options.read(true).write(true).create(true).truncate(truncate);
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::OpenOptionsExt;
-        let flags = rustix::fs::OFlags::NOFOLLOW | rustix::fs::OFlags::NONBLOCK;
-        options.custom_flags(flags.bits() as i32);
+    match super::output::open_regular(path, &mut options, false) {
+        Ok(Some(file)) => Ok(file),
+        Ok(None) => {
+            Err(Error::Input { path: path.to_path_buf(), msg: "is not a regular file; move it away first".into() })
+        }
+        Err(e) => Err(Error::Input {
+            path: path.to_path_buf(),
+            msg: format!(
+                "cannot be opened for writing ({e}); gaitmap keeps its work here until the map file is complete, \
+                 and follows no symbolic link to it"
+            ),
+        }),
     }
-    let file = options.open(path).map_err(|e| Error::Input {
-        path: path.to_path_buf(),
-        msg: format!("cannot be opened for writing ({e}); gaitmap keeps its work here until the map file is complete, and follows no symbolic link to it"),
-    })?;
-    if !file.metadata().map_err(|e| Error::io(path, e))?.is_file() {
-        return Err(Error::Input { path: path.to_path_buf(), msg: "is not a regular file; move it away first".into() });
-    }
-    Ok(file)
 }
 
 /// The journal at `journal`, if there is one to continue (a journal whose partial file is gone
@@ -470,18 +468,9 @@ const MAX_JOURNAL_BYTES: u64 = 1 << 16;
 /// The bytes of a regular file of at most [`MAX_JOURNAL_BYTES`], read without following a
 /// symbolic link or blocking on a FIFO.
 fn read_own(path: &Path) -> std::io::Result<Vec<u8>> {
-    let mut options = std::fs::OpenOptions::new();
-    options.read(true);
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::OpenOptionsExt;
-        options.custom_flags((rustix::fs::OFlags::NOFOLLOW | rustix::fs::OFlags::NONBLOCK).bits() as i32);
-    }
-    let file = options.open(path)?;
-    let meta = file.metadata()?;
-    if !meta.is_file() || meta.len() > MAX_JOURNAL_BYTES {
-        return Err(std::io::Error::other("not a small regular file"));
-    }
+    let file = super::output::open_regular(path, std::fs::OpenOptions::new().read(true), false)?
+        .filter(|f| f.metadata().is_ok_and(|m| m.len() <= MAX_JOURNAL_BYTES))
+        .ok_or_else(|| std::io::Error::other("not a small regular file"))?;
     let mut text = Vec::new();
     file.take(MAX_JOURNAL_BYTES).read_to_end(&mut text)?;
     Ok(text)

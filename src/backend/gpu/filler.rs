@@ -208,7 +208,7 @@ impl Filler for GpuFiller<'_> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::slot::tests::shader_struct;
+    use super::super::slot::tests::assert_layout;
     use super::Params;
     use std::mem::offset_of;
 
@@ -216,7 +216,6 @@ mod tests {
     /// offsets, read from the parsed shader.
     #[test]
     fn params_layout_matches_the_shader() {
-        let (shader, span) = shader_struct(&super::super::shader_source(), "Params");
         let rust = [
             ("tile", offset_of!(Params, tile)),
             ("pull_off", offset_of!(Params, pull_off)),
@@ -225,9 +224,7 @@ mod tests {
             ("pad1", offset_of!(Params, pad) + 4),
             ("wext", offset_of!(Params, wext)),
         ];
-        let rust: Vec<(String, usize)> = rust.iter().map(|(n, o)| (n.to_string(), *o)).collect();
-        assert_eq!(shader, rust);
-        assert_eq!(span, std::mem::size_of::<Params>());
+        assert_layout(&super::super::shader_source(), "Params", &rust, std::mem::size_of::<Params>());
     }
 }
 

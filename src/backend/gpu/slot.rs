@@ -235,7 +235,7 @@ pub(super) mod tests {
     use wgpu::naga;
 
     /// The fields of the struct `name` in shader `source`, with offsets, and its size.
-    pub(in crate::backend::gpu) fn shader_struct(source: &str, name: &str) -> (Vec<(String, usize)>, usize) {
+    fn shader_struct(source: &str, name: &str) -> (Vec<(String, usize)>, usize) {
         let module = naga::front::wgsl::parse_str(source).expect("shader parses");
         let (members, span) = module
             .types
@@ -266,11 +266,16 @@ pub(super) mod tests {
             ("exact", offset_of!(Tile, exact)),
             ("dispatch_x", offset_of!(Tile, dispatch_x)),
         ];
-        let rust: Vec<(String, usize)> = rust.iter().map(|(n, o)| (n.to_string(), *o)).collect();
         for source in [super::super::shader_source(), super::super::solid_shader_source()] {
-            let (shader, span) = shader_struct(&source, "Tile");
-            assert_eq!(shader, rust);
-            assert_eq!(span, std::mem::size_of::<Tile>());
+            assert_layout(&source, "Tile", &rust, std::mem::size_of::<Tile>());
         }
+    }
+
+    /// WGSL struct `name` of `source` has the fields and offsets `rust` and spans `size` bytes.
+    pub(crate) fn assert_layout(source: &str, name: &str, rust: &[(&str, usize)], size: usize) {
+        let (shader, span) = shader_struct(source, name);
+        let rust: Vec<(String, usize)> = rust.iter().map(|(n, o)| (n.to_string(), *o)).collect();
+        assert_eq!(shader, rust, "struct {name}");
+        assert_eq!(span, size, "struct {name}");
     }
 }

@@ -242,14 +242,13 @@ impl Filler for SolidGpuFiller<'_> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::slot::tests::shader_struct;
+    use super::super::slot::tests::assert_layout;
     use super::Params;
     use std::mem::offset_of;
 
     /// The Rust `Params` and shaders/solid.wgsl's `struct Params` agree field by field.
     #[test]
     fn params_layout_matches_the_shader() {
-        let (shader, span) = shader_struct(&super::super::solid_shader_source(), "Params");
         let rust = [
             ("tile", offset_of!(Params, tile)),
             ("edges", offset_of!(Params, edges)),
@@ -259,8 +258,6 @@ mod tests {
             ("wext_f", offset_of!(Params, wext_f)),
             ("wext_t", offset_of!(Params, wext_t)),
         ];
-        let rust: Vec<(String, usize)> = rust.iter().map(|(n, o)| (n.to_string(), *o)).collect();
-        assert_eq!(shader, rust);
-        assert_eq!(span, std::mem::size_of::<Params>());
+        assert_layout(&super::super::solid_shader_source(), "Params", &rust, std::mem::size_of::<Params>());
     }
 }
