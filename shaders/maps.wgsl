@@ -54,6 +54,9 @@ fn equilibrium_of(count: u32) -> u32 {
     if (prm.tile.load == UNLOADED) {
         return certify(2u * count, false, vec3<f32>(0.0), 1.0, prm.band);
     }
+    if (prm.tile.load == WITNESSED) {
+        return 1u; // the adhesion witness: every feasible tuple holds
+    }
     var sum = vec3<f32>(0.0);
     var mag = 0.0;
     for (var i = 0u; i < count; i++) {

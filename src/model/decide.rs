@@ -60,9 +60,10 @@ pub fn regrasp(p: &Problem, rest: &[u32], removed: u32) -> bool {
 }
 
 /// The force part of M_k for a tuple already known to be feasible: there are c_i ∈ K_i
-/// with Σ G_i c_i = b_M = −w_ext + f_po Σ G_i n_i (not all zero when b_M = 0).
+/// with Σ G_i c_i = b_M = −w_ext + f_po Σ G_i n_i (not all zero when b_M = 0). Under the
+/// adhesion witness ([`super::Params::witnessed`]) there is nothing to test.
 pub fn holds(p: &Problem, tuple: &[u32]) -> bool {
-    reachable_target(p, tuple, equilibrium_target(p, tuple))
+    p.params.witnessed() || reachable_target(p, tuple, equilibrium_target(p, tuple))
 }
 
 /// The pull-off part of D_k for R ∪ {ρ} already known to be feasible with R ∈ M_{k−1}.

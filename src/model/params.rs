@@ -53,6 +53,13 @@ impl Params {
     pub fn unloaded(&self) -> bool {
         self.pull_off == 0.0 && self.wext == [0.0; 3]
     }
+
+    /// True when every feasible tuple holds: with f_po > 0 and w_ext = 0 the contact forces
+    /// c_i = f_po·n_i (nonzero, each on its cone's axis) balance b_M = f_po·Σ G_i n_i exactly
+    /// (SPEC §1), whether b_M is zero or not. No test, and no rounding, can disagree.
+    pub fn witnessed(&self) -> bool {
+        self.pull_off > 0.0 && self.wext == [0.0; 3]
+    }
 }
 
 /// µ and f_po finite and ≥ 0, r finite and > 0, w_ext finite: the checks of both dimensions.

@@ -304,7 +304,7 @@ fn read_table(b: &[u8], h: &Header, n: usize) -> std::result::Result<Vec<MapEntr
         let ok = (1..=MAX_K).contains(&id.k)
             && Some(entry.bit_count) == id.bit_count(n)
             && total_words.is_some_and(|t| entry.first_word.checked_add(entry.word_count).is_some_and(|e| e <= t))
-            && entry.offset % super::ALIGN == 0
+            && entry.offset.is_multiple_of(super::ALIGN)
             && entry.offset >= expect_off
             && end.is_some_and(|e| e <= h.file_len);
         if !ok {

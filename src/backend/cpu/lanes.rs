@@ -1,6 +1,8 @@
-//! The f32 lane kernel: determinants for a block of `L` tuples that share all but one
-//! contact, then the certificates of [`super::tables`]. Straight-line loops over fixed-size
-//! lane arrays, compiled once per instruction set by `multiversion` and picked at run time.
+//! The f32 lane kernel: the balance targets and determinants of a block of `L` tuples that
+//! share all but one contact, each value turned into sign bits as soon as it is formed, then
+//! the certificates of [`super::tables`] as word operations on those bits. Straight-line loops
+//! over fixed-size lane arrays, compiled once per instruction set by `multiversion` and picked
+//! at run time.
 //!
 //! Every operation is a single IEEE f32 operation (Rust never fuses multiply-adds on its own),
 //! so results do not depend on the instruction set, and the error bound behind [`BAND`] holds
@@ -11,6 +13,8 @@
 #![allow(clippy::needless_range_loop)]
 
 use crate::backend::tables::{Cert, Tables};
+use crate::index::ones;
+use crate::model::decide::{is_zero_norm, Load, ZERO_TARGET_REL};
 use multiversion::multiversion;
 
 /// Lanes per block: one u32 word of output.
@@ -21,7 +25,7 @@ pub(super) type Lanes = [f32; L];
 pub(super) type V3 = [Lanes; 3];
 /// A 3-vector per lane, borrowed from the per-contact arrays.
 pub(super) type V3Ref<'a> = [&'a Lanes; 3];
-pub(super) use crate::backend::shared::{BAND, MAX_VALUES, OPPOSITE};
+pub(super) use crate::backend::shared::{BAND, MAX_PAIRS, MAX_VALUES, OPPOSITE};
 
 /// Generators fixed for a row, and the values among them that every lane shares.
 pub(super) struct RowGens {
@@ -69,150 +73,392 @@ fn dot_lanes(u: V3Ref<'_>, v: V3Ref<'_>, out: &mut Lanes) {
     }
 }
 
-/// Fill `vals` (triple determinants, then D(g_a, g_b, b̂) when `bhat` is given) and `dots`
-/// (pair dot products, for the hull test) for generators = row ++ lane.
+/// The signs (see [`Signs`]) of the triple determinants, then of D(g_a, g_b, b̂) when `bhat`
+/// is given, else of the pair dot products against [`OPPOSITE`] (for the hull test), for
+/// generators = row ++ lane. Each value is compared as soon as it is formed, so it never goes
+/// to memory; values shared by the whole row are compared once.
 #[multiversion(targets("x86_64+avx512f+avx512bw+avx512vl+avx2+fma", "x86_64+avx2+fma", "aarch64+neon"))]
-pub(super) fn values(
+pub(super) fn signs(
     t: &Tables,
     row: &RowGens,
     lane: Option<&LaneGens<'_>>,
     bhat: Option<&V3>,
-    vals: &mut [Lanes],
-    dots: &mut [Lanes],
+    band: f32,
+    out: &mut Signs,
 ) {
+    use multiversion::target::match_target;
     let bhat = bhat.map(|b| [&b[0], &b[1], &b[2]]);
     let mr = row.g.len();
+    let mut v: Lanes = [0.0; L];
+    let pack = |v: &Lanes, hi: f32, lo: f32| -> (u32, u32) {
+        match_target! {
+            "x86_64+avx512f" => x86::pack_avx512(v, hi, lo),
+            "x86_64+avx2" => x86::pack_avx2(v, hi, lo),
+            _ => pack_lanes(v, hi, lo),
+        }
+    };
     for (i, &[a, b, c]) in t.triples.iter().enumerate() {
         let (a, b, c) = (a as usize, b as usize, c as usize);
-        let out = &mut vals[i];
-        if c < mr {
-            let cr = row.cross[a][b];
-            let d = cr[0] * row.g[c][0] + cr[1] * row.g[c][1] + cr[2] * row.g[c][2];
-            *out = [d; L];
-        } else if let Some(lane) = lane {
-            if b < mr {
-                dot_const(&row.cross[a][b], lane.e[c - mr], out);
+        out.set(
+            i,
+            if c < mr {
+                let cr = row.cross[a][b];
+                let d = cr[0] * row.g[c][0] + cr[1] * row.g[c][1] + cr[2] * row.g[c][2];
+                (every(d > band), every(d < -band))
+            } else if let Some(lane) = lane {
+                if b < mr {
+                    dot_const(&row.cross[a][b], lane.e[c - mr], &mut v);
+                } else {
+                    dot_const(&row.g[a], lane.cross, &mut v);
+                }
+                pack(&v, band, -band)
             } else {
-                dot_const(&row.g[a], lane.cross, out);
-            }
-        }
+                (0, 0)
+            },
+        );
     }
     if let Some(bh) = bhat {
         let nt = t.triples.len();
-        let mut tmp: V3 = [[0.0; L]; 3];
-        for (i, &[a, b]) in t.pairs.iter().enumerate() {
-            let (a, b) = (a as usize, b as usize);
-            let out = &mut vals[nt + i];
-            if b < mr {
-                dot_const(&row.cross[a][b], bh, out);
-            } else if let Some(lane) = lane {
-                if a < mr {
-                    // D(g_a, e_j, b̂) = (b̂ × g_a) · e_j.
-                    let g = row.g[a];
-                    for l in 0..L {
-                        tmp[0][l] = bh[1][l] * g[2] - bh[2][l] * g[1];
-                        tmp[1][l] = bh[2][l] * g[0] - bh[0][l] * g[2];
-                        tmp[2][l] = bh[0][l] * g[1] - bh[1][l] * g[0];
-                    }
-                    dot_lanes([&tmp[0], &tmp[1], &tmp[2]], lane.e[b - mr], out);
-                } else {
-                    dot_lanes(lane.cross, bh, out);
+        // e_j × b̂ per lane generator, for D(g_a, e_j, b̂) = g_a · (e_j × b̂).
+        let mut eb: [V3; 2] = [[[0.0; L]; 3]; 2];
+        if let Some(lane) = lane {
+            for (j, e) in lane.e.iter().enumerate() {
+                for l in 0..L {
+                    eb[j][0][l] = e[1][l] * bh[2][l] - e[2][l] * bh[1][l];
+                    eb[j][1][l] = e[2][l] * bh[0][l] - e[0][l] * bh[2][l];
+                    eb[j][2][l] = e[0][l] * bh[1][l] - e[1][l] * bh[0][l];
                 }
             }
+        }
+        for (i, &[a, b]) in t.pairs.iter().enumerate() {
+            let (a, b) = (a as usize, b as usize);
+            if b < mr {
+                dot_const(&row.cross[a][b], bh, &mut v);
+            } else if let Some(lane) = lane {
+                if a < mr {
+                    let e = &eb[b - mr];
+                    dot_const(&row.g[a], [&e[0], &e[1], &e[2]], &mut v);
+                } else {
+                    dot_lanes(lane.cross, bh, &mut v);
+                }
+            }
+            out.set(nt + i, pack(&v, band, -band));
         }
     } else {
         for (i, &[a, b]) in t.pairs.iter().enumerate() {
             let (a, b) = (a as usize, b as usize);
-            let out = &mut dots[i];
-            if b < mr {
-                let d = row.g[a][0] * row.g[b][0] + row.g[a][1] * row.g[b][1] + row.g[a][2] * row.g[b][2];
-                *out = [d; L];
+            out.apart[i] = if b < mr {
+                every(row.g[a][0] * row.g[b][0] + row.g[a][1] * row.g[b][1] + row.g[a][2] * row.g[b][2] > OPPOSITE)
             } else if let Some(lane) = lane {
                 if a < mr {
-                    dot_const(&row.g[a], lane.e[b - mr], out);
+                    dot_const(&row.g[a], lane.e[b - mr], &mut v);
+                    pack(&v, OPPOSITE, f32::NEG_INFINITY).0
                 } else {
-                    *out = *lane.dot;
+                    pack(lane.dot, OPPOSITE, f32::NEG_INFINITY).0
                 }
+            } else {
+                0
+            };
+        }
+    }
+}
+
+/// All lanes or none.
+#[inline(always)]
+fn every(b: bool) -> u32 {
+    if b {
+        !0
+    } else {
+        0
+    }
+}
+
+/// The balance targets b of the lanes (`load` applied to the sums of `pulls`), normalised to
+/// f32 into `bhat`, and the lanes where b counts as zero.
+///
+/// The zero test is `is_zero_norm` exactly, but without a square root where |b|²
+/// alone decides it: |b|² clearly above or below (10⁻⁹·scale)² (a relative margin of 10⁻¹²,
+/// far above the roundings of a square, a product and a square root) settles the comparison
+/// of the correctly rounded |b| with 10⁻⁹·scale; the few lanes near the threshold, and any
+/// with a threshold outside the normal range, take the reference's own test. b̂ is then formed
+/// in f32 (|b|² and b rounded to f32, an f32 square root and division): within 3.5·2⁻²⁴ of
+/// the exact unit vector, which the band allows for (docs/BACKENDS.md). A lane whose |b|²
+/// leaves f32's normal range is normalised in f64 instead.
+#[multiversion(targets("x86_64+avx512f+avx512bw+avx512vl+avx2+fma", "x86_64+avx2+fma", "aarch64+neon"))]
+pub(super) fn targets(load: &Load, pulls: &Pulls, bhat: &mut V3) -> u32 {
+    let mut sum = [[0.0f64; L]; 4];
+    for c in 0..4 {
+        for l in 0..L {
+            sum[c][l] = if pulls.from_zero { 0.0 + pulls.lane[c][l] } else { pulls.lane[c][l] };
+        }
+    }
+    for add in pulls.then {
+        for c in 0..4 {
+            for l in 0..L {
+                sum[c][l] += add[c];
             }
         }
     }
-}
-
-/// Per lane, whether the certificate holds (0 or 1), OR-ed into `hit`: all `pos` values
-/// > `band` and all `neg` values < −`band`, or the reverse.
-#[inline(always)]
-fn same_sign(vals: &[Lanes], cert: &Cert, band: f32, hit: &mut [u32; L]) {
-    let (mut pos_lo, mut pos_hi) = ([f32::INFINITY; L], [f32::NEG_INFINITY; L]);
-    let (mut neg_lo, mut neg_hi) = ([f32::INFINITY; L], [f32::NEG_INFINITY; L]);
-    for &i in &cert.pos {
-        let v = &vals[i as usize];
-        for l in 0..L {
-            pos_lo[l] = if v[l] < pos_lo[l] { v[l] } else { pos_lo[l] };
-            pos_hi[l] = if v[l] > pos_hi[l] { v[l] } else { pos_hi[l] };
-        }
-    }
-    for &i in &cert.neg {
-        let v = &vals[i as usize];
-        for l in 0..L {
-            neg_lo[l] = if v[l] < neg_lo[l] { v[l] } else { neg_lo[l] };
-            neg_hi[l] = if v[l] > neg_hi[l] { v[l] } else { neg_hi[l] };
-        }
-    }
+    let target = |l: usize| load.target([sum[0][l], sum[1][l], sum[2][l]], sum[3][l]);
+    // Per lane 1.0 or 0.0: b = 0 when |b|² settles it, and "take the slow path".
+    let mut flags = [[0.0f32; L]; 2];
     for l in 0..L {
-        let up = (pos_lo[l] > band) & (neg_hi[l] < -band);
-        let down = (pos_hi[l] < -band) & (neg_lo[l] > band);
-        hit[l] |= (up | down) as u32;
+        let (b, scale) = target(l);
+        let sq = b[0] * b[0] + b[1] * b[1] + b[2] * b[2];
+        let t = ZERO_TARGET_REL * scale;
+        let tt = t * t;
+        let settled = tt.is_normal() && (sq > tt * (1.0 + 1e-12) || sq < tt * (1.0 - 1e-12));
+        let norm = (sq as f32).sqrt();
+        let odd = !settled || !(norm * norm).is_normal();
+        flags[0][l] = if sq < tt { 1.0 } else { 0.0 };
+        flags[1][l] = if odd { 1.0 } else { 0.0 };
+        for c in 0..3 {
+            bhat[c][l] = b[c] as f32 / norm;
+        }
+    }
+    let mut set = [0u32; 2];
+    pack(&flags, 0.5, f32::NEG_INFINITY, &mut set, &mut [0; 2]);
+    let [mut zero, odd] = set;
+    for l in ones(odd) {
+        let l = l as usize;
+        let (b, scale) = target(l);
+        let n = (b[0] * b[0] + b[1] * b[1] + b[2] * b[2]).sqrt();
+        zero = zero & !(1 << l) | (is_zero_norm(n, scale) as u32) << l;
+        for c in 0..3 {
+            bhat[c][l] = (b[c] / n) as f32;
+        }
+    }
+    zero
+}
+
+/// The pulling fingers of a block's targets, summed in the reference's order: the lane's
+/// push wrench and its norm (x, y, z, |·|), after 0 + when `from_zero`, then each of `then`.
+pub(super) struct Pulls<'a> {
+    pub(super) lane: [&'a [f64; L]; 4],
+    pub(super) from_zero: bool,
+    pub(super) then: &'a [[f64; 4]],
+}
+
+/// The sign of every certificate value of a block, one bit per lane: bit l of `sign[2i]` is
+/// set when value i of lane l exceeds the band, of `sign[2i + 1]` when it lies below −band.
+/// Certificates then cost a few word operations per 32 lanes instead of a min and a max per
+/// value and lane.
+pub(super) struct Signs {
+    sign: [u32; 2 * MAX_VALUES],
+    /// Bit l of `apart[p]`: the generators of pair p are not nearly opposite in lane l (hull
+    /// test only).
+    apart: [u32; MAX_PAIRS],
+}
+
+impl Signs {
+    pub(super) const fn new() -> Signs {
+        Signs { sign: [0; 2 * MAX_VALUES], apart: [0; MAX_PAIRS] }
+    }
+
+    #[inline(always)]
+    fn set(&mut self, i: usize, (above, below): (u32, u32)) {
+        (self.sign[2 * i], self.sign[2 * i + 1]) = (above, below);
+    }
+
+    /// Lanes where the certificate with `entries` holds: each entry's value on its side of the
+    /// band, or every value on the other side.
+    #[inline(always)]
+    fn holds(&self, entries: &[u8]) -> u32 {
+        let (mut up, mut down) = (!0u32, !0u32);
+        for &e in entries {
+            up &= self.sign[e as usize];
+            down &= self.sign[e as usize ^ 1];
+        }
+        up | down
+    }
+}
+
+/// One kind of certificate of [`Tables`] flattened for [`Signs::holds`]: `width` entries per
+/// certificate, each 2i for "value i above the band" or 2i + 1 for "below −band", and for hull
+/// non-members the pair that must not be nearly opposite.
+struct CertList {
+    width: usize,
+    entries: Vec<u8>,
+    pairs: Vec<u8>,
+}
+
+impl CertList {
+    /// The certificates in the order given, each with its pair (0 where none is checked).
+    fn new<'c>(certs: impl Iterator<Item = (usize, &'c Cert)>) -> CertList {
+        let mut list = CertList { width: 0, entries: Vec::new(), pairs: Vec::new() };
+        for (pair, c) in certs {
+            let before = list.entries.len();
+            list.entries.extend(c.pos.iter().map(|&i| 2 * i as u8).chain(c.neg.iter().map(|&i| 2 * i as u8 + 1)));
+            list.width = list.entries.len() - before;
+            list.pairs.push(pair as u8);
+        }
+        debug_assert_eq!(list.entries.len(), list.pairs.len() * list.width, "certificates of one kind have one size");
+        list
+    }
+
+    /// The lanes where a certificate holds (and, with `apart`, its pair is not nearly
+    /// opposite), trying certificates in order until every lane of `goal` is covered.
+    #[inline(always)]
+    fn any(&self, s: &Signs, apart: bool, goal: u32) -> u32 {
+        let mut acc = 0;
+        for (i, &pair) in self.pairs.iter().enumerate() {
+            let hit = s.holds(&self.entries[i * self.width..][..self.width]);
+            acc |= if apart { hit & s.apart[pair as usize] } else { hit };
+            if acc & goal == goal {
+                break;
+            }
+        }
+        acc
+    }
+}
+
+/// The certificate tables of one generator count, and their certificates flattened for the
+/// lane kernel.
+pub(super) struct Certs {
+    pub(super) tables: Tables,
+    hull_member: CertList,
+    hull_outside: CertList,
+    cone_member: CertList,
+    cone_outside: CertList,
+}
+
+impl Certs {
+    /// For m generators, of which the last two are a block's lane contact. Non-member
+    /// certificates whose pair lies in the row come first: a row's pairs alone settle most
+    /// blocks they settle at all, and `any` then stops early.
+    pub(super) fn new(m: usize) -> Certs {
+        let t = Tables::new(m);
+        const { assert!(2 * MAX_VALUES <= 256, "entries fit a byte") };
+        let in_lane = |pair: usize| t.pairs[pair].iter().filter(|&&g| g as usize + 2 >= m).count();
+        let mut by_row: Vec<usize> = (0..t.pairs.len()).collect();
+        by_row.sort_by_key(|&p| in_lane(p));
+        Certs {
+            hull_member: CertList::new(t.hull_member.iter().map(|c| (0, c))),
+            hull_outside: CertList::new(by_row.iter().map(|&p| (t.hull_outside[p].0, &t.hull_outside[p].1))),
+            cone_member: CertList::new(t.cone_member.iter().map(|c| (0, c))),
+            cone_outside: CertList::new(by_row.iter().map(|&p| (0, &t.cone_outside[p]))),
+            tables: t,
+        }
+    }
+}
+
+/// Per value, the lanes above `hi` into `above` and those below `lo` into `below` (false for
+/// NaN, as the comparisons `>` and `<` are). A compare and a mask move per 16 lanes where the
+/// instruction set has them; the vectoriser turns the portable loop into a shift per lane.
+#[multiversion(targets("x86_64+avx512f+avx512bw+avx512vl+avx2+fma", "x86_64+avx2+fma", "aarch64+neon"))]
+fn pack(vals: &[Lanes], hi: f32, lo: f32, above: &mut [u32], below: &mut [u32]) {
+    use multiversion::target::match_target;
+    for (i, v) in vals.iter().enumerate() {
+        (above[i], below[i]) = match_target! {
+            "x86_64+avx512f" => x86::pack_avx512(v, hi, lo),
+            "x86_64+avx2" => x86::pack_avx2(v, hi, lo),
+            _ => pack_lanes(v, hi, lo),
+        };
     }
 }
 
 #[inline(always)]
-fn to_mask(hit: &[u32; L]) -> u32 {
-    let mut mask = 0u32;
-    for (l, h) in hit.iter().enumerate() {
-        mask |= h << l;
+fn pack_lanes(v: &Lanes, hi: f32, lo: f32) -> (u32, u32) {
+    let (mut above, mut below) = (0u32, 0u32);
+    for l in 0..L {
+        above |= ((v[l] > hi) as u32) << l;
+        below |= ((v[l] < lo) as u32) << l;
     }
-    mask
+    (above, below)
+}
+
+/// Ordered, quiet comparisons (`_CMP_GT_OQ`, `_CMP_LT_OQ`): false for NaN, like `>` and `<`.
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    use super::{Lanes, L};
+    use std::arch::x86_64::*;
+
+    #[target_feature(enable = "avx512f")]
+    #[inline]
+    pub(super) fn pack_avx512(v: &Lanes, hi: f32, lo: f32) -> (u32, u32) {
+        let halves: [__m512; L / 16] = bytemuck::cast(*v);
+        let (h, l) = (_mm512_set1_ps(hi), _mm512_set1_ps(lo));
+        let (mut above, mut below) = (0u32, 0u32);
+        for (k, &x) in halves.iter().enumerate() {
+            above |= (_mm512_cmp_ps_mask::<_CMP_GT_OQ>(x, h) as u32) << (16 * k);
+            below |= (_mm512_cmp_ps_mask::<_CMP_LT_OQ>(x, l) as u32) << (16 * k);
+        }
+        (above, below)
+    }
+
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    pub(super) fn pack_avx2(v: &Lanes, hi: f32, lo: f32) -> (u32, u32) {
+        let quarters: [__m256; L / 8] = bytemuck::cast(*v);
+        let (h, l) = (_mm256_set1_ps(hi), _mm256_set1_ps(lo));
+        let (mut above, mut below) = (0u32, 0u32);
+        for (k, &x) in quarters.iter().enumerate() {
+            above |= (_mm256_movemask_ps(_mm256_cmp_ps::<_CMP_GT_OQ>(x, h)) as u32) << (8 * k);
+            below |= (_mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LT_OQ>(x, l)) as u32) << (8 * k);
+        }
+        (above, below)
+    }
 }
 
 /// (lanes certainly members, lanes certainly non-members) among `todo`, for the hull test
-/// (`cone` false, target b = 0) or the cone test. Non-member certificates are tried first
-/// (most tuples are not grasps), all of them: a lane may be proven outside by any one. The
-/// member phase runs only when lanes remain and stops, checked every four certificates, once
-/// every remaining lane is proven inside.
-#[multiversion(targets("x86_64+avx512f+avx512bw+avx512vl+avx2+fma", "x86_64+avx2+fma", "aarch64+neon"))]
-pub(super) fn certify(t: &Tables, vals: &[Lanes], dots: &[Lanes], cone: bool, band: f32, todo: u32) -> (u32, u32) {
-    let mut outside = [0u32; L];
-    let mut out_mask = 0;
-    if cone {
-        for cert in &t.cone_outside {
-            same_sign(vals, cert, band, &mut outside);
-        }
-        out_mask = to_mask(&outside);
-    } else {
-        for (pair, cert) in &t.hull_outside {
-            let mut hit = [0u32; L];
-            same_sign(vals, cert, band, &mut hit);
-            let d = &dots[*pair];
-            for l in 0..L {
-                outside[l] |= hit[l] & (d[l] > OPPOSITE) as u32;
-            }
-        }
-        out_mask |= to_mask(&outside);
-    }
-    let rest = todo & !out_mask;
+/// (`cone` false, target b = 0) or the cone test, from the block's [`Signs`]. The member
+/// certificates are skipped when no lane is left. Each kind stops once it has covered the
+/// lanes it can still settle, so a lane proven one way may miss a proof the other way; that
+/// only matters for a lane with both, which goes to the reference either way.
+pub(super) fn certify(c: &Certs, s: &Signs, cone: bool, todo: u32) -> (u32, u32) {
+    let outside = if cone { c.cone_outside.any(s, false, todo) } else { c.hull_outside.any(s, true, todo) };
+    let rest = todo & !outside;
     if rest == 0 {
-        return (0, out_mask);
+        return (0, outside);
     }
-    let mut inside = [0u32; L];
-    let member = if cone { &t.cone_member } else { &t.hull_member };
-    for (i, cert) in member.iter().enumerate() {
-        same_sign(vals, cert, band, &mut inside);
-        if i % 4 == 3 && to_mask(&inside) & rest == rest {
-            break;
-        }
-    }
-    let in_mask = to_mask(&inside);
+    let inside = if cone { &c.cone_member } else { &c.hull_member }.any(s, false, rest);
     // A lane with both certificates cannot exist (they are sound); should rounding ever
     // produce one, leaving it undecided sends it to the reference.
-    (in_mask & !out_mask, out_mask & !in_mask)
+    (inside & !outside, outside & !inside)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::shape::Shape;
+    use crate::model::{norm3, AdhesionModel, Params, Problem, Wrench};
+
+    /// The lanes' zero test is the reference's `is_zero` exactly, also within a few roundings
+    /// of the threshold and where the threshold's square leaves the normal range; b̂ is within
+    /// the documented 3.5·2⁻²⁴ of b/|b| everywhere.
+    #[test]
+    fn targets_repeat_the_reference_zero_test() {
+        let contacts = Shape::parse("circle:10").unwrap().sample(8, 1.0).unwrap();
+        let params =
+            Params { mu: 0.3, pull_off: 1.0, adhesion_model: AdhesionModel::Exact, wext: [0.0; 3], radius: 1.0 };
+        let load = Load::of(&Problem::new(&contacts, params));
+        let mut cases = Vec::new();
+        for scale in [0.0, 1e-300, 1e-160, 1e-5, 1.0, 1e3, 1e150, 1e200, 1e300] {
+            let t = ZERO_TARGET_REL * scale;
+            for rel in [-1e-9, -1e-12, -3e-16, -2.2e-16, -1.1e-16, 0.0, 1.1e-16, 2.2e-16, 3e-16, 1e-12, 1e-9] {
+                for dir in [[1.0, 0.0, 0.0], [0.6, -0.8, 0.0], [0.36, 0.48, -0.8]] {
+                    cases.push((dir.map(|d: f64| d * t * (1.0 + rel)), scale));
+                }
+            }
+        }
+        cases.extend([([0.0; 3], 1.0), ([1e30, 0.0, 0.0], 1.0), ([1e-25, 1e-25, 0.0], 1e-30), ([3.0, 4.0, 0.0], 5.0)]);
+        for chunk in cases.chunks(L) {
+            let mut lane = [[0.0f64; L]; 4];
+            for (l, (b, scale)) in chunk.iter().enumerate() {
+                (lane[0][l], lane[1][l], lane[2][l], lane[3][l]) = (b[0], b[1], b[2], *scale);
+            }
+            let pulls = Pulls { lane: lane.each_ref(), from_zero: false, then: &[] };
+            let mut bhat = [[0.0f32; L]; 3];
+            let zero = targets(&load, &pulls, &mut bhat);
+            for (l, (b, scale)) in chunk.iter().enumerate() {
+                let w = Wrench::new(b[0], b[1], b[2]);
+                assert_eq!(zero >> l & 1 == 1, is_zero_norm(norm3(&w), *scale), "b = {b:?}, scale {scale:e}");
+                if norm3(&w) > 0.0 {
+                    let u = w / norm3(&w);
+                    let err = (0..3).map(|c| (bhat[c][l] as f64 - u[c]).abs()).fold(0.0, f64::max);
+                    assert!(err <= 3.5 * 2f64.powi(-24), "b̂ off by {err:e} for b = {b:?}");
+                }
+            }
+        }
+    }
 }

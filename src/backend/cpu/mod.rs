@@ -15,12 +15,11 @@
 mod lanes;
 pub(crate) mod solid;
 
-use super::tables::Tables;
 use super::{Backend, Filler};
 use crate::index::{next_colex, ones, Binomials, MapId, MapKind, MAX_K};
 use crate::model::{decide, ModelRef, Problem};
 use crate::Result;
-use lanes::{certify, values, LaneGens, Lanes, RowGens, V3Ref, L, MAX_VALUES, V3};
+use lanes::{certify, signs, targets, Certs, LaneGens, Lanes, Pulls, RowGens, Signs, V3Ref, L, V3};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -71,15 +70,15 @@ impl Backend for Cpu {
     }
 }
 
-/// Per-thread value tables of one block, allocated once per chunk.
+/// Per-thread signs and targets of one block, allocated once per chunk.
 struct Scratch {
-    vals: Vec<Lanes>,
-    dots: Vec<Lanes>,
+    signs: Signs,
+    bhat: V3,
 }
 
 impl Scratch {
     fn new() -> Scratch {
-        Scratch { vals: vec![[0.0; L]; MAX_VALUES], dots: vec![[0.0; L]; MAX_VALUES] }
+        Scratch { signs: Signs::new(), bhat: [[0.0; L]; 3] }
     }
 }
 
@@ -88,8 +87,8 @@ struct Soa {
     edge: [[Vec<f32>; 3]; 2],
     cross: [Vec<f32>; 3],
     dot: Vec<f32>,
-    push: [Vec<f64>; 3],
-    push_norm: Vec<f64>,
+    /// Push wrench G_i n_i (x, y, z) and its norm.
+    pull: [Vec<f64>; 4],
 }
 
 struct CpuFiller<'a> {
@@ -100,7 +99,7 @@ struct CpuFiller<'a> {
     /// together (SPEC §1 feasibility, decided by the reference's f64 test).
     compat: Vec<u32>,
     stride: usize,
-    tables: Vec<Tables>,
+    certs: Vec<Certs>,
     band: f32,
     /// Lanes the certificates left to the reference, for `report`.
     unsure: AtomicU64,
@@ -118,17 +117,16 @@ impl<'a> CpuFiller<'a> {
         let dot = pick(&|i| rec[i].edges[0].dot(&rec[i].edges[1]) as f32);
         let pick64 =
             |f: &dyn Fn(usize) -> f64| -> Vec<f64> { (0..padded).map(|i| if i < n { f(i) } else { 0.0 }).collect() };
-        let push = [0, 1, 2].map(|c| pick64(&|i| rec[i].push[c]));
-        let push_norm = pick64(&|i| rec[i].push_norm);
+        let pull = [0, 1, 2, 3].map(|c| pick64(&|i| if c < 3 { rec[i].push[c] } else { rec[i].push_norm }));
         let (compat, stride) = super::compat_matrix(problem)?;
-        let tables = (0..=2 * MAX_K).map(Tables::new).collect();
+        let certs = (0..=2 * MAX_K).map(Certs::new).collect();
         Ok(CpuFiller {
             problem,
             binomials: Binomials::new(n),
-            soa: Soa { edge, cross, dot, push, push_norm },
+            soa: Soa { edge, cross, dot, pull },
             compat,
             stride,
-            tables,
+            certs,
             band,
             unsure: AtomicU64::new(0),
         })
@@ -162,8 +160,9 @@ impl<'a> CpuFiller<'a> {
         if start >= end {
             return;
         }
-        let tables = &self.tables[2 * k];
+        let certs = &self.certs[2 * k];
         let unloaded = p.params.unloaded();
+        let witnessed = p.params.witnessed();
         let mut scratch = Scratch::new();
         let mut t = [0u32; MAX_K];
         self.binomials.unrank(start, k, &mut t[..k]);
@@ -180,7 +179,11 @@ impl<'a> CpuFiller<'a> {
                     if feasible == 0 {
                         continue;
                     }
-                    let bits = self.block_equilibrium(tables, &gens, &row, blk, feasible, unloaded, &mut scratch);
+                    let bits = if witnessed {
+                        feasible
+                    } else {
+                        self.block_equilibrium(certs, &gens, &row, blk, feasible, unloaded, &mut scratch)
+                    };
                     or_bits(out, (base + (blk * L) as u64) as i64 - start as i64, bits);
                 }
             }
@@ -198,7 +201,7 @@ impl<'a> CpuFiller<'a> {
     #[allow(clippy::too_many_arguments)]
     fn block_equilibrium(
         &self,
-        tables: &Tables,
+        certs: &Certs,
         gens: &RowGens,
         row: &[u32],
         blk: usize,
@@ -214,16 +217,12 @@ impl<'a> CpuFiller<'a> {
             cross: self.load(&s.cross, b0),
             dot: lanes_at(&s.dot, b0),
         };
-        let Scratch { vals, dots } = scratch;
-        let (bhat, zero) = if unloaded {
-            (None, 0)
-        } else {
-            let (bh, z) = self.equilibrium_targets(row, b0);
-            (Some(bh), z)
-        };
+        let Scratch { signs: sg, bhat } = scratch;
+        let zero = if unloaded { 0 } else { self.equilibrium_targets(row, b0, bhat) };
+        let bhat = (!unloaded).then_some(&*bhat);
         let todo = feasible & !zero;
-        values(tables, gens, Some(&lane), bhat.as_ref(), vals, dots);
-        let (inside, outside) = certify(tables, vals, dots, bhat.is_some(), self.band, todo);
+        signs(&certs.tables, gens, Some(&lane), bhat, self.band, sg);
+        let (inside, outside) = certify(certs, sg, bhat.is_some(), todo);
         let mut bits = inside & todo;
         let unsure = feasible & !((inside | outside) & todo);
         self.count_unsure(unsure);
@@ -245,31 +244,23 @@ impl<'a> CpuFiller<'a> {
     }
 
     /// b̂_M per lane and the lanes where b_M counts as zero, with the reference's exact f64
-    /// operation order (`decide::equilibrium_target`: lane contact first, then the row).
-    fn equilibrium_targets(&self, row: &[u32], b0: usize) -> (V3, u32) {
-        let p = self.problem;
-        let s = &self.soa;
-        let mut sum = [[0.0f64; L]; 3];
-        let mut mag = [0.0f64; L];
-        for l in 0..L {
-            let i = b0 + l;
-            let mut lane = [0.0 + s.push[0][i], 0.0 + s.push[1][i], 0.0 + s.push[2][i]];
-            let mut m = 0.0 + s.push_norm[i];
-            for &r in row {
-                let rec = &p.records[r as usize];
-                for c in 0..3 {
-                    lane[c] += rec.push[c];
-                }
-                m += rec.push_norm;
-            }
-            for c in 0..3 {
-                sum[c][l] = lane[c];
-            }
-            mag[l] = m;
+    /// operation order (`decide::equilibrium_target`: 0 + the lane contact, then the row).
+    fn equilibrium_targets(&self, row: &[u32], b0: usize, bhat: &mut V3) -> u32 {
+        let mut then = [[0.0; 4]; MAX_K];
+        for (t, &r) in then.iter_mut().zip(row) {
+            let rec = &self.problem.records[r as usize];
+            *t = [rec.push[0], rec.push[1], rec.push[2], rec.push_norm];
         }
-        let (mut b, mut scale) = ([[0.0f64; L]; 3], [0.0f64; L]);
-        decide::Load::of(p).targets(&sum, &mag, &mut b, &mut scale);
-        finish_targets(&b, &scale)
+        let pulls = Pulls { lane: self.pulls_at(b0), from_zero: true, then: &then[..row.len()] };
+        targets(&decide::Load::of(self.problem), &pulls, bhat)
+    }
+
+    /// The push wrenches and norms of the `L` contacts from `b0` on.
+    fn pulls_at(&self, b0: usize) -> [&[f64; L]; 4] {
+        self.soa
+            .pull
+            .each_ref()
+            .map(|v| v[b0..b0 + L].try_into().expect("per-contact arrays are padded to whole blocks"))
     }
 
     /// Fill the chunk of D_k starting at bit `start`.
@@ -280,7 +271,7 @@ impl<'a> CpuFiller<'a> {
         if start >= end {
             return;
         }
-        let tables = &self.tables[2 * (k - 1)];
+        let certs = &self.certs[2 * (k - 1)];
         let mut scratch = Scratch::new();
         let mut rest = [0u32; MAX_K];
         let rest = &mut rest[..k - 1];
@@ -295,7 +286,7 @@ impl<'a> CpuFiller<'a> {
                 for blk in lo / L..hi.div_ceil(L) {
                     let feasible = self.feasible_block(rest, blk) & lane_mask(blk, lo, hi);
                     if feasible != 0 {
-                        let bits = self.block_regrasp(tables, &gens, rest, blk, feasible, &mut scratch);
+                        let bits = self.block_regrasp(certs, &gens, rest, blk, feasible, &mut scratch);
                         or_bits(out, (base + (blk * L) as u64) as i64 - start as i64, bits);
                     }
                 }
@@ -309,7 +300,7 @@ impl<'a> CpuFiller<'a> {
 
     fn block_regrasp(
         &self,
-        tables: &Tables,
+        certs: &Certs,
         gens: &RowGens,
         rest: &[u32],
         blk: usize,
@@ -321,10 +312,11 @@ impl<'a> CpuFiller<'a> {
             return feasible; // b_D = 0: R ∈ M_{k−1} suffices
         }
         let b0 = blk * L;
-        let (bhat, zero) = self.regrasp_targets(rest, b0);
+        let Scratch { signs: sg, bhat } = scratch;
+        let zero = self.regrasp_targets(rest, b0, bhat);
         let todo = feasible & !zero;
-        values(tables, gens, None, Some(&bhat), &mut scratch.vals, &mut []);
-        let (inside, outside) = certify(tables, &scratch.vals, &[], true, self.band, todo);
+        signs(&certs.tables, gens, None, Some(bhat), self.band, sg);
+        let (inside, outside) = certify(certs, sg, true, todo);
         let mut bits = (inside & todo) | (feasible & zero);
         let unsure = todo & !(inside | outside);
         self.count_unsure(unsure);
@@ -336,44 +328,17 @@ impl<'a> CpuFiller<'a> {
         bits
     }
 
-    /// b̂_D per lane and the zero lanes, in `decide::regrasp_target`'s operation order.
-    fn regrasp_targets(&self, rest: &[u32], b0: usize) -> (V3, u32) {
-        let s = &self.soa;
+    /// b̂_D per lane and the zero lanes, in `decide::regrasp_target`'s operation order (ρ, then
+    /// what the rest pulls).
+    fn regrasp_targets(&self, rest: &[u32], b0: usize, bhat: &mut V3) -> u32 {
         let (own, own_scale) = decide::remaining_pulls(self.problem, rest);
-        let mut pull = [[0.0f64; L]; 3];
-        let mut mag = [0.0f64; L];
-        for c in 0..3 {
-            for l in 0..L {
-                pull[c][l] = s.push[c][b0 + l] + own[c];
-            }
-        }
-        for l in 0..L {
-            mag[l] = s.push_norm[b0 + l] + own_scale;
-        }
-        let (mut b, mut scale) = ([[0.0f64; L]; 3], [0.0f64; L]);
-        decide::Load::of(self.problem).targets(&pull, &mag, &mut b, &mut scale);
-        finish_targets(&b, &scale)
+        let then = [[own[0], own[1], own[2], own_scale]];
+        targets(
+            &decide::Load::of(self.problem),
+            &Pulls { lane: self.pulls_at(b0), from_zero: false, then: &then },
+            bhat,
+        )
     }
-}
-
-/// Normalise per-lane targets to f32 and flag the zero ones: `decide::is_zero` with `norm3`'s
-/// operation order, in straight lane loops.
-fn finish_targets(b: &[[f64; L]; 3], scale: &[f64; L]) -> (V3, u32) {
-    let mut norm = [0.0f64; L];
-    for l in 0..L {
-        norm[l] = (b[0][l] * b[0][l] + b[1][l] * b[1][l] + b[2][l] * b[2][l]).sqrt();
-    }
-    let mut zero = 0u32;
-    for l in 0..L {
-        zero |= (decide::is_zero_norm(norm[l], scale[l]) as u32) << l;
-    }
-    let mut bhat: V3 = [[0.0; L]; 3];
-    for c in 0..3 {
-        for l in 0..L {
-            bhat[c][l] = (b[c][l] / norm[l]) as f32;
-        }
-    }
-    (bhat, zero)
 }
 
 /// The `L` values of `v` from `base` on, borrowed.

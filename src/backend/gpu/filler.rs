@@ -2,7 +2,7 @@
 //! two sub-tiles in flight; unsure bits go to the reference ([`crate::backend::resolve_unsure`]).
 
 use super::engine::Engine;
-use super::slot::{binomial_table, pipelined, Slot, Tile, TARGETED, UNLOADED};
+use super::slot::{binomial_table, pipelined, Slot, Tile, TARGETED, UNLOADED, WITNESSED};
 use crate::backend::shared::{BAND, CERT_WORDS, WORKGROUP};
 use crate::backend::tables::Tables;
 use crate::backend::Filler;
@@ -121,8 +121,13 @@ impl<'a> GpuFiller<'a> {
 
     fn params(&self, id: MapId, first_bit: u64, words: u64) -> Params {
         let p = self.problem;
-        // The planar kernel tells only b = 0 apart: it has no use for the witness.
-        let load = if p.params.unloaded() { UNLOADED } else { TARGETED };
+        let load = if p.params.unloaded() {
+            UNLOADED
+        } else if p.params.witnessed() {
+            WITNESSED
+        } else {
+            TARGETED
+        };
         let exact = p.params.adhesion_model == AdhesionModel::Exact;
         let sub_tile = (first_bit, words, Self::groups(words));
         let w = p.wext;
