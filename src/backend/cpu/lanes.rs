@@ -33,10 +33,14 @@ pub(super) struct RowGens {
     pub(super) g: Vec<[f32; 3]>,
     /// g_a × g_b for a < b (indexed [a][b]).
     pub(super) cross: [[[f32; 3]; 8]; 8],
+    /// Planes through two row generators, not nearly opposite, with every other row generator
+    /// more than the band on their positive side (normal ±g_a × g_b): a lane whose generators
+    /// are on that side too is certainly no member of the hull test ([`separated`]).
+    planes: Vec<[f32; 3]>,
 }
 
 impl RowGens {
-    pub(super) fn new(g: Vec<[f64; 3]>) -> RowGens {
+    pub(super) fn new(g: Vec<[f64; 3]>, band: f32) -> RowGens {
         let mut cross = [[[0.0f32; 3]; 8]; 8];
         for a in 0..g.len() {
             for b in a + 1..g.len() {
@@ -48,8 +52,52 @@ impl RowGens {
                 ];
             }
         }
-        RowGens { g: g.iter().map(|v| v.map(|x| x as f32)).collect(), cross }
+        let g: Vec<[f32; 3]> = g.iter().map(|v| v.map(|x| x as f32)).collect();
+        let dot = |u: &[f32; 3], v: &[f32; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+        let mut planes = Vec::new();
+        for a in 0..g.len() {
+            for b in a + 1..g.len() {
+                let side = |x: usize| dot(&cross[a][b], &g[x]);
+                let others = || (0..g.len()).filter(|&x| x != a && x != b);
+                if dot(&g[a], &g[b]) <= OPPOSITE {
+                    continue;
+                }
+                if others().all(|x| side(x) > band) {
+                    planes.push(cross[a][b]);
+                }
+                if others().all(|x| side(x) < -band) {
+                    planes.push(cross[a][b].map(|c| -c));
+                }
+            }
+        }
+        RowGens { g, cross, planes }
     }
+}
+
+/// The lanes that a row's plane proves outside the hull test: both lane generators more than
+/// the band on its positive side (the non-member certificate of [`super::tables`] for a pair
+/// in the row, with the row's part decided once per row). Most blocks without members are
+/// settled here, at two values per plane instead of every certificate value. (The cone test
+/// gains nothing from it on the inputs measured: few of its blocks are settled this way.)
+#[multiversion(targets("x86_64+avx512f+avx512bw+avx512vl+avx2+fma", "x86_64+avx2+fma", "aarch64+neon"))]
+pub(super) fn separated(row: &RowGens, lane: &LaneGens<'_>, band: f32) -> u32 {
+    use multiversion::target::match_target;
+    let above = |v: &Lanes| -> u32 {
+        match_target! {
+            "x86_64+avx512f" => x86::pack_avx512(v, band, f32::NEG_INFINITY).0,
+            "x86_64+avx2" => x86::pack_avx2(v, band, f32::NEG_INFINITY).0,
+            _ => pack_lanes(v, band, f32::NEG_INFINITY).0,
+        }
+    };
+    let mut v: Lanes = [0.0; L];
+    let mut outside = 0;
+    for plane in &row.planes {
+        dot_const(plane, lane.e[0], &mut v);
+        let hit = above(&v);
+        dot_const(plane, lane.e[1], &mut v);
+        outside |= hit & above(&v);
+    }
+    outside
 }
 
 /// The two generators of the lane contacts, their cross product and their dot product.
@@ -186,12 +234,23 @@ fn every(b: bool) -> u32 {
 /// leaves f32's normal range is normalised in f64 instead.
 #[multiversion(targets("x86_64+avx512f+avx512bw+avx512vl+avx2+fma", "x86_64+avx2+fma", "aarch64+neon"))]
 pub(super) fn targets(load: &Load, pulls: &Pulls, bhat: &mut V3) -> u32 {
-    let mut sum = [[0.0f64; L]; 4];
-    for c in 0..4 {
-        for l in 0..L {
-            sum[c][l] = if pulls.from_zero { 0.0 + pulls.lane[c][l] } else { pulls.lane[c][l] };
+    use multiversion::target::match_target;
+    let above_half = |v: &Lanes| -> u32 {
+        match_target! {
+            "x86_64+avx512f" => x86::pack_avx512(v, 0.5, f32::NEG_INFINITY).0,
+            "x86_64+avx2" => x86::pack_avx2(v, 0.5, f32::NEG_INFINITY).0,
+            _ => pack_lanes(v, 0.5, f32::NEG_INFINITY).0,
         }
+    };
+    let lane = &pulls.lane;
+    let mut flags = [[0.0f32; L]; 2];
+    if let (false, [own]) = (pulls.from_zero, pulls.then) {
+        // D_k's order, ρ + the rest's pulls, read straight from the lanes.
+        let at = |l: usize| load.target([0, 1, 2].map(|c| lane[c][l] + own[c]), lane[3][l] + own[3]);
+        normalise(at, bhat, &mut flags);
+        return finish(at, bhat, &flags, above_half);
     }
+    let mut sum = lane.map(|v| v.map(|x| if pulls.from_zero { 0.0 + x } else { x }));
     for add in pulls.then {
         for c in 0..4 {
             for l in 0..L {
@@ -199,26 +258,45 @@ pub(super) fn targets(load: &Load, pulls: &Pulls, bhat: &mut V3) -> u32 {
             }
         }
     }
-    let target = |l: usize| load.target([sum[0][l], sum[1][l], sum[2][l]], sum[3][l]);
-    // Per lane 1.0 or 0.0: b = 0 when |b|² settles it, and "take the slow path".
-    let mut flags = [[0.0f32; L]; 2];
+    let at = |l: usize| load.target([sum[0][l], sum[1][l], sum[2][l]], sum[3][l]);
+    normalise(at, bhat, &mut flags);
+    finish(at, bhat, &flags, above_half)
+}
+
+/// b̂ in f32 per lane, and per lane 1.0 or 0.0 for "b = 0 as far as |b|² settles it" and "take
+/// the slow path" (see [`targets`]).
+#[inline(always)]
+fn normalise(target: impl Fn(usize) -> ([f64; 3], f64), bhat: &mut V3, flags: &mut [Lanes; 2]) {
     for l in 0..L {
         let (b, scale) = target(l);
         let sq = b[0] * b[0] + b[1] * b[1] + b[2] * b[2];
         let t = ZERO_TARGET_REL * scale;
         let tt = t * t;
-        let settled = tt.is_normal() && (sq > tt * (1.0 + 1e-12) || sq < tt * (1.0 - 1e-12));
-        let norm = (sq as f32).sqrt();
-        let odd = !settled || !(norm * norm).is_normal();
+        // Range checks rather than `is_normal`: both are squares (≥ 0 or NaN), and float
+        // comparisons vectorise better than the classification's bit tests.
+        let settled =
+            (f64::MIN_POSITIVE..=f64::MAX).contains(&tt) && (sq > tt * (1.0 + 1e-12) || sq < tt * (1.0 - 1e-12));
+        let sq32 = sq as f32;
+        let norm = sq32.sqrt();
+        let odd = !(settled && (f32::MIN_POSITIVE..=f32::MAX).contains(&sq32));
         flags[0][l] = if sq < tt { 1.0 } else { 0.0 };
         flags[1][l] = if odd { 1.0 } else { 0.0 };
         for c in 0..3 {
             bhat[c][l] = b[c] as f32 / norm;
         }
     }
-    let mut set = [0u32; 2];
-    pack(&flags, 0.5, f32::NEG_INFINITY, &mut set, &mut [0; 2]);
-    let [mut zero, odd] = set;
+}
+
+/// The zero lanes from the flags of [`normalise`], with the slow-path lanes decided and
+/// normalised in f64.
+#[inline(always)]
+fn finish(
+    target: impl Fn(usize) -> ([f64; 3], f64),
+    bhat: &mut V3,
+    flags: &[Lanes; 2],
+    set: impl Fn(&Lanes) -> u32,
+) -> u32 {
+    let (mut zero, odd) = (set(&flags[0]), set(&flags[1]));
     for l in ones(odd) {
         let l = l as usize;
         let (b, scale) = target(l);
@@ -342,21 +420,9 @@ impl Certs {
     }
 }
 
-/// Per value, the lanes above `hi` into `above` and those below `lo` into `below` (false for
-/// NaN, as the comparisons `>` and `<` are). A compare and a mask move per 16 lanes where the
-/// instruction set has them; the vectoriser turns the portable loop into a shift per lane.
-#[multiversion(targets("x86_64+avx512f+avx512bw+avx512vl+avx2+fma", "x86_64+avx2+fma", "aarch64+neon"))]
-fn pack(vals: &[Lanes], hi: f32, lo: f32, above: &mut [u32], below: &mut [u32]) {
-    use multiversion::target::match_target;
-    for (i, v) in vals.iter().enumerate() {
-        (above[i], below[i]) = match_target! {
-            "x86_64+avx512f" => x86::pack_avx512(v, hi, lo),
-            "x86_64+avx2" => x86::pack_avx2(v, hi, lo),
-            _ => pack_lanes(v, hi, lo),
-        };
-    }
-}
-
+/// The lanes of `v` above `hi` and those below `lo` (false for NaN, as the comparisons `>`
+/// and `<` are), portably: the vectoriser turns this into a shift per lane, so the kernels
+/// use [`x86`]'s compare-and-mask-move where the instruction set has it.
 #[inline(always)]
 fn pack_lanes(v: &Lanes, hi: f32, lo: f32) -> (u32, u32) {
     let (mut above, mut below) = (0u32, 0u32);
@@ -397,6 +463,103 @@ mod x86 {
             below |= (_mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LT_OQ>(x, l)) as u32) << (8 * k);
         }
         (above, below)
+    }
+}
+
+/// The lanes where hull member certificate `cert` holds, from its four determinants alone
+/// (the same values, by the same operations, as [`signs`] forms): a guess that settles a block
+/// whose lanes one tetrahedron proves inside without the other values.
+#[multiversion(targets("x86_64+avx512f+avx512bw+avx512vl+avx2+fma", "x86_64+avx2+fma", "aarch64+neon"))]
+pub(super) fn hull_member(c: &Certs, row: &RowGens, lane: &LaneGens<'_>, cert: usize, band: f32) -> u32 {
+    use multiversion::target::match_target;
+    let list = &c.hull_member;
+    let mr = row.g.len();
+    let mut v: Lanes = [0.0; L];
+    let (mut up, mut down) = (!0u32, !0u32);
+    for &e in &list.entries[cert * list.width..][..list.width] {
+        let [a, b, t] = c.tables.triples[e as usize / 2].map(|x| x as usize);
+        let (above, below) = if t < mr {
+            let cr = row.cross[a][b];
+            let d = cr[0] * row.g[t][0] + cr[1] * row.g[t][1] + cr[2] * row.g[t][2];
+            (every(d > band), every(d < -band))
+        } else {
+            if b < mr {
+                dot_const(&row.cross[a][b], lane.e[t - mr], &mut v);
+            } else {
+                dot_const(&row.g[a], lane.cross, &mut v);
+            }
+            match_target! {
+                "x86_64+avx512f" => x86::pack_avx512(&v, band, -band),
+                "x86_64+avx2" => x86::pack_avx2(&v, band, -band),
+                _ => pack_lanes(&v, band, -band),
+            }
+        };
+        let (want, other) = if e % 2 == 0 { (above, below) } else { (below, above) };
+        (up, down) = (up & want, down & other);
+    }
+    up | down
+}
+
+impl Certs {
+    /// The hull member certificate that proves the most lanes of `rest` inside, if any.
+    pub(super) fn best_hull_member(&self, s: &Signs, rest: u32) -> Option<usize> {
+        let list = &self.hull_member;
+        (0..list.pairs.len())
+            .map(|i| (s.holds(&list.entries[i * list.width..][..list.width]) & rest).count_ones())
+            .enumerate()
+            .filter(|&(_, n)| n > 0)
+            .max_by_key(|&(i, n)| (n, std::cmp::Reverse(i)))
+            .map(|(i, _)| i)
+    }
+}
+
+/// The cone test of a row whose generators are all fixed, so that lanes differ in b̂ alone
+/// (D_k): the certificates of [`super::tables`] with their row-constant entries decided once
+/// per row. What is left per lane is the sign of B(p, q) for a few pairs.
+pub(super) struct RowCone {
+    /// One entry each (see [`CertList`]): b̂ on the far side of a plane with every generator
+    /// on the near side.
+    outside: Vec<u8>,
+    /// Three entries each: b̂ inside a simplicial cone of three generators.
+    member: Vec<[u8; 3]>,
+}
+
+impl RowCone {
+    pub(super) fn new() -> RowCone {
+        RowCone { outside: Vec::with_capacity(2 * MAX_PAIRS), member: Vec::with_capacity(2 * MAX_VALUES) }
+    }
+
+    /// Compile the certificates of `c` for `row` (reusing this one's memory).
+    pub(super) fn compile(&mut self, c: &Certs, row: &RowGens, band: f32, fixed: &mut Signs) {
+        signs(&c.tables, row, None, None, band, fixed);
+        let lane_from = 2 * c.tables.triples.len() as u8;
+        // Call `keep` with the lane entries of each certificate whose fixed entries hold, in
+        // either orientation.
+        let each = |list: &CertList, keep: &mut dyn FnMut(&mut dyn Iterator<Item = u8>)| {
+            // (`max(1)`: two generators have no triples, and an empty list no width.)
+            for cert in list.entries.chunks_exact(list.width.max(1)) {
+                for flip in [0, 1] {
+                    if cert.iter().all(|&e| (e ^ flip) >= lane_from || fixed.sign[(e ^ flip) as usize] == !0) {
+                        keep(&mut cert.iter().map(|&e| e ^ flip).filter(|&e| e >= lane_from));
+                    }
+                }
+            }
+        };
+        self.outside.clear();
+        self.member.clear();
+        each(&c.cone_outside, &mut |e| self.outside.extend(e));
+        each(&c.cone_member, &mut |e| self.member.push([0; 3].map(|_| e.next().expect("three B entries"))));
+    }
+
+    /// (lanes certainly members, lanes certainly non-members), as [`certify`] gives them,
+    /// from the signs of the B values.
+    pub(super) fn certify(&self, s: &Signs) -> (u32, u32) {
+        let outside = self.outside.iter().fold(0, |acc, &e| acc | s.sign[e as usize]);
+        let inside = self
+            .member
+            .iter()
+            .fold(0, |acc, e| acc | (s.sign[e[0] as usize] & s.sign[e[1] as usize] & s.sign[e[2] as usize]));
+        (inside & !outside, outside & !inside)
     }
 }
 

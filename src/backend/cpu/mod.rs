@@ -19,7 +19,10 @@ use super::{Backend, Filler};
 use crate::index::{next_colex, ones, Binomials, MapId, MapKind, MAX_K};
 use crate::model::{decide, ModelRef, Problem};
 use crate::Result;
-use lanes::{certify, signs, targets, Certs, LaneGens, Lanes, Pulls, RowGens, Signs, V3Ref, L, V3};
+use lanes::{
+    certify, hull_member, separated, signs, targets, Certs, LaneGens, Lanes, Pulls, RowCone, RowGens, Signs, V3Ref, L,
+    V3,
+};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -74,11 +77,13 @@ impl Backend for Cpu {
 struct Scratch {
     signs: Signs,
     bhat: V3,
+    /// The hull member certificate to try first ([`hull_member`]).
+    hint: Option<usize>,
 }
 
 impl Scratch {
     fn new() -> Scratch {
-        Scratch { signs: Signs::new(), bhat: [[0.0; L]; 3] }
+        Scratch { signs: Signs::new(), bhat: [[0.0; L]; 3], hint: None }
     }
 }
 
@@ -139,7 +144,7 @@ impl<'a> CpuFiller<'a> {
     fn row_gens(&self, contacts: &[u32]) -> RowGens {
         let g =
             contacts.iter().flat_map(|&i| self.problem.records[i as usize].edges).map(|w| [w.x, w.y, w.z]).collect();
-        RowGens::new(g)
+        RowGens::new(g, self.band)
     }
 
     fn load<'s>(&self, v: &'s [Vec<f32>; 3], base: usize) -> V3Ref<'s> {
@@ -217,12 +222,31 @@ impl<'a> CpuFiller<'a> {
             cross: self.load(&s.cross, b0),
             dot: lanes_at(&s.dot, b0),
         };
-        let Scratch { signs: sg, bhat } = scratch;
+        let Scratch { signs: sg, bhat, hint } = scratch;
         let zero = if unloaded { 0 } else { self.equilibrium_targets(row, b0, bhat) };
         let bhat = (!unloaded).then_some(&*bhat);
         let todo = feasible & !zero;
-        signs(&certs.tables, gens, Some(&lane), bhat, self.band, sg);
-        let (inside, outside) = certify(certs, sg, bhat.is_some(), todo);
+        let (inside, outside) = if unloaded {
+            // The hull test: the row's planes first, then the tetrahedron that proved the most
+            // lanes of the last block that needed the full test, then that test.
+            let early = separated(gens, &lane, self.band) & todo;
+            let rest = todo & !early;
+            let guess = match (rest, *hint) {
+                (0, _) => 0,
+                (_, Some(cert)) => hull_member(certs, gens, &lane, cert, self.band) & rest,
+                (_, None) => 0,
+            };
+            if rest & !guess == 0 {
+                (guess, early)
+            } else {
+                signs(&certs.tables, gens, Some(&lane), None, self.band, sg);
+                *hint = certs.best_hull_member(sg, rest & !guess).or(*hint);
+                certify(certs, sg, false, todo)
+            }
+        } else {
+            signs(&certs.tables, gens, Some(&lane), bhat, self.band, sg);
+            certify(certs, sg, true, todo)
+        };
         let mut bits = inside & todo;
         let unsure = feasible & !((inside | outside) & todo);
         self.count_unsure(unsure);
@@ -273,6 +297,7 @@ impl<'a> CpuFiller<'a> {
         }
         let certs = &self.certs[2 * (k - 1)];
         let mut scratch = Scratch::new();
+        let mut cone = RowCone::new();
         let mut rest = [0u32; MAX_K];
         let rest = &mut rest[..k - 1];
         let (rank, lo) = self.binomials.split_regrasp_bit(start);
@@ -283,10 +308,11 @@ impl<'a> CpuFiller<'a> {
             let hi = n.min(end - base) as usize;
             if decide::feasible(p, rest) && decide::holds(p, rest) {
                 let gens = self.row_gens(rest);
+                cone.compile(certs, &gens, self.band, &mut scratch.signs);
                 for blk in lo / L..hi.div_ceil(L) {
                     let feasible = self.feasible_block(rest, blk) & lane_mask(blk, lo, hi);
                     if feasible != 0 {
-                        let bits = self.block_regrasp(certs, &gens, rest, blk, feasible, &mut scratch);
+                        let bits = self.block_regrasp(certs, &gens, &cone, rest, blk, feasible, &mut scratch);
                         or_bits(out, (base + (blk * L) as u64) as i64 - start as i64, bits);
                     }
                 }
@@ -298,10 +324,12 @@ impl<'a> CpuFiller<'a> {
         }
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn block_regrasp(
         &self,
         certs: &Certs,
         gens: &RowGens,
+        cone: &RowCone,
         rest: &[u32],
         blk: usize,
         feasible: u32,
@@ -312,11 +340,11 @@ impl<'a> CpuFiller<'a> {
             return feasible; // b_D = 0: R ∈ M_{k−1} suffices
         }
         let b0 = blk * L;
-        let Scratch { signs: sg, bhat } = scratch;
+        let Scratch { signs: sg, bhat, .. } = scratch;
         let zero = self.regrasp_targets(rest, b0, bhat);
         let todo = feasible & !zero;
         signs(&certs.tables, gens, None, Some(bhat), self.band, sg);
-        let (inside, outside) = certify(certs, sg, true, todo);
+        let (inside, outside) = cone.certify(sg);
         let mut bits = (inside & todo) | (feasible & zero);
         let unsure = todo & !(inside | outside);
         self.count_unsure(unsure);
