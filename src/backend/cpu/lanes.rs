@@ -25,26 +25,32 @@ pub(super) type Lanes = [f32; L];
 pub(super) type V3 = [Lanes; 3];
 /// A 3-vector per lane, borrowed from the per-contact arrays.
 pub(super) type V3Ref<'a> = [&'a Lanes; 3];
-pub(super) use crate::backend::shared::{BAND, MAX_PAIRS, MAX_VALUES, OPPOSITE};
+pub(super) use crate::backend::shared::{BAND, MAX_GENS, MAX_PAIRS, MAX_VALUES, OPPOSITE};
 
-/// Generators fixed for a row, and the values among them that every lane shares.
+/// Generators fixed for a row, and the values among them that every lane shares. Fixed-size
+/// arrays: a row is set up once per few hundred lanes, and should not allocate.
 pub(super) struct RowGens {
+    /// Number of row generators mr.
+    pub(super) mr: usize,
     /// Unit generators g_0..g_{mr−1}.
-    pub(super) g: Vec<[f32; 3]>,
+    pub(super) g: [[f32; 3]; MAX_GENS],
     /// g_a × g_b for a < b (indexed [a][b]).
-    pub(super) cross: [[[f32; 3]; 8]; 8],
+    pub(super) cross: [[[f32; 3]; MAX_GENS]; MAX_GENS],
     /// Planes through two row generators, not nearly opposite, with every other row generator
     /// more than the band on their positive side (normal ±g_a × g_b): a lane whose generators
-    /// are on that side too is certainly no member of the hull test ([`separated`]).
-    planes: Vec<[f32; 3]>,
+    /// are on that side too is certainly no member of the hull test ([`separated`]). The first
+    /// `planes` of `plane`.
+    plane: [[f32; 3]; 2 * MAX_PAIRS],
+    planes: usize,
 }
 
 impl RowGens {
-    pub(super) fn new(g: Vec<[f64; 3]>, band: f32) -> RowGens {
-        let mut cross = [[[0.0f32; 3]; 8]; 8];
-        for a in 0..g.len() {
-            for b in a + 1..g.len() {
-                let (u, v) = (g[a], g[b]);
+    pub(super) fn new(g64: &[[f64; 3]], band: f32) -> RowGens {
+        let mr = g64.len();
+        let mut cross = [[[0.0f32; 3]; MAX_GENS]; MAX_GENS];
+        for a in 0..mr {
+            for b in a + 1..mr {
+                let (u, v) = (g64[a], g64[b]);
                 cross[a][b] = [
                     (u[1] * v[2] - u[2] * v[1]) as f32,
                     (u[2] * v[0] - u[0] * v[2]) as f32,
@@ -52,25 +58,28 @@ impl RowGens {
                 ];
             }
         }
-        let g: Vec<[f32; 3]> = g.iter().map(|v| v.map(|x| x as f32)).collect();
+        let mut g = [[0.0f32; 3]; MAX_GENS];
+        for (g, v) in g.iter_mut().zip(g64) {
+            *g = v.map(|x| x as f32);
+        }
+        let mut row = RowGens { mr, g, cross, plane: [[0.0; 3]; 2 * MAX_PAIRS], planes: 0 };
         let dot = |u: &[f32; 3], v: &[f32; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
-        let mut planes = Vec::new();
-        for a in 0..g.len() {
-            for b in a + 1..g.len() {
-                let side = |x: usize| dot(&cross[a][b], &g[x]);
-                let others = || (0..g.len()).filter(|&x| x != a && x != b);
+        for a in 0..mr {
+            for b in a + 1..mr {
                 if dot(&g[a], &g[b]) <= OPPOSITE {
                     continue;
                 }
-                if others().all(|x| side(x) > band) {
-                    planes.push(cross[a][b]);
-                }
-                if others().all(|x| side(x) < -band) {
-                    planes.push(cross[a][b].map(|c| -c));
+                let side = |x: usize| dot(&cross[a][b], &g[x]);
+                let others = || (0..mr).filter(|&x| x != a && x != b);
+                for sign in [1.0f32, -1.0] {
+                    if others().all(|x| sign * side(x) > band) {
+                        row.plane[row.planes] = cross[a][b].map(|c| sign * c);
+                        row.planes += 1;
+                    }
                 }
             }
         }
-        RowGens { g, cross, planes }
+        row
     }
 }
 
@@ -91,7 +100,7 @@ pub(super) fn separated(row: &RowGens, lane: &LaneGens<'_>, band: f32) -> u32 {
     };
     let mut v: Lanes = [0.0; L];
     let mut outside = 0;
-    for plane in &row.planes {
+    for plane in &row.plane[..row.planes] {
         dot_const(plane, lane.e[0], &mut v);
         let hit = above(&v);
         dot_const(plane, lane.e[1], &mut v);
@@ -136,7 +145,7 @@ pub(super) fn signs(
 ) {
     use multiversion::target::match_target;
     let bhat = bhat.map(|b| [&b[0], &b[1], &b[2]]);
-    let mr = row.g.len();
+    let mr = row.mr;
     let mut v: Lanes = [0.0; L];
     let pack = |v: &Lanes, hi: f32, lo: f32| -> (u32, u32) {
         match_target! {
@@ -473,7 +482,7 @@ mod x86 {
 pub(super) fn hull_member(c: &Certs, row: &RowGens, lane: &LaneGens<'_>, cert: usize, band: f32) -> u32 {
     use multiversion::target::match_target;
     let list = &c.hull_member;
-    let mr = row.g.len();
+    let mr = row.mr;
     let mut v: Lanes = [0.0; L];
     let (mut up, mut down) = (!0u32, !0u32);
     for &e in &list.entries[cert * list.width..][..list.width] {

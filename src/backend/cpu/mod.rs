@@ -142,9 +142,13 @@ impl<'a> CpuFiller<'a> {
     }
 
     fn row_gens(&self, contacts: &[u32]) -> RowGens {
-        let g =
-            contacts.iter().flat_map(|&i| self.problem.records[i as usize].edges).map(|w| [w.x, w.y, w.z]).collect();
-        RowGens::new(g, self.band)
+        let mut g = [[0.0f64; 3]; 2 * MAX_K];
+        for (pair, &i) in g.chunks_exact_mut(2).zip(contacts) {
+            for (g, w) in pair.iter_mut().zip(self.problem.records[i as usize].edges) {
+                *g = [w.x, w.y, w.z];
+            }
+        }
+        RowGens::new(&g[..2 * contacts.len()], self.band)
     }
 
     fn load<'s>(&self, v: &'s [Vec<f32>; 3], base: usize) -> V3Ref<'s> {
@@ -173,21 +177,23 @@ impl<'a> CpuFiller<'a> {
         self.binomials.unrank(start, k, &mut t[..k]);
         let mut lo = t[0] as usize;
         loop {
-            let row: Vec<u32> = t[1..k].to_vec();
+            let mut row_at = [0u32; MAX_K];
+            row_at[..k - 1].copy_from_slice(&t[1..k]);
+            let row = &row_at[..k - 1];
             let base = self.binomials.rank(&t[..k]) - t[0] as u64;
             let hi = (row[0] as u64).min(end - base) as usize;
-            if decide::feasible(p, &row) {
-                let gens = self.row_gens(&row);
+            if decide::feasible(p, row) {
+                let gens = self.row_gens(row);
                 for blk in lo / L..hi.div_ceil(L) {
                     let lanes = lane_mask(blk, lo, hi);
-                    let feasible = self.feasible_block(&row, blk) & lanes;
+                    let feasible = self.feasible_block(row, blk) & lanes;
                     if feasible == 0 {
                         continue;
                     }
                     let bits = if witnessed {
                         feasible
                     } else {
-                        self.block_equilibrium(certs, &gens, &row, blk, feasible, unloaded, &mut scratch)
+                        self.block_equilibrium(certs, &gens, row, blk, feasible, unloaded, &mut scratch)
                     };
                     or_bits(out, (base + (blk * L) as u64) as i64 - start as i64, bits);
                 }
