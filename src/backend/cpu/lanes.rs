@@ -259,7 +259,12 @@ pub(super) fn targets(load: &Load, pulls: &Pulls, bhat: &mut V3) -> u32 {
         normalise(at, bhat, &mut flags);
         return finish(at, bhat, &flags, above_half);
     }
-    let mut sum = lane.map(|v| v.map(|x| if pulls.from_zero { 0.0 + x } else { x }));
+    let mut sum = [[0.0f64; L]; 4];
+    for c in 0..4 {
+        for l in 0..L {
+            sum[c][l] = if pulls.from_zero { 0.0 + lane[c][l] } else { lane[c][l] };
+        }
+    }
     for add in pulls.then {
         for c in 0..4 {
             for l in 0..L {

@@ -183,17 +183,17 @@ impl<'a> CpuFiller<'a> {
             let base = self.binomials.rank(&t[..k]) - t[0] as u64;
             let hi = (row[0] as u64).min(end - base) as usize;
             if decide::feasible(p, row) {
-                let gens = self.row_gens(row);
+                // Under the adhesion witness the words are the feasibility: no generators.
+                let gens = (!witnessed).then(|| self.row_gens(row));
                 for blk in lo / L..hi.div_ceil(L) {
                     let lanes = lane_mask(blk, lo, hi);
                     let feasible = self.feasible_block(row, blk) & lanes;
                     if feasible == 0 {
                         continue;
                     }
-                    let bits = if witnessed {
-                        feasible
-                    } else {
-                        self.block_equilibrium(certs, &gens, row, blk, feasible, unloaded, &mut scratch)
+                    let bits = match &gens {
+                        None => feasible,
+                        Some(gens) => self.block_equilibrium(certs, gens, row, blk, feasible, unloaded, &mut scratch),
                     };
                     or_bits(out, (base + (blk * L) as u64) as i64 - start as i64, bits);
                 }
