@@ -111,7 +111,7 @@ pub fn equilibrium_target(p: &Problem, tuple: &[u32]) -> (Wrench, f64) {
 
 /// The load of a problem for its balance target b = −w_ext + f_po·s with zero-test scale
 /// |w_ext| + f_po·m, where s is the sum of the pulling fingers' push wrenches G_i n_i and m the
-/// sum of their norms: the one formula behind b_M and b_D ([`Load::targets`]). The CPU backend
+/// sum of their norms: the one formula behind b_M and b_D ([`Load::target`]). The CPU backend
 /// evaluates it lane by lane; `balance_target` in shaders/maps.wgsl is its f32 twin. The
 /// fields are copied out of the problem so that lane loops keep them in registers.
 #[derive(Clone, Copy, Debug)]
@@ -127,34 +127,12 @@ impl Load {
         Load { wext: [p.wext.x, p.wext.y, p.wext.z], wext_norm: p.wext_norm, pull_off: p.params.pull_off }
     }
 
-    /// The target of one tuple.
+    /// The target of one tuple: the one place the formula is written. Inlined into the CPU's
+    /// lane loops, which vectorise it.
     #[inline(always)]
     pub fn target(&self, sum: [f64; 3], mag: f64) -> ([f64; 3], f64) {
-        let mut b = [[0.0]; 3];
-        let mut scale = [0.0];
-        self.targets(&sum.map(|v| [v]), &[mag], &mut b, &mut scale);
-        (b.map(|[v]| v), scale[0])
-    }
-
-    /// The targets of `N` tuples at once, component-major (`sum[c][l]`), as vectorised lane
-    /// loops want them; the one place the formula is written.
-    #[inline(always)]
-    pub fn targets<const N: usize>(
-        &self,
-        sum: &[[f64; N]; 3],
-        mag: &[f64; N],
-        b: &mut [[f64; N]; 3],
-        scale: &mut [f64; N],
-    ) {
         let f = self.pull_off;
-        for c in 0..3 {
-            for l in 0..N {
-                b[c][l] = -self.wext[c] + sum[c][l] * f;
-            }
-        }
-        for l in 0..N {
-            scale[l] = self.wext_norm + f * mag[l];
-        }
+        ([0, 1, 2].map(|c| -self.wext[c] + sum[c] * f), self.wext_norm + f * mag)
     }
 }
 
