@@ -84,7 +84,9 @@ fn equilibrium(@builtin(global_invocation_id) gid: vec3<u32>) {
                 feasible = feasible && compatible(t[a], t[b]);
             }
         }
-        if (feasible) {
+        if (feasible && prm.tile.load == WITNESSED) {
+            bits |= 1u << l; // the adhesion witness: no generators needed
+        } else if (feasible) {
             load_gens(k);
             let r = equilibrium_of(k);
             if (r == 1u) { bits |= 1u << l; }

@@ -1,12 +1,15 @@
 //! Planar map files stay byte-identical across refactors: files generated before the
-//! dimension-generic layer (issue 10) are committed under tests/data and regenerated here by
-//! every backend. A deliberate format or version change regenerates them (commands below).
+//! dimension-generic layer (issue 10), and adhesive files without w_ext generated before the
+//! adhesion witness replaced the planar M_k tests there (issue 13, by d48dfab), are committed
+//! under tests/data and regenerated here by every backend. A deliberate format or version
+//! change regenerates them (commands below).
 
 use crate::cli_util::{ok, s};
 
-/// (file, generate arguments): the dry bundled part at K = 3, and an ellipse at K = 4 with
-/// adhesion under the eq7 model and an external wrench.
-const FROZEN: [(&str, &[&str]); 2] = [
+/// (file, generate arguments): the dry bundled part at K = 3, an ellipse at K = 4 with
+/// adhesion under the eq7 model and an external wrench, and two witnessed problems (f_po > 0,
+/// w_ext = 0): a circle at µ = 0, K = 4, whose antipodal pairs make b_M = 0, and the part.
+const FROZEN: [(&str, &[&str]); 4] = [
     (
         "tests/data/part60-dry.gmap",
         &["--shape", "data/part.csv", "--samples", "60", "--fingers", "3", "--mu", "0.3", "--radius", "7"],
@@ -30,6 +33,29 @@ const FROZEN: [(&str, &[&str]); 2] = [
             "0.2,-0.5,1",
             "--radius",
             "3",
+        ],
+    ),
+    (
+        "tests/data/circle24-witness.gmap",
+        &[
+            "--shape", "circle:10", "--samples", "24", "--fingers", "4", "--mu", "0", "--adhesion", "1.5", "--radius", "1",
+        ],
+    ),
+    (
+        "tests/data/part40-witness.gmap",
+        &[
+            "--shape",
+            "data/part.csv",
+            "--samples",
+            "40",
+            "--fingers",
+            "3",
+            "--mu",
+            "0.2",
+            "--adhesion",
+            "1.5",
+            "--radius",
+            "1",
         ],
     ),
 ];

@@ -9,8 +9,9 @@ use crate::index::MAX_K;
 /// Inputs are unit vectors rounded from f64 (error ≤ 2⁻²⁴ per component); a determinant of
 /// three of them, computed in f32 as a cross product (exact f64 cross rounded to f32, or f32
 /// products) and a dot product, is off from the exact determinant of the f64 vectors by at most
-/// about 1.3e-6 (3·√3·2⁻²⁴ from the inputs plus ≤ 12 roundings of terms ≤ 1). The band keeps a
-/// factor of five on top; `tests/parity.rs` compares every word on adversarial inputs and shows
+/// about 1.3e-6 (3·√3·2⁻²⁴ from the inputs plus ≤ 12 roundings of terms ≤ 1); a value with
+/// the CPU's f32 b̂ (within 3.5·2⁻²⁴ per component) as its third vector, below 1.5e-6. The band
+/// keeps a factor of five on top (docs/BACKENDS.md); `tests/parity.rs` compares every word on adversarial inputs and shows
 /// that a band of zero breaks them.
 pub(crate) const BAND: f32 = 1.0 / 131072.0;
 
@@ -46,7 +47,7 @@ pub(crate) const SEARCH_MARGIN: f32 = 1.0 / 131072.0;
 
 /// The kernels' `Tile::load`: b = 0 exactly (no adhesion, no external wrench).
 pub(crate) const UNLOADED: u32 = 0;
-/// `Tile::load`: adhesion and no external wrench (M_k held by the witness, SPEC §5).
+/// `Tile::load`: adhesion and no external wrench (M_k held by the witness, SPEC §1 and §5).
 pub(crate) const WITNESSED: u32 = 1;
 /// `Tile::load`: a target b to decide tuple by tuple.
 pub(crate) const TARGETED: u32 = 2;

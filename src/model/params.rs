@@ -56,7 +56,7 @@ impl Params {
 
     /// True when every feasible tuple holds: with f_po > 0 and w_ext = 0 the contact forces
     /// c_i = f_po·n_i (nonzero, each on its cone's axis) balance b_M = f_po·Σ G_i n_i exactly
-    /// (SPEC §1), whether b_M is zero or not. No test, and no rounding, can disagree.
+    /// (SPEC §1), whether b_M is zero or not, so no test is needed (docs/MODEL.md).
     pub fn witnessed(&self) -> bool {
         self.pull_off > 0.0 && self.wext == [0.0; 3]
     }

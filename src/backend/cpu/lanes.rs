@@ -189,15 +189,16 @@ pub(super) fn signs(
         }
         for (i, &[a, b]) in t.pairs.iter().enumerate() {
             let (a, b) = (a as usize, b as usize);
-            if b < mr {
-                dot_const(&row.cross[a][b], bh, &mut v);
-            } else if let Some(lane) = lane {
-                if a < mr {
+            match lane {
+                _ if b < mr => dot_const(&row.cross[a][b], bh, &mut v),
+                Some(_) if a < mr => {
                     let e = &eb[b - mr];
                     dot_const(&row.g[a], [&e[0], &e[1], &e[2]], &mut v);
-                } else {
-                    dot_lanes(lane.cross, bh, &mut v);
                 }
+                Some(lane) => dot_lanes(lane.cross, bh, &mut v),
+                // A lane generator without a lane does not occur (D_k rows hold every
+                // generator); a zero proves nothing.
+                None => v = [0.0; L],
             }
             out.set(nt + i, pack(&v, band, -band));
         }
@@ -283,6 +284,7 @@ pub(super) fn targets(load: &Load, pulls: &Pulls, bhat: &mut V3) -> u32 {
 fn normalise(target: impl Fn(usize) -> ([f64; 3], f64), bhat: &mut V3, flags: &mut [Lanes; 2]) {
     for l in 0..L {
         let (b, scale) = target(l);
+        debug_assert!(!(scale < 0.0), "a scale is a sum of norms");
         let sq = b[0] * b[0] + b[1] * b[1] + b[2] * b[2];
         let t = ZERO_TARGET_REL * scale;
         let tt = t * t;
@@ -415,8 +417,9 @@ pub(super) struct Certs {
 }
 
 impl Certs {
-    /// For m generators, of which the last two are a block's lane contact. Non-member
-    /// certificates whose pair lies in the row come first: a row's pairs alone settle most
+    /// For m generators, of which the last two are a block's lane contact in M_k (D_k rows
+    /// fix every generator; the order does not matter there). Non-member certificates whose
+    /// pair lies in the row come first: a row's pairs alone settle most
     /// blocks they settle at all, and `any` then stops early.
     pub(super) fn new(m: usize) -> Certs {
         let t = Tables::new(m);
@@ -619,21 +622,32 @@ mod tests {
             }
         }
         cases.extend([([0.0; 3], 1.0), ([1e30, 0.0, 0.0], 1.0), ([1e-25, 1e-25, 0.0], 1e-30), ([3.0, 4.0, 0.0], 5.0)]);
-        for chunk in cases.chunks(L) {
-            let mut lane = [[0.0f64; L]; 4];
-            for (l, (b, scale)) in chunk.iter().enumerate() {
-                (lane[0][l], lane[1][l], lane[2][l], lane[3][l]) = (b[0], b[1], b[2], *scale);
-            }
-            let pulls = Pulls { lane: lane.each_ref(), from_zero: false, then: &[] };
-            let mut bhat = [[0.0f32; L]; 3];
-            let zero = targets(&load, &pulls, &mut bhat);
-            for (l, (b, scale)) in chunk.iter().enumerate() {
-                let w = Wrench::new(b[0], b[1], b[2]);
-                assert_eq!(zero >> l & 1 == 1, is_zero_norm(norm3(&w), *scale), "b = {b:?}, scale {scale:e}");
-                if norm3(&w) > 0.0 {
-                    let u = w / norm3(&w);
-                    let err = (0..3).map(|c| (bhat[c][l] as f64 - u[c]).abs()).fold(0.0, f64::max);
-                    assert!(err <= 3.5 * 2f64.powi(-24), "b̂ off by {err:e} for b = {b:?}");
+        // The three summation orders: the lanes alone, D_k's ρ + the rest's pulls, and M_k's
+        // 0 + the lane contact + each row contact; the reference sums the same way.
+        let tiny = [[1e-310, -2e-300, 3e-290, 1e-300], [2.5e-20, 0.0, -1e-21, 3e-20]];
+        let orders: [(bool, &[[f64; 4]]); 3] = [(false, &[]), (false, &tiny[..1]), (true, &tiny)];
+        for (from_zero, then) in orders {
+            for chunk in cases.chunks(L) {
+                let mut lane = [[0.0f64; L]; 4];
+                for (l, (b, scale)) in chunk.iter().enumerate() {
+                    (lane[0][l], lane[1][l], lane[2][l], lane[3][l]) = (b[0], b[1], b[2], *scale);
+                }
+                let pulls = Pulls { lane: lane.each_ref(), from_zero, then };
+                let mut bhat = [[0.0f32; L]; 3];
+                let zero = targets(&load, &pulls, &mut bhat);
+                for (l, (b, scale)) in chunk.iter().enumerate() {
+                    let mut sum = [b[0], b[1], b[2], *scale].map(|x| if from_zero { 0.0 + x } else { x });
+                    for add in then {
+                        (0..4).for_each(|c| sum[c] += add[c]);
+                    }
+                    let (b, scale) = load.target([sum[0], sum[1], sum[2]], sum[3]);
+                    let w = Wrench::new(b[0], b[1], b[2]);
+                    assert_eq!(zero >> l & 1 == 1, is_zero_norm(norm3(&w), scale), "b = {b:?}, scale {scale:e}");
+                    if norm3(&w) > 0.0 {
+                        let u = w / norm3(&w);
+                        let err = (0..3).map(|c| (bhat[c][l] as f64 - u[c]).abs()).fold(0.0, f64::max);
+                        assert!(err <= 3.5 * 2f64.powi(-24), "b̂ off by {err:e} for b = {b:?}");
+                    }
                 }
             }
         }

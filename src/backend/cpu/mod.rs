@@ -247,7 +247,11 @@ impl<'a> CpuFiller<'a> {
             } else {
                 signs(&certs.tables, gens, Some(&lane), None, self.band, sg);
                 *hint = certs.best_hull_member(sg, rest & !guess).or(*hint);
-                certify(certs, sg, false, todo)
+                // Keep what the cheap proofs settled: the full test evaluates the same
+                // determinants in another order and could leave such a lane unsure.
+                let (inside, outside) = certify(certs, sg, false, todo);
+                let (inside, outside) = (inside | guess, outside | early);
+                (inside & !outside, outside & !inside)
             }
         } else {
             signs(&certs.tables, gens, Some(&lane), bhat, self.band, sg);
@@ -302,6 +306,7 @@ impl<'a> CpuFiller<'a> {
             return;
         }
         let certs = &self.certs[2 * (k - 1)];
+        let unloaded = p.params.unloaded();
         let mut scratch = Scratch::new();
         let mut cone = RowCone::new();
         let mut rest = [0u32; MAX_K];
@@ -313,12 +318,18 @@ impl<'a> CpuFiller<'a> {
             let base = self.binomials.regrasp_bit(rest, 0);
             let hi = n.min(end - base) as usize;
             if decide::feasible(p, rest) && decide::holds(p, rest) {
-                let gens = self.row_gens(rest);
-                cone.compile(certs, &gens, self.band, &mut scratch.signs);
+                // Unloaded, b_D = 0 and R ∈ M_{k−1} suffices: the words are the feasibility.
+                let gens = (!unloaded).then(|| self.row_gens(rest));
+                if let Some(gens) = &gens {
+                    cone.compile(certs, gens, self.band, &mut scratch.signs);
+                }
                 for blk in lo / L..hi.div_ceil(L) {
                     let feasible = self.feasible_block(rest, blk) & lane_mask(blk, lo, hi);
                     if feasible != 0 {
-                        let bits = self.block_regrasp(certs, &gens, &cone, rest, blk, feasible, &mut scratch);
+                        let bits = match &gens {
+                            None => feasible,
+                            Some(gens) => self.block_regrasp(certs, gens, &cone, rest, blk, feasible, &mut scratch),
+                        };
                         or_bits(out, (base + (blk * L) as u64) as i64 - start as i64, bits);
                     }
                 }
@@ -342,9 +353,6 @@ impl<'a> CpuFiller<'a> {
         scratch: &mut Scratch,
     ) -> u32 {
         let p = self.problem;
-        if p.params.unloaded() {
-            return feasible; // b_D = 0: R ∈ M_{k−1} suffices
-        }
         let b0 = blk * L;
         let Scratch { signs: sg, bhat, .. } = scratch;
         let zero = self.regrasp_targets(rest, b0, bhat);
