@@ -38,7 +38,18 @@ const FROZEN: [(&str, &[&str]); 4] = [
     (
         "tests/data/circle24-witness.gmap",
         &[
-            "--shape", "circle:10", "--samples", "24", "--fingers", "4", "--mu", "0", "--adhesion", "1.5", "--radius", "1",
+            "--shape",
+            "circle:10",
+            "--samples",
+            "24",
+            "--fingers",
+            "4",
+            "--mu",
+            "0",
+            "--adhesion",
+            "1.5",
+            "--radius",
+            "1",
         ],
     ),
     (

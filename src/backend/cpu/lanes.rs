@@ -284,7 +284,7 @@ pub(super) fn targets(load: &Load, pulls: &Pulls, bhat: &mut V3) -> u32 {
 fn normalise(target: impl Fn(usize) -> ([f64; 3], f64), bhat: &mut V3, flags: &mut [Lanes; 2]) {
     for l in 0..L {
         let (b, scale) = target(l);
-        debug_assert!(!(scale < 0.0), "a scale is a sum of norms");
+        debug_assert!(scale.is_nan() || scale >= 0.0, "a scale is a sum of norms");
         let sq = b[0] * b[0] + b[1] * b[1] + b[2] * b[2];
         let t = ZERO_TARGET_REL * scale;
         let tt = t * t;
