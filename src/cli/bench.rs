@@ -74,7 +74,10 @@ pub(crate) fn run(a: Args) -> Result<()> {
         return Err(Error::param("--maps", format!("{m} needs --fingers {}", m.k)));
     }
     if !(a.seconds.is_finite() && a.seconds > 0.0) {
-        return Err(Error::param("--seconds", format!("{} (must be a finite number > 0)", a.seconds)));
+        return Err(Error::param(
+            "--seconds",
+            format!("{} (must be a finite number > 0)", gaitmap::model::domain::show(a.seconds)),
+        ));
     }
     let backends: Vec<Box<dyn backend::Backend>> = a
         .backends

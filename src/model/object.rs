@@ -57,7 +57,10 @@ impl Object {
             return Ok(Object::Plane(Shape::parse(spec)?.sample(n, radius)?));
         }
         if !(radius.is_finite() && radius > 0.0) {
-            return Err(Error::param("--radius", format!("{radius} (must be a finite number > 0)")));
+            return Err(Error::param(
+                "--radius",
+                format!("{} (must be a finite number > 0)", crate::model::domain::show(radius)),
+            ));
         }
         let set = match Mesh::names_mesh(spec) {
             true => Mesh::read(std::path::Path::new(spec))?.sample(n, radius)?,

@@ -1,5 +1,6 @@
 //! Physics parameters of one map run, validated once at the edge.
 
+use super::domain::show;
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
 
@@ -67,7 +68,7 @@ pub(crate) fn check_values(mu: f64, pull_off: f64, radius: f64, wext: &[f64]) ->
     finite_nonneg("--mu", mu)?;
     finite_nonneg("--adhesion", pull_off)?;
     if !(radius.is_finite() && radius > 0.0) {
-        return Err(Error::param("--radius", format!("{radius} (must be a finite number > 0)")));
+        return Err(Error::param("--radius", format!("{} (must be a finite number > 0)", show(radius))));
     }
     if wext.iter().any(|v| !v.is_finite()) {
         return Err(Error::param("--wext", "components must be finite numbers"));
@@ -79,6 +80,6 @@ fn finite_nonneg(name: &str, v: f64) -> Result<()> {
     if v.is_finite() && v >= 0.0 {
         Ok(())
     } else {
-        Err(Error::param(name, format!("{v} (must be a finite number ≥ 0)")))
+        Err(Error::param(name, format!("{} (must be a finite number ≥ 0)", show(v))))
     }
 }

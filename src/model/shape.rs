@@ -170,7 +170,10 @@ impl Shape {
             return Err(Error::param("--samples", format!("{n} (need 3..={})", super::domain::MAX_CONTACTS)));
         }
         if !(radius.is_finite() && radius > 0.0) {
-            return Err(Error::param("--radius", format!("{radius} (must be a finite number > 0)")));
+            return Err(Error::param(
+                "--radius",
+                format!("{} (must be a finite number > 0)", crate::model::domain::show(radius)),
+            ));
         }
         let (contacts, perimeter, outline) = match self {
             Shape::Circle(r) => {

@@ -144,7 +144,10 @@ impl PlanRequest<'_> {
             ));
         }
         if !(self.weight.is_finite() && self.weight >= 1.0) {
-            return Err(Error::param("--weight", format!("{} (must be a finite number ≥ 1)", self.weight)));
+            return Err(Error::param(
+                "--weight",
+                format!("{} (must be a finite number ≥ 1)", crate::model::domain::show(self.weight)),
+            ));
         }
         if self.max_expansions == 0 {
             return Err(Error::param("--max-expansions", "0 (must be at least 1)"));
