@@ -154,25 +154,16 @@ pub(super) fn signs(
             _ => pack_lanes(v, hi, lo),
         }
     };
-    for (i, &[a, b, c]) in t.triples.iter().enumerate() {
-        let (a, b, c) = (a as usize, b as usize, c as usize);
-        out.set(
-            i,
-            if c < mr {
-                let cr = row.cross[a][b];
-                let d = cr[0] * row.g[c][0] + cr[1] * row.g[c][1] + cr[2] * row.g[c][2];
-                (every(d > band), every(d < -band))
-            } else if let Some(lane) = lane {
-                if b < mr {
-                    dot_const(&row.cross[a][b], lane.e[c - mr], &mut v);
-                } else {
-                    dot_const(&row.g[a], lane.cross, &mut v);
-                }
-                pack(&v, band, -band)
-            } else {
-                (0, 0)
-            },
-        );
+    // D_k rows (no lane) have only row-constant triples, which their compiled certificates
+    // ([`RowCone`]) decided once per row: a block needs the B signs alone.
+    if lane.is_some() || bhat.is_none() {
+        for (i, &t3) in t.triples.iter().enumerate() {
+            let signs = match triple(row, lane, t3.map(|x| x as usize), &mut v) {
+                Some(d) => (every(d > band), every(d < -band)),
+                None => pack(&v, band, -band),
+            };
+            out.set(i, signs);
+        }
     }
     if let Some(bh) = bhat {
         let nt = t.triples.len();
@@ -219,6 +210,25 @@ pub(super) fn signs(
             };
         }
     }
+}
+
+/// Triple determinant D(a, b, c) of generators row ++ lane (a < b < c): the row's constant
+/// when all three are the row's, else its lanes into `v`. `signs` and `hull_member` both form
+/// it here, so the tetrahedron guess uses the very values the full test would.
+#[inline(always)]
+fn triple(row: &RowGens, lane: Option<&LaneGens<'_>>, [a, b, c]: [usize; 3], v: &mut Lanes) -> Option<f32> {
+    let mr = row.mr;
+    if c < mr {
+        let cr = row.cross[a][b];
+        return Some(cr[0] * row.g[c][0] + cr[1] * row.g[c][1] + cr[2] * row.g[c][2]);
+    }
+    match lane {
+        Some(lane) if b < mr => dot_const(&row.cross[a][b], lane.e[c - mr], v),
+        Some(lane) => dot_const(&row.g[a], lane.cross, v),
+        // Lane generators without a lane do not occur; a zero proves nothing.
+        None => *v = [0.0; L],
+    }
+    None
 }
 
 /// All lanes or none.
@@ -484,37 +494,34 @@ mod x86 {
 }
 
 /// The lanes where hull member certificate `cert` holds, from its four determinants alone
-/// (the same values, by the same operations, as [`signs`] forms): a guess that settles a block
+/// (formed by [`triple`] into `scratch`, as [`signs`] forms them): a guess that settles a block
 /// whose lanes one tetrahedron proves inside without the other values.
 #[multiversion(targets("x86_64+avx512f+avx512bw+avx512vl+avx2+fma", "x86_64+avx2+fma", "aarch64+neon"))]
-pub(super) fn hull_member(c: &Certs, row: &RowGens, lane: &LaneGens<'_>, cert: usize, band: f32) -> u32 {
+pub(super) fn hull_member(
+    c: &Certs,
+    row: &RowGens,
+    lane: &LaneGens<'_>,
+    cert: usize,
+    band: f32,
+    scratch: &mut Signs,
+) -> u32 {
     use multiversion::target::match_target;
     let list = &c.hull_member;
-    let mr = row.mr;
+    let entries = &list.entries[cert * list.width..][..list.width];
     let mut v: Lanes = [0.0; L];
-    let (mut up, mut down) = (!0u32, !0u32);
-    for &e in &list.entries[cert * list.width..][..list.width] {
-        let [a, b, t] = c.tables.triples[e as usize / 2].map(|x| x as usize);
-        let (above, below) = if t < mr {
-            let cr = row.cross[a][b];
-            let d = cr[0] * row.g[t][0] + cr[1] * row.g[t][1] + cr[2] * row.g[t][2];
-            (every(d > band), every(d < -band))
-        } else {
-            if b < mr {
-                dot_const(&row.cross[a][b], lane.e[t - mr], &mut v);
-            } else {
-                dot_const(&row.g[a], lane.cross, &mut v);
-            }
-            match_target! {
+    for &e in entries {
+        let i = e as usize / 2;
+        let signs = match triple(row, Some(lane), c.tables.triples[i].map(|x| x as usize), &mut v) {
+            Some(d) => (every(d > band), every(d < -band)),
+            None => match_target! {
                 "x86_64+avx512f" => x86::pack_avx512(&v, band, -band),
                 "x86_64+avx2" => x86::pack_avx2(&v, band, -band),
                 _ => pack_lanes(&v, band, -band),
-            }
+            },
         };
-        let (want, other) = if e % 2 == 0 { (above, below) } else { (below, above) };
-        (up, down) = (up & want, down & other);
+        scratch.set(i, signs);
     }
-    up | down
+    scratch.holds(entries)
 }
 
 impl Certs {

@@ -239,7 +239,7 @@ impl<'a> CpuFiller<'a> {
             let rest = todo & !early;
             let guess = match (rest, *hint) {
                 (0, _) => 0,
-                (_, Some(cert)) => hull_member(certs, gens, &lane, cert, self.band) & rest,
+                (_, Some(cert)) => hull_member(certs, gens, &lane, cert, self.band, sg) & rest,
                 (_, None) => 0,
             };
             if rest & !guess == 0 {
