@@ -66,6 +66,12 @@ pub enum Error {
         /// What happened and what to try.
         msg: String,
     },
+    /// A picture could not be drawn or encoded.
+    #[error("drawing the picture failed: {msg}")]
+    Render {
+        /// What the drawing library said.
+        msg: String,
+    },
     /// The user interrupted a long job; nothing was left half-written.
     #[error("interrupted; no output was written")]
     Interrupted,

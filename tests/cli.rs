@@ -256,7 +256,7 @@ fn bad_input_is_rejected_cleanly() {
     ]);
     fails(&["list", s(&gmap), "--map", "X9"], &["X9", "not a map name"]);
     fails(&["list", s(&gmap), "--map", "M3"], &["M3 is not in"]);
-    fails(&["render", s(&gmap), "--map", "D2", "-o", out], &["no pair picture"]);
+    fails(&["render", s(&gmap), "--map", "D2", "-o", s(&dir.path().join("o.png"))], &["no pair picture"]);
     fails(&["stats", &write("junk.gmap", "hello")], &["junk.gmap", "truncated"]);
     fails(&["stats", &dir.path().join("nope.gmap").to_string_lossy()], &["nope.gmap"]);
 }

@@ -12,6 +12,7 @@ mod hardening;
 mod mesh;
 mod oracle;
 mod parity;
+mod pictures;
 mod planner;
 mod properties;
 mod shaders;

@@ -10,9 +10,9 @@ N=32
 for spec in "sphere sphere:10" "ellipsoid ellipsoid:10,7,5" "peanut data/peanut.obj"; do
   set -- $spec
   src="--shape $2 --samples $N --radius 1 --fingers 4"
-  gaitmap sweep $src --mu 0.1:1.5:8 -o $out/$1-mu.csv --plot $out/$1-mu.png 2>/dev/null
-  gaitmap sweep $src --mu 0.1:1.5:8 --adhesion 1.5 -o $out/$1-mu-adhesion.csv --plot $out/$1-mu-adhesion.png 2>/dev/null
-  gaitmap sweep $src --mu 0.5 --adhesion 0:3:7 -o $out/$1-adhesion.csv --plot $out/$1-adhesion.png 2>/dev/null
+  gaitmap sweep $src --mu 0.1:1.5:8 -o $out/$1-mu.csv --plot $out/$1-mu.svg --plot $out/$1-mu.png --log 2>/dev/null
+  gaitmap sweep $src --mu 0.1:1.5:8 --adhesion 1.5 -o $out/$1-mu-adhesion.csv --plot $out/$1-mu-adhesion.svg --plot $out/$1-mu-adhesion.png --log 2>/dev/null
+  gaitmap sweep $src --mu 0.5 --adhesion 0:3:7 -o $out/$1-adhesion.csv --plot $out/$1-adhesion.svg --plot $out/$1-adhesion.png --log 2>/dev/null
 done
 # |M3| against m: the m-edge pyramids nest in the 2m-edge ones, and all lie inside the cone.
 echo "shape,m,M2,M3" > $out/edges.csv

@@ -50,7 +50,8 @@ pub(crate) struct Args {
     /// Also write the JSON plan here.
     #[arg(short, long)]
     output: Option<PathBuf>,
-    /// Draw the key steps as PNGs (and a contact sheet) into this folder.
+    /// Draw the plan into this folder: every key step, a contact sheet of them and the
+    /// finger-centre trails (each as SVG and PNG), and plan.gif, an animation of every step.
     #[arg(long)]
     render: Option<PathBuf>,
     /// Evaluate each tuple the search touches with the CPU kernel instead of reading a file.
@@ -92,7 +93,9 @@ pub(crate) fn run(a: Args) -> Result<()> {
     let render = a
         .render
         .as_deref()
-        .map(|d| OutputDir::new(d, &keep, super::forced(), |name| name.ends_with(".png")))
+        .map(|d| {
+            OutputDir::new(d, &keep, super::forced(), |name| [".png", ".svg", ".gif"].iter().any(|e| name.ends_with(e)))
+        })
         .transpose()?;
     if !a.on_demand && a.source.given() {
         return Err(Error::param("--contacts/--shape", "need --on-demand (a map file embeds its own contacts)"));
@@ -175,24 +178,38 @@ fn warn_overshoot(plan: &Plan) {
     }
 }
 
-/// The key-step pictures and the contact sheet, into the folder `dir` as a whole.
+/// The plan's pictures, into the folder `dir` as a whole.
 fn write_pictures(dir: &OutputDir, contacts: &ContactSet, kin: &Kinematics, plan: &Plan) -> Result<()> {
-    let (frames, keys) = gaitmap::render::plan_frames(contacts, kin, plan);
+    use gaitmap::render::{Figure, Format, PlanPictures};
+    let pictures = PlanPictures::new(contacts, kin, plan);
+    let (keys, of) = pictures.key_steps();
     let dir = dir.begin()?;
-    let sheet = ("sheet".to_string(), gaitmap::render::contact_sheet(&frames));
-    for (name, img) in frames.iter().chain(std::iter::once(&sheet)) {
-        super::check_interrupt()?;
-        let file = format!("{name}.png");
-        let mut png = Vec::new();
-        img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
-            .map_err(|e| Error::param("--render", format!("PNG encoding failed: {e}")))?;
-        std::fs::write(dir.file(&file), &png).map_err(|e| Error::io(dir.final_path(&file), e))?;
+    let save = |name: &str, figure: &Figure| -> Result<()> {
+        for (format, ext) in [(Format::Svg, "svg"), (Format::Png, "png")] {
+            super::check_interrupt()?;
+            let file = format!("{name}.{ext}");
+            std::fs::write(dir.file(&file), figure.encode(format)?).map_err(|e| Error::io(dir.final_path(&file), e))?;
+        }
+        Ok(())
+    };
+    for (name, k) in &keys {
+        save(name, &pictures.frame(*k)?)?;
     }
+    let ks: Vec<usize> = keys.iter().map(|k| k.1).collect();
+    save("sheet", &pictures.sheet(&ks)?)?;
+    save("trails", &pictures.trails()?)?;
+    // Encoded in memory (tens of MB at most), so that a failed write cannot go unnoticed.
+    let mut gif = Vec::new();
+    let frames = pictures.animation(&mut gif, &super::check_interrupt)?;
+    std::fs::write(dir.file("plan.gif"), gif).map_err(|e| Error::io(dir.final_path("plan.gif"), e))?;
     let shown = dir.final_path("");
     dir.publish()?;
-    let of =
-        if keys + 1 > frames.len() { format!(" (of {} key steps, evenly spaced)", keys + 1) } else { String::new() };
-    note!("wrote {} key-step pictures{of} and sheet.png to {}", frames.len(), shown.display());
+    let of = if of > keys.len() { format!(" (of {of} key steps, evenly spaced)") } else { String::new() };
+    note!(
+        "wrote {} key-step pictures{of}, sheet and trails (.svg and .png) and plan.gif ({frames} frames) to {}",
+        keys.len(),
+        shown.display()
+    );
     Ok(())
 }
 

@@ -1,8 +1,9 @@
-//! `gaitmap render`: a map slice as a picture over the arc length of two fingers.
+//! `gaitmap render`: a map slice, or two maps overlaid, as a picture over the positions of two
+//! fingers; or a solid's sampled surface. SVG or PNG by the output's extension.
 
 use gaitmap::index::{MapId, MapKind};
-use gaitmap::render::{pair_map, PairPicture};
-use gaitmap::store::{Columns, MapFile, Output};
+use gaitmap::render::{pair_map, Figure, Format, Layer, PairPicture, SurfacePicture};
+use gaitmap::store::{Columns, MapFile, MapView, Meta, Output};
 use gaitmap::{Error, Result};
 use std::path::PathBuf;
 
@@ -26,26 +27,72 @@ pub(crate) struct Args {
     /// For M3: the contact index of the third finger.
     #[arg(long)]
     fixed: Option<usize>,
-    /// Output PNG.
-    #[arg(short, long)]
-    output: PathBuf,
+    /// Overlay this map file's map in a second colour (same contacts), like the paper's Fig. 6
+    /// (e.g. the same part without and with adhesion).
+    #[arg(long, conflicts_with = "surface")]
+    compare: Option<PathBuf>,
+    /// Output picture, .svg or .png by its extension; repeat for both.
+    #[arg(short, long, required = true)]
+    output: Vec<PathBuf>,
     /// Skip the map checksums.
     #[arg(long)]
     no_verify: bool,
 }
 
 pub(crate) fn run(a: Args) -> Result<()> {
-    let output = super::output(&a.output, &[&a.file])?;
+    let mut inputs = vec![a.file.as_path()];
+    inputs.extend(a.compare.as_deref());
+    // Where the pictures go is checked first (never over an input, never twice), then their formats.
+    let outputs = a.output.iter().map(|p| super::output(p, &inputs)).collect::<Result<Vec<_>>>()?;
+    Output::check_distinct(&outputs.iter().collect::<Vec<_>>())?;
+    let formats = a.output.iter().map(|p| Format::of(p, "--output")).collect::<Result<Vec<_>>>()?;
     let file = MapFile::open(&a.file, !a.no_verify)?;
     file.whole("render")?;
-    if a.surface {
-        return surface(&a, &file, &output);
+    let figure = if a.surface {
+        surface(&a, &file)?
+    } else {
+        if !a.grasp.is_empty() {
+            return Err(Error::param("--grasp", "applies with --surface"));
+        }
+        let other = a.compare.as_deref().map(|p| MapFile::open(p, !a.no_verify)).transpose()?;
+        if let (Some(other), Some(path)) = (&other, &a.compare) {
+            other.whole("render --compare")?;
+            if other.meta().contacts != file.meta().contacts {
+                return Err(Error::param(
+                    "--compare",
+                    format!(
+                        "{}: its contacts differ from {}'s; an overlay needs the same ones",
+                        path.display(),
+                        a.file.display()
+                    ),
+                ));
+            }
+        }
+        slice(&a, &file, other.as_ref())?
+    };
+    for ((format, output), path) in formats.iter().zip(&outputs).zip(&a.output) {
+        super::write(output, &figure.encode(*format)?)?;
+        let (w, h) = figure.size();
+        let px = |v: u32| (v as f32 * gaitmap::render::PNG_SCALE).round() as u32;
+        match format {
+            Format::Svg => note!("wrote {} ({w}×{h} SVG)", path.display()),
+            Format::Png => note!("wrote {} ({}×{})", path.display(), px(w), px(h)),
+        }
     }
-    if !a.grasp.is_empty() {
-        return Err(Error::param("--grasp", "applies with --surface"));
-    }
+    Ok(())
+}
+
+/// Which slice of a map to draw, checked against the file.
+#[derive(Clone, Copy)]
+enum Slice {
+    M2,
+    M3(usize),
+    D3(usize),
+}
+
+/// The pair picture of one map, or of two overlaid.
+fn slice(a: &Args, file: &MapFile, other: Option<&MapFile>) -> Result<Figure> {
     let id: MapId = a.map.as_deref().expect("clap requires --map without --surface").parse()?;
-    let view = file.map(id)?;
     let meta = file.meta();
     let n = meta.n;
     let check = |name: &str, v: Option<usize>| -> Result<usize> {
@@ -63,41 +110,10 @@ pub(crate) fn run(a: Args) -> Result<()> {
     if let Some(flag) = unused {
         return Err(Error::param(flag, format!("does not apply to {id} (M3 takes --fixed, D3 --removed)")));
     }
-    let reachable = meta.contacts.reachable();
-    // Axes: arc length along a contour; a solid's contacts in sample order.
-    let order: Vec<f64>;
-    let (s, perimeter) = match &meta.contacts {
-        Columns::Plane(c) => (&c.s, c.perimeter),
-        Columns::Space(_) => {
-            order = (0..n).map(|i| i as f64).collect();
-            (&order, n as f64)
-        }
-    };
-    let (mu, f_po) = (meta.params.mu(), meta.params.pull_off());
-    let mut pic = PairPicture { title: String::new(), s, perimeter, reachable: &reachable, marked: None };
-    let sorted = |mut v: Vec<u32>| {
-        v.sort_unstable();
-        v
-    };
-    let img = match (id.kind, id.k) {
-        (MapKind::Equilibrium, 2) => {
-            pic.title = format!("M2, N = {n}, mu = {mu}, f_po = {f_po}");
-            pair_map(&pic, |i, j| view.contains(&sorted(vec![i as u32, j as u32])) == Some(true))
-        }
-        (MapKind::Equilibrium, 3) => {
-            let f = check("--fixed", a.fixed)?;
-            pic.title = format!("M3 with finger 3 at {f}, N = {n}, mu = {mu}");
-            pic.marked = Some(f);
-            pair_map(&pic, |i, j| {
-                i != f && j != f && view.contains(&sorted(vec![i as u32, j as u32, f as u32])) == Some(true)
-            })
-        }
-        (MapKind::Regrasp, 3) => {
-            let rho = check("--removed", a.removed)?;
-            pic.title = format!("D3 removing {rho}, N = {n}, mu = {mu}, f_po = {f_po}");
-            pic.marked = Some(rho);
-            pair_map(&pic, |i, j| view.contains_regrasp(&sorted(vec![i as u32, j as u32]), rho as u32) == Some(true))
-        }
+    let slice = match (id.kind, id.k) {
+        (MapKind::Equilibrium, 2) => Slice::M2,
+        (MapKind::Equilibrium, 3) => Slice::M3(check("--fixed", a.fixed)?),
+        (MapKind::Regrasp, 3) => Slice::D3(check("--removed", a.removed)?),
         _ => {
             return Err(Error::param(
                 "--map",
@@ -105,20 +121,68 @@ pub(crate) fn run(a: Args) -> Result<()> {
             ))
         }
     };
-    save(&a, &output, &img)
+    let views = std::iter::once(file).chain(other).map(|f| f.map(id)).collect::<Result<Vec<_>>>()?;
+    let reachable = meta.contacts.reachable();
+    // Axes: arc length along a contour; a solid's contacts in sample order.
+    let order: Vec<f64>;
+    let (s, length, axis) = match &meta.contacts {
+        Columns::Plane(c) => (&c.s, c.perimeter, "arc length s"),
+        Columns::Space(_) => {
+            order = (0..n).map(|i| i as f64).collect();
+            (&order, n as f64, "contact index")
+        }
+    };
+    let metas: Vec<&Meta> = std::iter::once(file).chain(other).map(|f| f.meta()).collect();
+    let physics = |m: &Meta| format!("µ = {}, f_po = {}", m.params.mu(), m.params.pull_off());
+    let labels: Vec<String> = if metas.len() == 2 && physics(metas[0]) == physics(metas[1]) {
+        let name =
+            |p: &std::path::Path| p.file_name().map_or_else(|| p.display().to_string(), |f| f.to_string_lossy().into());
+        vec![name(&a.file), name(a.compare.as_deref().expect("two maps"))]
+    } else {
+        metas.iter().map(|m| physics(m)).collect()
+    };
+    let members: Vec<Box<dyn Fn(usize, usize) -> bool + '_>> = views.iter().map(|v| member(v, slice)).collect();
+    let layers: Vec<Layer<'_>> =
+        members.iter().zip(&labels).map(|(m, label)| Layer { label: label.clone(), member: m.as_ref() }).collect();
+    // One map: the physics in the title; two: in the legend.
+    let of = if metas.len() == 1 { format!(", {}", physics(meta)) } else { String::new() };
+    let (what, marked) = match slice {
+        Slice::M2 => ("M2".to_string(), None),
+        Slice::M3(f) => (format!("M3 with finger 3 at {f}"), Some((f, format!("finger 3 at contact {f}")))),
+        Slice::D3(r) => {
+            (format!("D3, finger lifted from contact {r}"), Some((r, format!("lifted finger at contact {r}"))))
+        }
+    };
+    let pic = PairPicture {
+        title: format!("{what}: N = {n}, r = {}{of}", meta.params.radius()),
+        s,
+        length,
+        axis,
+        reachable: &reachable,
+        marked,
+    };
+    pair_map(&pic, &layers)
 }
 
-fn save(a: &Args, output: &Output, img: &image::RgbImage) -> Result<()> {
-    let mut png = Vec::new();
-    img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
-        .map_err(|e| Error::param("--output", format!("PNG encoding failed: {e}")))?;
-    super::write(output, &png)?;
-    note!("wrote {} ({}×{})", a.output.display(), img.width(), img.height());
-    Ok(())
+/// Whether contacts (i, j) complete the slice's tuple in `view`.
+fn member<'v>(view: &'v MapView<'v>, slice: Slice) -> Box<dyn Fn(usize, usize) -> bool + 'v> {
+    let sorted = |mut v: Vec<u32>| {
+        v.sort_unstable();
+        v
+    };
+    match slice {
+        Slice::M2 => Box::new(move |i, j| view.contains(&sorted(vec![i as u32, j as u32])) == Some(true)),
+        Slice::M3(f) => Box::new(move |i, j| {
+            i != f && j != f && view.contains(&sorted(vec![i as u32, j as u32, f as u32])) == Some(true)
+        }),
+        Slice::D3(r) => {
+            Box::new(move |i, j| view.contains_regrasp(&sorted(vec![i as u32, j as u32]), r as u32) == Some(true))
+        }
+    }
 }
 
 /// `--surface`: a solid's contacts seen from a fixed direction, with a grasp's finger spheres.
-fn surface(a: &Args, file: &MapFile, output: &Output) -> Result<()> {
+fn surface(a: &Args, file: &MapFile) -> Result<Figure> {
     let meta = file.meta();
     let Columns::Space(c) = &meta.contacts else {
         return Err(Error::param("--surface", "applies to solids; a planar file has its slices (--map)"));
@@ -143,12 +207,18 @@ fn surface(a: &Args, file: &MapFile, output: &Output) -> Result<()> {
     let points: Vec<[f64; 3]> = (0..n).map(|i| [c.x[i], c.y[i], c.z[i]]).collect();
     let normals: Vec<[f64; 3]> = (0..n).map(|i| [c.nx[i], c.ny[i], c.nz[i]]).collect();
     let title = format!(
-        "N = {n}, r = {}, mu = {}, f_po = {}{status}",
+        "N = {n}, r = {}, µ = {}, f_po = {}{status}",
         meta.params.radius(),
         meta.params.mu(),
         meta.params.pull_off()
     );
-    let img =
-        gaitmap::render::surface(&title, &points, &normals, &meta.contacts.reachable(), &a.grasp, meta.params.radius());
-    save(a, output, &img)
+    let reachable = meta.contacts.reachable();
+    gaitmap::render::surface(&SurfacePicture {
+        title,
+        points: &points,
+        normals: &normals,
+        reachable: &reachable,
+        grasp: &a.grasp,
+        radius: meta.params.radius(),
+    })
 }

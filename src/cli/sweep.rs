@@ -5,6 +5,7 @@ use gaitmap::backend;
 use gaitmap::generate::{drive, popcount, Request};
 use gaitmap::index::{MapId, TileIter};
 use gaitmap::model::AdhesionModel;
+use gaitmap::render::{Format, Line};
 use gaitmap::store::Output;
 use gaitmap::{Error, Result};
 use std::ops::ControlFlow;
@@ -38,9 +39,13 @@ pub(crate) struct Args {
     #[arg(short, long)]
     output: PathBuf,
     /// Also draw the counts of M2, M3, D3 and D4 (where the maps have them) against the swept
-    /// parameter.
+    /// parameter: .svg or .png by the extension; repeat for both.
     #[arg(long)]
-    plot: Option<PathBuf>,
+    plot: Vec<PathBuf>,
+    /// Draw the counts on a logarithmic axis (maps of very different sizes side by side; a
+    /// count of 0 is left out).
+    #[arg(long, requires = "plot")]
+    log: bool,
 }
 
 /// Most parameter values in one sweep (each is a whole map computation).
@@ -77,10 +82,9 @@ pub(crate) fn run(a: Args) -> Result<()> {
     let model: AdhesionModel = a.adhesion_model.parse()?;
     let inputs = a.source.inputs();
     let output = super::output(&a.output, &inputs)?;
-    let plot = a.plot.as_deref().map(|p| super::output(p, &inputs)).transpose()?;
-    if let Some(plot) = &plot {
-        Output::check_distinct(&[&output, plot])?;
-    }
+    let plots = a.plot.iter().map(|p| super::output(p, &inputs)).collect::<Result<Vec<_>>>()?;
+    Output::check_distinct(&std::iter::once(&output).chain(&plots).collect::<Vec<_>>())?;
+    let formats = a.plot.iter().map(|p| Format::of(p, "--plot")).collect::<Result<Vec<_>>>()?;
     let (object, _) = a.source.load(a.radius, Some(a.fingers))?;
     let model_at = |mu: f64, fpo: f64| {
         let (physics, origin) = super::source::physics(&object, mu, fpo, model, None, a.radius, &a.solid)?;
@@ -120,31 +124,50 @@ pub(crate) fn run(a: Args) -> Result<()> {
         rows.push(counts);
     }
     super::write(&output, csv.as_bytes())?;
-    if let Some(plot) = &plot {
-        let series = plot_series(&maps, &rows, mus.len(), &fpos);
-        let title = format!("counts vs {swept} (N = {}, r = {})", object.len(), a.radius);
-        let img = gaitmap::render::line_plot(&title, swept, &xs, &series);
-        let mut png = Vec::new();
-        img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
-            .map_err(|e| Error::param("--plot", format!("PNG encoding failed: {e}")))?;
-        super::write(plot, &png)?;
+    if !plots.is_empty() {
+        let lines = plot_series(&maps, &rows, mus.len(), &fpos);
+        let fixed = if swept == "mu" { format!("f_po = {}", fpos[0]) } else { format!("µ = {}", mus[0]) };
+        let fixed = if swept == "mu" && fpos.len() > 1 { String::new() } else { format!(", {fixed}") };
+        let title = format!("Map sizes against {}: N = {}, r = {}{fixed}", axis_name(swept), object.len(), a.radius);
+        let figure = gaitmap::render::line_chart(&title, axis_label(swept), &xs, &lines, a.log)?;
+        for (format, plot) in formats.iter().zip(&plots) {
+            super::write(plot, &figure.encode(*format)?)?;
+        }
     }
     Ok(())
 }
 
 /// The plotted lines: M2, M3, D3 and D4 (those the maps have) against the swept parameter. Rows run µ-major, so with
 /// both µ and f_po swept each f_po value is a line of its own against µ.
-fn plot_series(maps: &[MapId], rows: &[Vec<u64>], mus: usize, fpos: &[f64]) -> Vec<(String, Vec<f64>)> {
+fn plot_series(maps: &[MapId], rows: &[Vec<u64>], mus: usize, fpos: &[f64]) -> Vec<Line> {
     let lines = if mus > 1 { fpos.len() } else { 1 };
     let mut series = Vec::new();
     for name in ["M2", "M3", "D3", "D4"] {
         let Some(col) = maps.iter().position(|m| m.to_string() == name) else { continue };
         for (j, fpo) in fpos.iter().enumerate().take(lines) {
             let label = if lines > 1 { format!("{name}, f_po = {fpo}") } else { name.to_string() };
-            series.push((label, rows.iter().skip(j).step_by(lines).map(|r| r[col] as f64).collect()));
+            series.push(Line { label, ys: rows.iter().skip(j).step_by(lines).map(|r| r[col] as f64).collect() });
         }
     }
     series
+}
+
+/// The swept parameter as a title names it.
+fn axis_name(swept: &str) -> &'static str {
+    if swept == "mu" {
+        "friction µ"
+    } else {
+        "pull-off force f_po"
+    }
+}
+
+/// The x axis label.
+fn axis_label(swept: &str) -> &'static str {
+    if swept == "mu" {
+        "friction coefficient µ"
+    } else {
+        "pull-off force f_po"
+    }
 }
 
 #[cfg(test)]
@@ -167,11 +190,11 @@ mod tests {
             .flat_map(|i| (0..2).map(move |j| (0..width).map(|c| if c == col { 10 * i + j } else { 0 }).collect()))
             .collect();
         let series = plot_series(&maps, &rows, 3, &[0.0, 1.0]);
-        let m2: Vec<_> = series.iter().filter(|(l, _)| l.starts_with("M2")).collect();
+        let m2: Vec<_> = series.iter().filter(|l| l.label.starts_with("M2")).collect();
         assert_eq!(m2.len(), 2);
-        assert_eq!(m2[0], &("M2, f_po = 0".to_string(), vec![0.0, 10.0, 20.0]));
-        assert_eq!(m2[1], &("M2, f_po = 1".to_string(), vec![1.0, 11.0, 21.0]));
+        assert_eq!((m2[0].label.as_str(), &m2[0].ys[..]), ("M2, f_po = 0", &[0.0, 10.0, 20.0][..]));
+        assert_eq!((m2[1].label.as_str(), &m2[1].ys[..]), ("M2, f_po = 1", &[1.0, 11.0, 21.0][..]));
         let one = plot_series(&maps, &rows[..3], 1, &[0.0, 1.0, 2.0]);
-        assert_eq!(one.iter().filter(|(l, _)| l == "M2").count(), 1);
+        assert_eq!(one.iter().filter(|l| l.label == "M2").count(), 1);
     }
 }

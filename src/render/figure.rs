@@ -1,0 +1,259 @@
+//! One drawing path for every picture: plotters draws SVG, laid out with the bundled DejaVu
+//! Sans, and resvg rasterises that same SVG, so a PNG or a GIF frame is the anti-aliased twin
+//! of the vector file rather than a second drawing that could drift from it.
+
+use crate::{Error, Result};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::text_anchor::Pos;
+pub(super) use plotters::style::text_anchor::{HPos, VPos};
+use std::path::Path;
+use std::sync::{Arc, OnceLock};
+
+/// The font family every picture names; registered with plotters (for layout) and resvg (for
+/// drawing) as the bundled DejaVu Sans.
+pub(super) const FONT: &str = "sans-serif";
+
+/// A drawing area of an SVG picture.
+pub(super) type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
+
+/// What drawing returns: plotters' error, turned into [`Error::Render`] by [`Figure::draw`].
+pub(super) type Drawn = std::result::Result<(), DrawingAreaErrorKind<std::io::Error>>;
+
+/// The picture formats, picked by the extension of the output path.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// Vector: text stays text, every cell and line an element.
+    Svg,
+    /// Raster, rendered from the SVG.
+    Png,
+}
+
+impl Format {
+    /// The format `path` asks for by its extension; `flag` names the option in the error.
+    pub fn of(path: &Path, flag: &str) -> Result<Format> {
+        match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+            Some("svg") => Ok(Format::Svg),
+            Some("png") => Ok(Format::Png),
+            _ => Err(Error::param(
+                flag,
+                format!("'{}': the picture format follows the extension, .svg or .png", path.display()),
+            )),
+        }
+    }
+}
+
+/// A finished picture: its SVG text and size in pixels.
+pub struct Figure {
+    svg: String,
+    width: u32,
+    height: u32,
+}
+
+impl Figure {
+    /// Draw a `width` × `height` picture with `paint`.
+    pub fn draw(width: u32, height: u32, paint: impl FnOnce(&Area<'_>) -> Drawn) -> Result<Figure> {
+        fonts();
+        let mut svg = String::new();
+        {
+            let root = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
+            root.fill(&WHITE).map_err(failed)?;
+            paint(&root).map_err(failed)?;
+            root.present().map_err(failed)?;
+        }
+        Ok(Figure { svg, width, height })
+    }
+
+    /// The SVG document.
+    pub fn svg(&self) -> &str {
+        &self.svg
+    }
+
+    /// Size in pixels at scale 1.
+    pub fn size(&self) -> (u32, u32) {
+        (self.width, self.height)
+    }
+
+    /// The picture rasterised at `scale` (2 = twice the pixels each way), as RGBA.
+    pub fn rgba(&self, scale: f32) -> Result<image::RgbaImage> {
+        let tree = usvg::Tree::from_str(&self.svg, options()).map_err(failed)?;
+        let (w, h) = ((self.width as f32 * scale).round() as u32, (self.height as f32 * scale).round() as u32);
+        let mut pixmap = tiny_skia::Pixmap::new(w.max(1), h.max(1))
+            .ok_or_else(|| Error::Render { msg: format!("cannot hold a {w}×{h} picture") })?;
+        resvg::render(&tree, tiny_skia::Transform::from_scale(scale, scale), &mut pixmap.as_mut());
+        // The background is opaque white, so premultiplied and straight alpha agree.
+        image::RgbaImage::from_raw(pixmap.width(), pixmap.height(), pixmap.take())
+            .ok_or_else(|| Error::Render { msg: "the rendered buffer has the wrong size".into() })
+    }
+
+    /// The picture encoded as `format`; PNGs at twice the SVG's pixel size, for print.
+    pub fn encode(&self, format: Format) -> Result<Vec<u8>> {
+        match format {
+            Format::Svg => Ok(self.svg.clone().into_bytes()),
+            Format::Png => {
+                let img = image::DynamicImage::ImageRgba8(self.rgba(PNG_SCALE)?).into_rgb8();
+                let mut png = Vec::new();
+                img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png).map_err(failed)?;
+                Ok(png)
+            }
+        }
+    }
+}
+
+/// PNG pixels per SVG pixel: 2 gives print-ready rasters from screen-sized layouts.
+pub const PNG_SCALE: f32 = 2.0;
+
+use resvg::{tiny_skia, usvg};
+
+pub(crate) fn failed(e: impl std::fmt::Display) -> Error {
+    Error::Render { msg: e.to_string() }
+}
+
+/// Register the bundled font with plotters once, so text is measured as resvg will draw it.
+fn fonts() {
+    static DONE: OnceLock<()> = OnceLock::new();
+    DONE.get_or_init(|| {
+        for (style, bytes) in [(FontStyle::Normal, dejavu::sans::regular()), (FontStyle::Bold, dejavu::sans::bold())] {
+            plotters::style::register_font(FONT, style, bytes).unwrap_or_else(|_| panic!("the bundled font parses"));
+        }
+    });
+}
+
+/// resvg's options: the bundled font under every generic family name.
+pub(crate) fn options() -> &'static usvg::Options<'static> {
+    static OPTIONS: OnceLock<usvg::Options<'static>> = OnceLock::new();
+    OPTIONS.get_or_init(|| {
+        let mut db = usvg::fontdb::Database::new();
+        db.load_font_data(dejavu::sans::regular().to_vec());
+        db.load_font_data(dejavu::sans::bold().to_vec());
+        db.set_sans_serif_family("DejaVu Sans");
+        db.set_serif_family("DejaVu Sans");
+        usvg::Options { font_family: "DejaVu Sans".into(), fontdb: Arc::new(db), ..usvg::Options::default() }
+    })
+}
+
+/// The Okabe–Ito palette: told apart by readers with any common colour-vision deficiency.
+pub mod palette {
+    use plotters::style::RGBColor;
+    /// Blue.
+    pub const BLUE: RGBColor = RGBColor(0, 114, 178);
+    /// Orange.
+    pub const ORANGE: RGBColor = RGBColor(230, 159, 0);
+    /// Sky blue.
+    pub const SKY: RGBColor = RGBColor(86, 180, 233);
+    /// Bluish green.
+    pub const GREEN: RGBColor = RGBColor(0, 158, 115);
+    /// Vermillion: marks and highlights.
+    pub const VERMILLION: RGBColor = RGBColor(213, 94, 0);
+    /// Reddish purple.
+    pub const PURPLE: RGBColor = RGBColor(204, 121, 167);
+    /// Yellow.
+    pub const YELLOW: RGBColor = RGBColor(240, 228, 66);
+    /// Light grey: what a finger cannot reach.
+    pub const UNREACHABLE: RGBColor = RGBColor(221, 221, 221);
+    /// The object's fill in plan pictures.
+    pub const OBJECT: RGBColor = RGBColor(215, 220, 228);
+    /// Series colours in order.
+    pub const SERIES: [RGBColor; 6] = [BLUE, ORANGE, GREEN, VERMILLION, PURPLE, SKY];
+}
+
+/// How a legend entry is drawn.
+pub(super) enum Swatch {
+    /// A filled square.
+    Fill(RGBColor),
+    /// A line, with the series' marker if any.
+    Line(RGBColor, Option<usize>),
+    /// An outlined circle.
+    Ring(RGBColor),
+    /// A cross.
+    Cross(RGBColor),
+}
+
+/// Draw the series marker `kind` (circle, square, triangle, diamond, …) at `at`.
+pub(super) fn marker<'a>(area: &Area<'a>, at: (i32, i32), kind: usize, colour: RGBColor) -> Drawn {
+    let r = 5;
+    let style = colour.filled();
+    let (x, y) = at;
+    match kind % 4 {
+        0 => area.draw(&Circle::new(at, r, style)),
+        1 => area.draw(&Rectangle::new([(x - r + 1, y - r + 1), (x + r - 1, y + r - 1)], style)),
+        2 => area.draw(&Polygon::new(vec![(x, y - r - 1), (x + r, y + r - 1), (x - r, y + r - 1)], style)),
+        _ => area.draw(&Polygon::new(vec![(x, y - r - 1), (x + r, y), (x, y + r + 1), (x - r, y)], style)),
+    }
+}
+
+/// A legend: one row per entry, top-down from the area's top-left corner.
+pub(super) fn legend<'a>(area: &Area<'a>, entries: &[(Swatch, String)]) -> Drawn {
+    let style = text(15.0, HPos::Left, VPos::Center);
+    for (k, (swatch, label)) in entries.iter().enumerate() {
+        let y = 12 + 24 * k as i32;
+        match *swatch {
+            Swatch::Fill(c) => area.draw(&Rectangle::new([(4, y - 7), (18, y + 7)], c.filled()))?,
+            Swatch::Line(c, m) => {
+                area.draw(&PathElement::new(vec![(0, y), (22, y)], c.stroke_width(2)))?;
+                if let Some(m) = m {
+                    marker(area, (11, y), m, c)?;
+                }
+            }
+            Swatch::Ring(c) => area.draw(&Circle::new((11, y), 7, c.stroke_width(2)))?,
+            Swatch::Cross(c) => area.draw(&Cross::new((11, y), 6, c.stroke_width(2)))?,
+        }
+        area.draw(&Text::new(label.clone(), (30, y), style.clone()))?;
+    }
+    Ok(())
+}
+
+/// Black text of `size` pixels in the bundled font, anchored at (`h`, `v`).
+pub(super) fn text(size: f64, h: HPos, v: VPos) -> TextStyle<'static> {
+    TextStyle::from((FONT, size).into_font()).color(&BLACK).pos(Pos::new(h, v))
+}
+
+/// A title centred along the top of `area`.
+pub(super) fn title(area: &Area<'_>, heading: &str) -> Drawn {
+    let style = text(18.0, HPos::Center, VPos::Top);
+    area.draw(&Text::new(heading.to_string(), (area.dim_in_pixel().0 as i32 / 2, 8), style))
+}
+
+/// A number for an axis or a legend, short: 7,644,117 as "7.64M", 0.30000000000000004 as "0.3".
+pub(super) fn short(v: f64) -> String {
+    let a = v.abs();
+    let trim = |s: String| {
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    };
+    if a >= 1e6 {
+        format!("{}M", trim(format!("{:.2}", v / 1e6)))
+    } else if a >= 1e4 {
+        format!("{}k", trim(format!("{:.1}", v / 1e3)))
+    } else if a == 0.0 || a >= 0.01 {
+        trim(format!("{v:.3}"))
+    } else {
+        format!("{v:.1e}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn short_numbers_read_as_written() {
+        assert_eq!(short(7_644_117.0), "7.64M");
+        assert_eq!(short(44_849.0), "44.8k");
+        assert_eq!(short(3200.0), "3200");
+        assert_eq!(short(0.1 + 0.2), "0.3");
+        assert_eq!(short(0.0), "0");
+        assert_eq!(short(0.002), "2.0e-3");
+    }
+
+    #[test]
+    fn the_extension_picks_the_format() {
+        assert_eq!(Format::of(Path::new("a/b.SVG"), "-o").unwrap(), Format::Svg);
+        assert_eq!(Format::of(Path::new("b.png"), "-o").unwrap(), Format::Png);
+        let e = Format::of(Path::new("/dev/null"), "-o").unwrap_err().to_string();
+        assert!(e.contains("-o") && e.contains(".svg or .png"), "{e}");
+    }
+}

@@ -1,0 +1,344 @@
+//! Plan pictures like the paper's Figs. 9–16: the object in its rotated pose with the fingers
+//! as discs, one picture per key step and a contact sheet of them; the finger-centre trails of
+//! the whole plan; and an animated GIF of the object turning, one frame per step with the rolls
+//! interpolated.
+
+use super::figure::{legend, palette, text, title, Area, Drawn, Figure, HPos, Swatch, VPos};
+use crate::model::{ContactSet, Vec2};
+use crate::plan::{rotate, Action, Kinematics, Plan};
+use crate::Result;
+use plotters::prelude::*;
+use std::io::Write;
+
+/// Most key-step pictures (a longer plan gets every few of its key steps, evenly spaced).
+pub const MAX_FRAMES: usize = 200;
+
+/// Most animation frames: rolls are interpolated while the plan is short, and sampled (every
+/// few rolls, and the last of every run) when it is long.
+pub const MAX_ANIMATION_FRAMES: usize = 480;
+
+/// Side of one picture, pixels.
+const FRAME: u32 = 480;
+
+/// How a finger is drawn.
+#[derive(Clone, Copy, PartialEq)]
+enum Look {
+    Touching,
+    /// Just placed: ringed.
+    Placed,
+    /// Just lifted off: hollow, where it touched.
+    Lifted,
+}
+
+/// A finger in one picture: its label, centre in the object frame, and look.
+#[derive(Clone, Copy)]
+struct Finger {
+    label: usize,
+    q: Vec2,
+    look: Look,
+}
+
+/// One picture of the plan.
+struct Pose {
+    title: String,
+    theta: f64,
+    fingers: Vec<Finger>,
+}
+
+/// The plan's pictures.
+pub struct PlanPictures<'a> {
+    kin: &'a Kinematics,
+    plan: &'a Plan,
+    /// Contact positions relative to the rotation centre: the object's outline.
+    outline: Vec<Vec2>,
+    /// The contact of every finger (index = label) before step 0 and after every step.
+    at: Vec<Vec<Option<u32>>>,
+}
+
+impl<'a> PlanPictures<'a> {
+    /// Pictures of `plan` over the object `contacts` with the planner's kinematics.
+    pub fn new(contacts: &ContactSet, kin: &'a Kinematics, plan: &'a Plan) -> Self {
+        let outline = contacts.contacts.iter().map(|c| c.p - kin.origin).collect();
+        let mut now = vec![None; plan.fingers + 1];
+        for c in &plan.start {
+            now[c.finger] = Some(c.index);
+        }
+        let mut at = vec![now];
+        for st in &plan.steps {
+            let mut now = vec![None; plan.fingers + 1];
+            for c in &st.contacts {
+                now[c.finger] = Some(c.index);
+            }
+            at.push(now);
+        }
+        PlanPictures { kin, plan, outline, at }
+    }
+
+    /// The rotation after `k` steps, radians.
+    fn theta(&self, k: usize) -> f64 {
+        if k == 0 {
+            0.0
+        } else {
+            self.plan.steps[k - 1].theta_deg.to_radians()
+        }
+    }
+
+    /// The fingers in contact after `k` steps; the one step `k` placed is ringed, the one it
+    /// lifted is drawn hollow where it touched.
+    fn fingers(&self, k: usize) -> Vec<Finger> {
+        let step = k.checked_sub(1).map(|s| &self.plan.steps[s]);
+        let mut out: Vec<Finger> = (1..=self.plan.fingers)
+            .filter_map(|f| {
+                let look = match step {
+                    Some(st) if st.action == Action::Place && st.finger == Some(f) => Look::Placed,
+                    _ => Look::Touching,
+                };
+                self.at[k][f].map(|i| Finger { label: f, q: self.kin.q[i as usize], look })
+            })
+            .collect();
+        if let Some(st) = step.filter(|st| st.action == Action::Remove) {
+            if let Some((f, i)) = st.finger.and_then(|f| self.at[k - 1][f].map(|i| (f, i))) {
+                out.push(Finger { label: f, q: self.kin.q[i as usize], look: Look::Lifted });
+            }
+        }
+        out
+    }
+
+    fn pose(&self, k: usize) -> Pose {
+        let what = match self.plan.steps.get(k.wrapping_sub(1)) {
+            None => "start".to_string(),
+            Some(st) if st.action == Action::Roll => format!("step {k}: rolled"),
+            Some(st) => format!("step {k}: {} finger {}", st.action, st.finger.unwrap_or(0)),
+        };
+        let theta = self.theta(k);
+        Pose { title: format!("{what}, θ = {:.1}°", theta.to_degrees()), theta, fingers: self.fingers(k) }
+    }
+
+    /// Whether the state after `k` steps gets a picture: the start, every place and remove,
+    /// and the end of every run of rolls.
+    fn key(&self, k: usize) -> bool {
+        let steps = &self.plan.steps;
+        k == 0 || steps[k - 1].action != Action::Roll || steps.get(k).is_none_or(|n| n.action != Action::Roll)
+    }
+
+    /// The key steps drawn (at most [`MAX_FRAMES`], evenly spaced, with the last), as file
+    /// stems and states; and how many key steps the plan has.
+    pub fn key_steps(&self) -> (Vec<(String, usize)>, usize) {
+        let keys: Vec<usize> = (0..=self.plan.steps.len()).filter(|&k| self.key(k)).collect();
+        let every = (keys.len() - 1).div_ceil(MAX_FRAMES - 1).max(1);
+        let shown = keys.iter().enumerate().filter(|&(n, _)| n % every == 0 || n + 1 == keys.len());
+        let named = shown.map(|(_, &k)| (if k == 0 { "start".into() } else { format!("step-{k:03}") }, k)).collect();
+        (named, keys.len())
+    }
+
+    /// The picture of the state after `k` steps.
+    pub fn frame(&self, k: usize) -> Result<Figure> {
+        let pose = self.pose(k);
+        Figure::draw(FRAME, FRAME, |root| self.draw(root, &pose))
+    }
+
+    /// The key steps `ks` tiled four to a row.
+    pub fn sheet(&self, ks: &[usize]) -> Result<Figure> {
+        let cols = ks.len().clamp(1, 4);
+        let rows = ks.len().div_ceil(cols).max(1);
+        // Long plans get smaller tiles, so that the sheet stays a picture one can open.
+        let side = if ks.len() > 16 { FRAME * 2 / 3 } else { FRAME };
+        Figure::draw(side * cols as u32, side * rows as u32, |root| {
+            for (area, &k) in root.split_evenly((rows, cols)).iter().zip(ks) {
+                self.draw(area, &self.pose(k))?;
+            }
+            Ok(())
+        })
+    }
+
+    /// Pixel position of `v` (object frame, relative to o) turned by `theta`, in an area of
+    /// side `size`; and the pixels per unit length.
+    fn mapping(&self, size: u32) -> impl Fn(Vec2, f64) -> (i32, i32) + '_ {
+        let scale = self.scale(size);
+        let half = size as f64 / 2.0;
+        move |v, theta| {
+            let w = rotate(v, theta);
+            ((half + w.x * scale).round() as i32, (half + 12.0 - w.y * scale).round() as i32)
+        }
+    }
+
+    fn scale(&self, size: u32) -> f64 {
+        0.5 * (size as f64 - 48.0) / (self.kin.l + 3.0 * self.kin.radius)
+    }
+
+    fn draw(&self, area: &Area<'_>, pose: &Pose) -> Drawn {
+        let size = area.dim_in_pixel().0;
+        let px = self.mapping(size);
+        let outline: Vec<(i32, i32)> = self.outline.iter().map(|&p| px(p, pose.theta)).collect();
+        area.draw(&Polygon::new(outline.clone(), palette::OBJECT.filled()))?;
+        area.draw(&PathElement::new(closed(&outline), BLACK.stroke_width(1)))?;
+        // The origin of the arc length, as the paper marks it: shows the turn.
+        area.draw(&Circle::new(outline[0], 4, palette::VERMILLION.filled()))?;
+        let r = (self.kin.radius * self.scale(size)).max(3.0);
+        for f in &pose.fingers {
+            self.finger(area, px(f.q, pose.theta), r, f)?;
+        }
+        area.draw(&Text::new(pose.title.clone(), (8, 6), text(15.0, HPos::Left, VPos::Top)))?;
+        area.draw(&Rectangle::new([(0, 0), (size as i32 - 1, size as i32 - 1)], RGBColor(200, 200, 200)))
+    }
+
+    fn finger(&self, area: &Area<'_>, at: (i32, i32), r: f64, f: &Finger) -> Drawn {
+        let colour = palette::SERIES[(f.label - 1) % palette::SERIES.len()];
+        let ri = r.round() as i32;
+        if f.look == Look::Lifted {
+            return area.draw(&Circle::new(at, ri, colour.stroke_width(2)));
+        }
+        area.draw(&Circle::new(at, ri, colour.filled()))?;
+        area.draw(&Circle::new(at, ri, BLACK.stroke_width(1)))?;
+        if f.look == Look::Placed {
+            area.draw(&Circle::new(at, ri + 4, palette::VERMILLION.stroke_width(3)))?;
+        }
+        let size = (1.3 * r).clamp(9.0, 16.0);
+        let style = text(size, HPos::Center, VPos::Center);
+        area.draw(&Text::new(f.label.to_string(), at, style))
+    }
+
+    /// The paths of the finger centres over the whole plan, over the start pose (outlined)
+    /// and the end pose (filled) of the object; rings where a finger is placed, crosses where
+    /// it lifts off.
+    pub fn trails(&self) -> Result<Figure> {
+        let steps = self.plan.steps.len();
+        let mut entries: Vec<(Swatch, String)> = (1..=self.plan.fingers)
+            .map(|f| (Swatch::Line(palette::SERIES[(f - 1) % palette::SERIES.len()], None), format!("finger {f}")))
+            .collect();
+        entries.push((Swatch::Ring(BLACK), "placed".into()));
+        entries.push((Swatch::Cross(BLACK), "lifted".into()));
+        entries.push((Swatch::Line(BLACK, None), "start pose".into()));
+        entries.push((Swatch::Fill(palette::OBJECT), "end pose".into()));
+        let side = 640;
+        let t = &self.plan.totals;
+        let heading = format!(
+            "{:.1}° in {steps} steps: {} rolls, {} re-grasp{}, cost {:.1}",
+            self.plan.achieved_deg,
+            t.rolls,
+            t.regrasps,
+            if t.regrasps == 1 { "" } else { "s" },
+            t.cost
+        );
+        Figure::draw(side + 170, side + 40, |root| {
+            title(root, &heading)?;
+            let (plot, side_area) = root.margin(40, 0, 0, 0).split_horizontally(side);
+            let px = self.mapping(side);
+            let end = self.theta(steps);
+            let shape = |theta| self.outline.iter().map(|&p| px(p, theta)).collect::<Vec<_>>();
+            plot.draw(&Polygon::new(shape(end), palette::OBJECT.filled()))?;
+            plot.draw(&PathElement::new(closed(&shape(end)), RGBColor(120, 120, 120).stroke_width(1)))?;
+            plot.draw(&PathElement::new(closed(&shape(0.0)), BLACK.stroke_width(1)))?;
+            for f in 1..=self.plan.fingers {
+                self.trail(&plot, f, &px)?;
+            }
+            legend(&side_area.margin(16, 0, 8, 0), &entries)
+        })
+    }
+
+    /// Finger `f`'s path, one polyline per stay in contact, rolls followed along their arcs.
+    fn trail(&self, area: &Area<'_>, f: usize, px: &impl Fn(Vec2, f64) -> (i32, i32)) -> Drawn {
+        let colour = palette::SERIES[(f - 1) % palette::SERIES.len()];
+        let mut path: Vec<(i32, i32)> = Vec::new();
+        for k in 0..self.at.len() {
+            let Some(i) = self.at[k][f] else {
+                continue;
+            };
+            let q = self.kin.q[i as usize];
+            match k.checked_sub(1).and_then(|p| self.at[p][f]) {
+                Some(j) => {
+                    let (q0, t0, t1) = (self.kin.q[j as usize], self.theta(k - 1), self.theta(k));
+                    path.extend((1..=6).map(|s| {
+                        let t = s as f64 / 6.0;
+                        px(q0 + (q - q0) * t, t0 + (t1 - t0) * t)
+                    }));
+                }
+                None => {
+                    if k > 0 {
+                        area.draw(&Circle::new(px(q, self.theta(k)), 6, BLACK.stroke_width(2)))?;
+                    }
+                    path = vec![px(q, self.theta(k))];
+                }
+            }
+            let leaves = self.at.get(k + 1).is_none_or(|next| next[f].is_none());
+            if leaves {
+                area.draw(&PathElement::new(std::mem::take(&mut path), colour.stroke_width(2)))?;
+                if k + 1 < self.at.len() {
+                    let (x, y) = px(q, self.theta(k));
+                    area.draw(&Cross::new((x, y), 6, BLACK.stroke_width(2)))?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Write the animated GIF to `out`, calling `check` between frames (to stop on a signal);
+    /// returns the number of frames.
+    pub fn animation(&self, out: impl Write, check: &dyn Fn() -> Result<()>) -> Result<usize> {
+        use image::codecs::gif::{GifEncoder, Repeat};
+        use image::{Delay, Frame};
+        let mut gif = GifEncoder::new_with_speed(out, 20);
+        gif.set_repeat(Repeat::Infinite).map_err(super::figure::failed)?;
+        let mut frames = 0;
+        for (pose, ms) in self.animation_poses() {
+            check()?;
+            let img = Figure::draw(FRAME, FRAME, |root| self.draw(root, &pose))?.rgba(1.0)?;
+            gif.encode_frame(Frame::from_parts(img, 0, 0, Delay::from_numer_denom_ms(ms, 1)))
+                .map_err(super::figure::failed)?;
+            frames += 1;
+        }
+        Ok(frames)
+    }
+
+    /// The animation's poses and how long each is shown, ms.
+    fn animation_poses(&self) -> Vec<(Pose, u32)> {
+        let steps = &self.plan.steps;
+        let rolls = steps.iter().filter(|s| s.action == Action::Roll).count();
+        let others = steps.len() - rolls + 2;
+        let room = MAX_ANIMATION_FRAMES.saturating_sub(others).max(1);
+        let sub = (room / rolls.max(1)).clamp(1, 4);
+        let stride = rolls.div_ceil(room).max(1);
+        let mut out = vec![(self.pose(0), 1200)];
+        let mut roll = 0;
+        for k in 1..=steps.len() {
+            let last = k == steps.len();
+            if steps[k - 1].action != Action::Roll {
+                out.push((self.pose(k), if last { 1500 } else { 700 }));
+                continue;
+            }
+            roll += 1;
+            if stride > 1 {
+                if roll % stride == 0 || self.key(k) {
+                    out.push((self.pose(k), if last { 1500 } else { 40 * stride as u32 }));
+                }
+                continue;
+            }
+            for s in 1..=sub {
+                let mut pose = self.between(k, s as f64 / sub as f64);
+                if s == sub {
+                    pose = self.pose(k);
+                }
+                out.push((pose, if last && s == sub { 1500 } else { 160 / sub as u32 }));
+            }
+        }
+        out
+    }
+
+    /// Part way (`t` in 0..1) through roll step `k`: θ and every rolling finger interpolated.
+    fn between(&self, k: usize, t: f64) -> Pose {
+        let (t0, t1) = (self.theta(k - 1), self.theta(k));
+        let theta = t0 + (t1 - t0) * t;
+        let fingers = (1..=self.plan.fingers)
+            .filter_map(|f| {
+                let (a, b) = (self.at[k - 1][f]?, self.at[k][f]?);
+                let (qa, qb) = (self.kin.q[a as usize], self.kin.q[b as usize]);
+                Some(Finger { label: f, q: qa + (qb - qa) * t, look: Look::Touching })
+            })
+            .collect();
+        Pose { title: format!("step {k}: rolling, θ = {:.1}°", theta.to_degrees()), theta, fingers }
+    }
+}
+
+fn closed(pts: &[(i32, i32)]) -> Vec<(i32, i32)> {
+    pts.iter().copied().chain(pts.first().copied()).collect()
+}
