@@ -47,6 +47,19 @@ fn assert_no_overlap(what: &str, texts: &[(String, usvg::Rect)]) {
     }
 }
 
+/// Every label lies inside the picture.
+fn assert_inside(what: &str, svg: &str, texts: &[(String, usvg::Rect)]) {
+    let doc = roxmltree::Document::parse(svg).unwrap();
+    let size = |a| doc.root_element().attribute(a).unwrap().parse::<f32>().unwrap();
+    let (w, h) = (size("width"), size("height"));
+    for (t, r) in texts {
+        assert!(
+            r.left() >= 0.0 && r.top() >= 0.0 && r.right() <= w && r.bottom() <= h,
+            "{what}: '{t}' {r:?} leaves {w}×{h}"
+        );
+    }
+}
+
 fn has_text(texts: &[(String, usvg::Rect)], needle: &str) -> bool {
     texts.iter().any(|(t, _)| t.contains(needle))
 }
@@ -102,6 +115,7 @@ fn map_pictures_draw_the_members_and_their_labels() {
     assert!(has_text(&labels, "finger 1: arc length s") && has_text(&labels, "finger 2: arc length s"));
     assert!(has_text(&labels, "unreachable"), "the part's slot is unreachable: {labels:?}");
     assert_no_overlap("M2", &labels);
+    assert_inside("M2", &text, &labels);
     // One rectangle per run of members along a row, and one legend swatch.
     let members = pairs(&dry);
     assert!(!members.is_empty());
@@ -123,8 +137,9 @@ fn map_pictures_draw_the_members_and_their_labels() {
     ok(&["render", s(&dry), "--map", "M2", "--compare", s(&sticky), "-o", s(&cmp)]);
     let text = std::fs::read_to_string(&cmp).unwrap();
     let labels = texts(&text);
-    assert!(has_text(&labels, "f_po = 0 only") && has_text(&labels, "f_po = 1.5 only") && has_text(&labels, "both"));
+    assert!(has_text(&labels, "f_po = 1.5 only") && has_text(&labels, "both"), "{labels:?}");
     assert_no_overlap("compare", &labels);
+    assert!(has_text(&labels, "f_po = 0 only (none)"), "a class without cells says so: {labels:?}");
     let wet = pairs(&sticky);
     assert!(members.is_subset(&wet) && wet.len() > members.len());
     let in_wet = |i: usize, j: usize| wet.contains(&(i.min(j), i.max(j))) && i != j;
@@ -138,6 +153,36 @@ fn map_pictures_draw_the_members_and_their_labels() {
     let labels = texts(&std::fs::read_to_string(&d3).unwrap());
     assert!(has_text(&labels, "lifted finger at contact 20"), "{labels:?}");
     assert_no_overlap("D3", &labels);
+    let m3 = dir.path().join("m3.svg");
+    ok(&["render", s(&dry), "--map", "M3", "--fixed", "40", "-o", s(&m3)]);
+    let text = std::fs::read_to_string(&m3).unwrap();
+    let labels = texts(&text);
+    assert!(has_text(&labels, "M3 with finger 3 at 40") && has_text(&labels, "finger 3 at contact 40"), "{labels:?}");
+    assert_no_overlap("M3", &labels);
+    let triples: BTreeSet<[usize; 3]> = ok(&["list", s(&dry), "--map", "M3"])
+        .lines()
+        .map(|l| {
+            let v: Vec<usize> = l.split_whitespace().map(|x| x.parse().unwrap()).collect();
+            [v[0], v[1], v[2]]
+        })
+        .collect();
+    let with_40 = |i: usize, j: usize| {
+        let mut t = [i, j, 40];
+        t.sort_unstable();
+        i != j && i != 40 && j != 40 && triples.contains(&t)
+    };
+    assert_eq!(rects(&text, MEMBER).len(), row_runs(90, with_40) + 1);
+    // Maps of the same physics are told apart by file name, and the physics go in the title.
+    let twin = dir.path().join("twin");
+    std::fs::create_dir(&twin).unwrap();
+    std::fs::copy(&dry, twin.join("dry.gmap")).unwrap();
+    ok(&["render", s(&dry), "--map", "M2", "--compare", s(&twin.join("dry.gmap")), "-o", s(&cmp)]);
+    let labels = texts(&std::fs::read_to_string(&cmp).unwrap());
+    assert!(has_text(&labels, "µ = 0.3, f_po = 0") && has_text(&labels, "twin/dry.gmap only (none)"), "{labels:?}");
+    fails(
+        &["render", s(&dry), "--map", "D3", "--removed", "3", "--compare", s(&wet_two(dir.path())), "-o", s(&cmp)],
+        &["D3"],
+    );
     let other = dir.path().join("other.gmap");
     ok(&words(&format!(
         "generate --shape ellipse:40,30 --samples 90 --fingers 2 --mu 0.3 --radius 7 -o {}",
@@ -148,6 +193,34 @@ fn map_pictures_draw_the_members_and_their_labels() {
         &["--compare", "contacts differ"],
     );
     fails(&["render", s(&dry), "--map", "M2", "-o", s(&dir.path().join("m2.jpg"))], &["--output", ".svg or .png"]);
+}
+
+/// A two-finger map of the same contacts as `part`'s: it has no D3.
+fn wet_two(dir: &Path) -> std::path::PathBuf {
+    let gmap = dir.join("two.gmap");
+    let cmd = format!("generate --shape data/part.csv --samples 90 --fingers 2 --mu 0.3 --radius 7 -o {}", s(&gmap));
+    ok(&words(&cmd));
+    gmap
+}
+
+#[test]
+fn big_maps_are_drawn_in_blocks() {
+    let dir = tempfile::tempdir().unwrap();
+    let gmap = dir.path().join("big.gmap");
+    let cmd = format!("generate --shape ellipse:60,40 --samples 700 --fingers 2 --mu 0.4 --radius 3 -o {}", s(&gmap));
+    ok(&words(&cmd));
+    let svg = dir.path().join("big.svg");
+    ok(&["render", s(&gmap), "--map", "M2", "-o", s(&svg)]);
+    let text = std::fs::read_to_string(&svg).unwrap();
+    let labels = texts(&text);
+    assert!(has_text(&labels, "cell: 2×2 contacts"), "{labels:?}");
+    assert_no_overlap("big", &labels);
+    // A cell is a member when any pair of its 2 × 2 block is.
+    let members = pairs(&gmap);
+    let block = |i: usize, j: usize| {
+        (2 * i..2 * i + 2).any(|a| (2 * j..2 * j + 2).any(|b| a != b && members.contains(&(a.min(b), a.max(b)))))
+    };
+    assert_eq!(rects(&text, MEMBER).len(), row_runs(350, block) + 1);
 }
 
 #[test]
@@ -173,14 +246,30 @@ fn sweep_charts_draw_one_line_per_map() {
         .collect();
     assert_eq!(counts.len(), 5);
     let doc = roxmltree::Document::parse(&text).unwrap();
+    let mut right = 0.0f32;
     for (colour, col) in [("#0072B2", 1), ("#E69F00", 2), ("#009E73", 4)] {
-        let lines: Vec<usize> = doc
+        // The data line: the polyline of more than the legend swatch's two points.
+        let lines: Vec<Vec<f32>> = doc
             .descendants()
             .filter(|n| n.has_tag_name("polyline") && n.attribute("stroke") == Some(colour))
-            .map(|n| n.attribute("points").unwrap().split_whitespace().count())
+            .map(|n| {
+                n.attribute("points")
+                    .unwrap()
+                    .split_whitespace()
+                    .map(|p| p.split(',').next().unwrap().parse().unwrap())
+                    .collect()
+            })
+            .filter(|xs: &Vec<f32>| xs.len() > 2)
             .collect();
         let positive = counts.iter().filter(|r| r[col] > 0).count();
-        assert!(lines.contains(&positive), "{colour}: polylines of {lines:?} points, {positive} counts > 0");
+        assert_eq!(lines.len(), 1, "{colour}: one data line");
+        assert_eq!(lines[0].len(), positive, "{colour}: a point per count > 0");
+        right = right.max(lines[0].iter().cloned().fold(0.0, f32::max));
+    }
+    // The legend lies beside the data, not on it.
+    for name in ["M2", "M3", "D3"] {
+        let (_, r) = labels.iter().find(|(t, _)| t == name).unwrap();
+        assert!(r.left() > right, "legend '{name}' at {r:?}, data up to x = {right}");
     }
     let img = image::open(&png).unwrap().into_rgb8();
     assert!(img.pixels().any(|p| p.0 == [230, 159, 0]), "the M3 line is drawn");
@@ -208,22 +297,52 @@ fn plan_pictures_trails_and_animation() {
     for f in 1..=fingers {
         assert!(has_text(&labels, &format!("finger {f}")));
     }
-    let places = steps.iter().filter(|st| st["action"] == "place").count();
-    let stays = json["start"].as_array().unwrap().len() + places;
+    // Per finger, the stays in contact that roll: the start, then every place.
+    let mut touching: Vec<Option<u64>> = vec![None; fingers + 1];
+    for c in json["start"].as_array().unwrap() {
+        touching[c["finger"].as_u64().unwrap() as usize] = Some(c["index"].as_u64().unwrap());
+    }
+    let mut rolled = vec![false; fingers + 1];
+    let mut stays = vec![0; fingers + 1];
+    for st in steps {
+        let now: Vec<(usize, u64)> = st["contacts"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| (c["finger"].as_u64().unwrap() as usize, c["index"].as_u64().unwrap()))
+            .collect();
+        for f in 1..=fingers {
+            let next = now.iter().find(|c| c.0 == f).map(|c| c.1);
+            if touching[f].is_some() && next.is_some() && st["action"] == "roll" {
+                rolled[f] = true;
+            }
+            if touching[f].is_some() && next.is_none() && std::mem::take(&mut rolled[f]) {
+                stays[f] += 1;
+            }
+            touching[f] = next;
+        }
+    }
     let doc = roxmltree::Document::parse(&trails).unwrap();
-    let paths = doc
-        .descendants()
-        .filter(|n| n.has_tag_name("polyline") && n.attribute("stroke-width") == Some("2"))
-        .filter(|n| n.attribute("points").unwrap().split_whitespace().count() > 2)
-        .count();
-    assert_eq!(paths, stays, "one trail per stay in contact");
+    for f in 1..=fingers {
+        let ends = usize::from(touching[f].is_some() && rolled[f]);
+        let colour = ["#0072B2", "#E69F00", "#009E73"][f - 1];
+        let paths = doc
+            .descendants()
+            .filter(|n| n.has_tag_name("polyline") && n.attribute("stroke") == Some(colour))
+            .filter(|n| n.attribute("points").unwrap().split_whitespace().count() > 2)
+            .count();
+        assert_eq!(paths, stays[f] + ends, "finger {f}: one trail per stay in contact that rolls");
+    }
     assert_no_overlap("sheet", &texts(&std::fs::read_to_string(pics.join("sheet.svg")).unwrap()));
     // The animation: a frame per step at least (rolls interpolated), the first held longer.
     let file = std::fs::File::open(pics.join("plan.gif")).unwrap();
     let decoder = image::codecs::gif::GifDecoder::new(std::io::BufReader::new(file)).unwrap();
     let frames: Vec<image::Frame> =
         image::AnimationDecoder::into_frames(decoder).collect::<Result<_, _>>().expect("the GIF decodes");
-    assert!(frames.len() > steps.len(), "{} frames for {} steps", frames.len(), steps.len());
+    // A short plan: every roll in four poses (three between contacts, then the rolled state).
+    let rolls = steps.iter().filter(|st| st["action"] == "roll").count();
+    assert!(1 + steps.len() + 3 * rolls <= 480 && rolls <= 375, "the plan is short");
+    assert_eq!(frames.len(), 1 + steps.len() + 3 * rolls, "{} frames for {} steps", frames.len(), steps.len());
     assert_eq!(frames[0].buffer().dimensions(), (480, 480));
     let ms = |f: &image::Frame| f.delay().numer_denom_ms().0 / f.delay().numer_denom_ms().1.max(1);
     assert!(ms(&frames[0]) > ms(&frames[1]));

@@ -123,7 +123,7 @@ enum Command {
     Stats(inspect::StatsArgs),
     /// Print every member of one map, one tuple per line.
     List(inspect::ListArgs),
-    /// Draw a map slice as a PNG image.
+    /// Draw a map slice, two maps overlaid, or a solid's sampled surface, as SVG or PNG.
     Render(render::Args),
     /// Export every map as .npy plus a JSON sidecar.
     Export(inspect::ExportArgs),

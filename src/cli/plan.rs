@@ -206,8 +206,10 @@ fn write_pictures(dir: &OutputDir, contacts: &ContactSet, kin: &Kinematics, plan
     dir.publish()?;
     let of = if of > keys.len() { format!(" (of {of} key steps, evenly spaced)") } else { String::new() };
     note!(
-        "wrote {} key-step pictures{of}, sheet and trails (.svg and .png) and plan.gif ({frames} frames) to {}",
+        "wrote {} key-step picture{}{of}, sheet and trails (.svg and .png) and plan.gif ({frames} frame{}) to {}",
         keys.len(),
+        if keys.len() == 1 { "" } else { "s" },
+        if frames == 1 { "" } else { "s" },
         shown.display()
     );
     Ok(())

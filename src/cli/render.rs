@@ -2,6 +2,7 @@
 //! fingers; or a solid's sampled surface. SVG or PNG by the output's extension.
 
 use gaitmap::index::{MapId, MapKind};
+use gaitmap::model::domain::show;
 use gaitmap::render::{pair_map, Figure, Format, Layer, PairPicture, SurfacePicture};
 use gaitmap::store::{Columns, MapFile, MapView, Meta, Output};
 use gaitmap::{Error, Result};
@@ -56,6 +57,12 @@ pub(crate) fn run(a: Args) -> Result<()> {
         }
         let other = a.compare.as_deref().map(|p| MapFile::open(p, !a.no_verify)).transpose()?;
         if let (Some(other), Some(path)) = (&other, &a.compare) {
+            if same_file::is_same_file(path, &a.file).unwrap_or(false) {
+                return Err(Error::param(
+                    "--compare",
+                    format!("{} is FILE itself; give a second map file", path.display()),
+                ));
+            }
             other.whole("render --compare")?;
             if other.meta().contacts != file.meta().contacts {
                 return Err(Error::param(
@@ -73,7 +80,7 @@ pub(crate) fn run(a: Args) -> Result<()> {
     for ((format, output), path) in formats.iter().zip(&outputs).zip(&a.output) {
         super::write(output, &figure.encode(*format)?)?;
         let (w, h) = figure.size();
-        let px = |v: u32| (v as f32 * gaitmap::render::PNG_SCALE).round() as u32;
+        let px = |v: u32| (v as f32 * figure.png_scale()).round() as u32;
         match format {
             Format::Svg => note!("wrote {} ({w}×{h} SVG)", path.display()),
             Format::Png => note!("wrote {} ({}×{})", path.display(), px(w), px(h)),
@@ -133,19 +140,45 @@ fn slice(a: &Args, file: &MapFile, other: Option<&MapFile>) -> Result<Figure> {
         }
     };
     let metas: Vec<&Meta> = std::iter::once(file).chain(other).map(|f| f.meta()).collect();
-    let physics = |m: &Meta| format!("µ = {}, f_po = {}", m.params.mu(), m.params.pull_off());
-    let labels: Vec<String> = if metas.len() == 2 && physics(metas[0]) == physics(metas[1]) {
-        let name =
-            |p: &std::path::Path| p.file_name().map_or_else(|| p.display().to_string(), |f| f.to_string_lossy().into());
-        vec![name(&a.file), name(a.compare.as_deref().expect("two maps"))]
+    let physics = |m: &Meta| format!("µ = {}, f_po = {}", show(m.params.mu()), show(m.params.pull_off()));
+    // A parameter both maps share goes in the title; one they differ in, in the legend.
+    let mu = |m: &Meta| format!("µ = {}", show(m.params.mu()));
+    let fpo = |m: &Meta| format!("f_po = {}", show(m.params.pull_off()));
+    let differ = |f: &dyn Fn(&Meta) -> String| metas.iter().any(|m| f(m) != f(meta));
+    let (mu_differs, fpo_differs) = (differ(&mu), differ(&fpo));
+    // The physics go in the title when the maps share them, else in the legend; maps of the
+    // same physics are told apart by file name (by path where the names agree too).
+    let shared = metas.iter().all(|m| physics(m) == physics(meta));
+    let paths: Vec<&std::path::Path> = std::iter::once(a.file.as_path()).chain(a.compare.as_deref()).collect();
+    let labels: Vec<String> = if metas.len() == 1 {
+        vec![format!("in {id}")]
+    } else if !shared {
+        let own = |m: &Meta| match (mu_differs, fpo_differs) {
+            (true, true) => physics(m),
+            (true, false) => mu(m),
+            _ => fpo(m),
+        };
+        metas.iter().map(|m| own(m)).collect()
     } else {
-        metas.iter().map(|m| physics(m)).collect()
+        let names: Vec<String> = paths
+            .iter()
+            .map(|p| p.file_name().map_or_else(|| p.display().to_string(), |f| f.to_string_lossy().into()))
+            .collect();
+        if names.len() == 2 && names[0] == names[1] {
+            paths.iter().map(|p| p.display().to_string()).collect()
+        } else {
+            names
+        }
     };
     let members: Vec<Box<dyn Fn(usize, usize) -> bool + '_>> = views.iter().map(|v| member(v, slice)).collect();
     let layers: Vec<Layer<'_>> =
         members.iter().zip(&labels).map(|(m, label)| Layer { label: label.clone(), member: m.as_ref() }).collect();
-    // One map: the physics in the title; two: in the legend.
-    let of = if metas.len() == 1 { format!(", {}", physics(meta)) } else { String::new() };
+    let of = match (mu_differs, fpo_differs) {
+        (false, false) => format!(", {}", physics(meta)),
+        (true, false) => format!(", {}", fpo(meta)),
+        (false, true) => format!(", {}", mu(meta)),
+        (true, true) => String::new(),
+    };
     let (what, marked) = match slice {
         Slice::M2 => ("M2".to_string(), None),
         Slice::M3(f) => (format!("M3 with finger 3 at {f}"), Some((f, format!("finger 3 at contact {f}")))),
@@ -154,7 +187,7 @@ fn slice(a: &Args, file: &MapFile, other: Option<&MapFile>) -> Result<Figure> {
         }
     };
     let pic = PairPicture {
-        title: format!("{what}: N = {n}, r = {}{of}", meta.params.radius()),
+        title: format!("{what}: N = {n}, r = {}{of}", show(meta.params.radius())),
         s,
         length,
         axis,
@@ -164,20 +197,16 @@ fn slice(a: &Args, file: &MapFile, other: Option<&MapFile>) -> Result<Figure> {
     pair_map(&pic, &layers)
 }
 
-/// Whether contacts (i, j) complete the slice's tuple in `view`.
+/// Whether contacts i < j complete the slice's tuple in `view`.
 fn member<'v>(view: &'v MapView<'v>, slice: Slice) -> Box<dyn Fn(usize, usize) -> bool + 'v> {
-    let sorted = |mut v: Vec<u32>| {
-        v.sort_unstable();
-        v
-    };
     match slice {
-        Slice::M2 => Box::new(move |i, j| view.contains(&sorted(vec![i as u32, j as u32])) == Some(true)),
+        Slice::M2 => Box::new(move |i, j| view.contains(&[i as u32, j as u32]) == Some(true)),
         Slice::M3(f) => Box::new(move |i, j| {
-            i != f && j != f && view.contains(&sorted(vec![i as u32, j as u32, f as u32])) == Some(true)
+            let mut t = [i as u32, j as u32, f as u32];
+            t.sort_unstable();
+            i != f && j != f && view.contains(&t) == Some(true)
         }),
-        Slice::D3(r) => {
-            Box::new(move |i, j| view.contains_regrasp(&sorted(vec![i as u32, j as u32]), r as u32) == Some(true))
-        }
+        Slice::D3(r) => Box::new(move |i, j| view.contains_regrasp(&[i as u32, j as u32], r as u32) == Some(true)),
     }
 }
 
@@ -208,9 +237,9 @@ fn surface(a: &Args, file: &MapFile) -> Result<Figure> {
     let normals: Vec<[f64; 3]> = (0..n).map(|i| [c.nx[i], c.ny[i], c.nz[i]]).collect();
     let title = format!(
         "N = {n}, r = {}, µ = {}, f_po = {}{status}",
-        meta.params.radius(),
-        meta.params.mu(),
-        meta.params.pull_off()
+        show(meta.params.radius()),
+        show(meta.params.mu()),
+        show(meta.params.pull_off())
     );
     let reachable = meta.contacts.reachable();
     gaitmap::render::surface(&SurfacePicture {

@@ -4,6 +4,7 @@
 use gaitmap::backend;
 use gaitmap::generate::{drive, popcount, Request};
 use gaitmap::index::{MapId, TileIter};
+use gaitmap::model::domain::show;
 use gaitmap::model::AdhesionModel;
 use gaitmap::render::{Format, Line};
 use gaitmap::store::Output;
@@ -95,7 +96,8 @@ pub(crate) fn run(a: Args) -> Result<()> {
     for &(mu, fpo) in &values {
         model_at(mu, fpo)?;
     }
-    let (swept, xs) = if mus.len() > 1 { ("mu", mus.clone()) } else { ("adhesion", fpos.clone()) };
+    // The x axis is µ unless only f_po takes several values.
+    let (swept, xs) = if mus.len() > 1 || fpos.len() == 1 { ("mu", mus.clone()) } else { ("adhesion", fpos.clone()) };
     let backend = backend::select_for(&a.backend, None, &object)?;
     let maps = MapId::all_for(a.fingers);
     let mut csv = format!("mu,adhesion,{}\n", maps.iter().map(|m| m.to_string()).collect::<Vec<_>>().join(","));
@@ -126,9 +128,13 @@ pub(crate) fn run(a: Args) -> Result<()> {
     super::write(&output, csv.as_bytes())?;
     if !plots.is_empty() {
         let lines = plot_series(&maps, &rows, mus.len(), &fpos);
-        let fixed = if swept == "mu" { format!("f_po = {}", fpos[0]) } else { format!("µ = {}", mus[0]) };
+        let fixed = if swept == "mu" { format!("f_po = {}", show(fpos[0])) } else { format!("µ = {}", show(mus[0])) };
         let fixed = if swept == "mu" && fpos.len() > 1 { String::new() } else { format!(", {fixed}") };
-        let title = format!("Map sizes against {}: N = {}, r = {}{fixed}", axis_name(swept), object.len(), a.radius);
+        let title =
+            format!("Map sizes against {}: N = {}, r = {}{fixed}", axis_name(swept), object.len(), show(a.radius));
+        if a.log && lines.iter().all(|l| l.ys.iter().all(|&y| y == 0.0)) {
+            note!("gaitmap: warning: every count is 0, which a log axis cannot show; the plot's axis is linear");
+        }
         let figure = gaitmap::render::line_chart(&title, axis_label(swept), &xs, &lines, a.log)?;
         for (format, plot) in formats.iter().zip(&plots) {
             super::write(plot, &figure.encode(*format)?)?;
@@ -145,7 +151,7 @@ fn plot_series(maps: &[MapId], rows: &[Vec<u64>], mus: usize, fpos: &[f64]) -> V
     for name in ["M2", "M3", "D3", "D4"] {
         let Some(col) = maps.iter().position(|m| m.to_string() == name) else { continue };
         for (j, fpo) in fpos.iter().enumerate().take(lines) {
-            let label = if lines > 1 { format!("{name}, f_po = {fpo}") } else { name.to_string() };
+            let label = if lines > 1 { format!("{name}, f_po = {}", show(*fpo)) } else { name.to_string() };
             series.push(Line { label, ys: rows.iter().skip(j).step_by(lines).map(|r| r[col] as f64).collect() });
         }
     }

@@ -1,7 +1,7 @@
 //! Count charts like the paper's Figs. 8, 11 and 12: absolute map sizes against the swept
 //! parameter, one line (colour and marker) per map, the legend beside the data.
 
-use super::figure::{legend, marker, palette, short, title, Area, Drawn, Figure, Swatch, FONT};
+use super::figure::{legend, legend_width, marker, palette, short, title, Area, Drawn, Figure, Swatch, FONT};
 use crate::Result;
 use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::prelude::*;
@@ -25,7 +25,7 @@ pub fn line_chart(heading: &str, xlabel: &str, xs: &[f64], lines: &[Line], log: 
         .enumerate()
         .map(|(k, l)| (Swatch::Line(palette::SERIES[k % palette::SERIES.len()], Some(k)), l.label.clone()))
         .collect();
-    let legend_w = 48 + 8 * entries.iter().map(|(_, l)| l.chars().count()).max().unwrap_or(0) as u32;
+    let legend_w = legend_width(&entries);
     let (lo, hi) = span(xs.iter().copied());
     let ys = || lines.iter().flat_map(|l| l.ys.iter().copied());
     let top = ys().fold(0.0, f64::max);
@@ -37,7 +37,9 @@ pub fn line_chart(heading: &str, xlabel: &str, xs: &[f64], lines: &[Line], log: 
         let side = side.margin(56, 0, 4, 0);
         legend(&side, &entries)?;
         if log && least.is_finite() {
-            let y = (least / 1.6..top * 1.6).log_scale();
+            // Whole decades, so that the axis has at least two labelled ticks.
+            let decade = |v: f64, round: fn(f64) -> f64| 10f64.powf(round(v.log10()));
+            let y = (decade(least / 1.2, f64::floor)..decade(top * 1.2, f64::ceil)).log_scale();
             draw(root, &plot, lo..hi, y, xlabel, xs, lines, true)
         } else {
             draw(root, &plot, lo..hi, 0.0..(top * 1.08).max(1.0), xlabel, xs, lines, false)
@@ -51,8 +53,15 @@ fn span(xs: impl Iterator<Item = f64>) -> (f64, f64) {
     if !lo.is_finite() {
         return (0.0, 1.0);
     }
-    let pad = if hi > lo { 0.04 * (hi - lo) } else { 0.1 * lo.abs().max(1.0) };
-    (lo - pad, hi + pad)
+    let pad = if hi > lo { 0.04 * (hi - lo) } else { 0.1 * lo.abs().max(f64::MIN_POSITIVE) };
+    // µ and f_po are never negative: the axis does not pretend they could be.
+    let floor = if lo >= 0.0 { 0.0 } else { f64::NEG_INFINITY };
+    let (lo, hi) = ((lo - pad).max(floor), hi + pad);
+    if hi > lo {
+        (lo, hi)
+    } else {
+        (0.0, 1.0)
+    }
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -70,9 +79,13 @@ where
     Y: AsRangedCoord<Value = f64>,
     Y::CoordDescType: ValueFormatter<f64>,
 {
+    // Ticks a float's rounding away from 0 are labelled 0.
+    let width = x.end - x.start;
     let mut chart = ChartBuilder::on(plot)
         .margin_top(44)
         .margin_right(16)
+        .margin_left(8)
+        .margin_bottom(8)
         .x_label_area_size(60)
         .y_label_area_size(84)
         .build_cartesian_2d(x, y)?;
@@ -82,7 +95,7 @@ where
         .bold_line_style(RGBColor(235, 235, 235))
         .x_labels(8)
         .y_labels(8)
-        .x_label_formatter(&|v| short(*v))
+        .x_label_formatter(&|v| short(if v.abs() < 1e-9 * width { 0.0 } else { *v }))
         .y_label_formatter(&|v| short(*v))
         .label_style((FONT, 14))
         .axis_desc_style((FONT, 16))

@@ -7,6 +7,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::Pos;
 pub(super) use plotters::style::text_anchor::{HPos, VPos};
+use resvg::{tiny_skia, usvg};
 use std::path::Path;
 use std::sync::{Arc, OnceLock};
 
@@ -86,12 +87,20 @@ impl Figure {
             .ok_or_else(|| Error::Render { msg: "the rendered buffer has the wrong size".into() })
     }
 
-    /// The picture encoded as `format`; PNGs at twice the SVG's pixel size, for print.
+    /// The scale a PNG is rendered at: [`PNG_SCALE`], less where that would pass
+    /// [`MAX_PNG_PIXELS`] (a long plan's contact sheet).
+    pub fn png_scale(&self) -> f32 {
+        let pixels = self.width as f64 * self.height as f64;
+        (MAX_PNG_PIXELS as f64 / pixels).sqrt().min(PNG_SCALE as f64) as f32
+    }
+
+    /// The picture encoded as `format`; PNGs at [`Figure::png_scale`].
     pub fn encode(&self, format: Format) -> Result<Vec<u8>> {
         match format {
             Format::Svg => Ok(self.svg.clone().into_bytes()),
             Format::Png => {
-                let img = image::DynamicImage::ImageRgba8(self.rgba(PNG_SCALE)?).into_rgb8();
+                // RGBA as rendered: converting to RGB first would hold a second copy.
+                let img = self.rgba(self.png_scale())?;
                 let mut png = Vec::new();
                 img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png).map_err(failed)?;
                 Ok(png)
@@ -103,8 +112,10 @@ impl Figure {
 /// PNG pixels per SVG pixel: 2 gives print-ready rasters from screen-sized layouts.
 pub const PNG_SCALE: f32 = 2.0;
 
-use resvg::{tiny_skia, usvg};
+/// Most pixels of a PNG (80 MB of RGBA while it is encoded).
+pub const MAX_PNG_PIXELS: u64 = 20 << 20;
 
+/// A drawing or encoding library's error, as gaitmap's.
 pub(crate) fn failed(e: impl std::fmt::Display) -> Error {
     Error::Render { msg: e.to_string() }
 }
@@ -113,9 +124,8 @@ pub(crate) fn failed(e: impl std::fmt::Display) -> Error {
 fn fonts() {
     static DONE: OnceLock<()> = OnceLock::new();
     DONE.get_or_init(|| {
-        for (style, bytes) in [(FontStyle::Normal, dejavu::sans::regular()), (FontStyle::Bold, dejavu::sans::bold())] {
-            plotters::style::register_font(FONT, style, bytes).unwrap_or_else(|_| panic!("the bundled font parses"));
-        }
+        plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular())
+            .unwrap_or_else(|_| panic!("the bundled font parses"));
     });
 }
 
@@ -125,7 +135,6 @@ pub(crate) fn options() -> &'static usvg::Options<'static> {
     OPTIONS.get_or_init(|| {
         let mut db = usvg::fontdb::Database::new();
         db.load_font_data(dejavu::sans::regular().to_vec());
-        db.load_font_data(dejavu::sans::bold().to_vec());
         db.set_sans_serif_family("DejaVu Sans");
         db.set_serif_family("DejaVu Sans");
         usvg::Options { font_family: "DejaVu Sans".into(), fontdb: Arc::new(db), ..usvg::Options::default() }
@@ -147,8 +156,6 @@ pub mod palette {
     pub const VERMILLION: RGBColor = RGBColor(213, 94, 0);
     /// Reddish purple.
     pub const PURPLE: RGBColor = RGBColor(204, 121, 167);
-    /// Yellow.
-    pub const YELLOW: RGBColor = RGBColor(240, 228, 66);
     /// Light grey: what a finger cannot reach.
     pub const UNREACHABLE: RGBColor = RGBColor(221, 221, 221);
     /// The object's fill in plan pictures.
@@ -182,6 +189,14 @@ pub(super) fn marker<'a>(area: &Area<'a>, at: (i32, i32), kind: usize, colour: R
     }
 }
 
+/// Width of a [`legend`] of `entries`: the widest label as the font measures it.
+pub(super) fn legend_width(entries: &[(Swatch, String)]) -> u32 {
+    fonts();
+    let font = (FONT, 15).into_font();
+    let widest = entries.iter().map(|(_, label)| font.box_size(label).map_or(0, |(w, _)| w)).max().unwrap_or(0);
+    40 + widest
+}
+
 /// A legend: one row per entry, top-down from the area's top-left corner.
 pub(super) fn legend<'a>(area: &Area<'a>, entries: &[(Swatch, String)]) -> Drawn {
     let style = text(15.0, HPos::Left, VPos::Center);
@@ -203,7 +218,8 @@ pub(super) fn legend<'a>(area: &Area<'a>, entries: &[(Swatch, String)]) -> Drawn
     Ok(())
 }
 
-/// Black text of `size` pixels in the bundled font, anchored at (`h`, `v`).
+/// Black text of nominal `size` in the bundled font, anchored at (`h`, `v`) (plotters writes
+/// `size` / 1.24 as the SVG font size, and measures it the same way).
 pub(super) fn text(size: f64, h: HPos, v: VPos) -> TextStyle<'static> {
     TextStyle::from((FONT, size).into_font()).color(&BLACK).pos(Pos::new(h, v))
 }
@@ -224,7 +240,9 @@ pub(super) fn short(v: f64) -> String {
             s
         }
     };
-    if a >= 1e6 {
+    if a >= 1e9 {
+        format!("{v:.1e}")
+    } else if a >= 1e6 {
         format!("{}M", trim(format!("{:.2}", v / 1e6)))
     } else if a >= 1e4 {
         format!("{}k", trim(format!("{:.1}", v / 1e3)))
@@ -247,6 +265,16 @@ mod tests {
         assert_eq!(short(0.1 + 0.2), "0.3");
         assert_eq!(short(0.0), "0");
         assert_eq!(short(0.002), "2.0e-3");
+        assert_eq!(short(2e15), "2.0e15");
+    }
+
+    #[test]
+    fn big_pictures_get_fewer_png_pixels() {
+        let sized = |width, height| Figure { svg: String::new(), width, height };
+        assert_eq!(sized(900, 700).png_scale(), PNG_SCALE);
+        let sheet = sized(1280, 24_000);
+        let s = sheet.png_scale() as f64;
+        assert!(s < 1.0 && 1280.0 * 24_000.0 * s * s <= MAX_PNG_PIXELS as f64 * 1.0001, "{s}");
     }
 
     #[test]

@@ -2,8 +2,8 @@
 //! colours (Fig. 6), over the positions of two fingers, with the unreachable contacts as grey
 //! bands.
 
-use super::figure::{legend, palette, short, title, Area, Drawn, Figure, Swatch, FONT};
-use crate::Result;
+use super::figure::{legend, legend_width, palette, short, title, Area, Drawn, Figure, Swatch, FONT};
+use crate::{Error, Result};
 use plotters::prelude::*;
 
 /// Most cells along an axis: beyond, a cell stands for a block of contacts and is coloured when
@@ -26,16 +26,18 @@ pub struct PairPicture<'a> {
     pub axis: &'a str,
     /// Which contacts a finger can reach (the others are grey bands).
     pub reachable: &'a [bool],
-    /// A contact to mark on both axes (the fixed or removed finger) and its legend label.
+    /// A contact to mark on both axes (the fixed or removed finger; a black line, apart from
+    /// every cell colour) and its legend label.
     pub marked: Option<(usize, String)>,
 }
 
-/// One map drawn: its legend label and its members, `member(i, j)` for contacts i (x axis) and
-/// j (y axis), i ≠ j.
+/// One map drawn: its legend label and its members. Every slice drawn (M2, M3 with a fixed
+/// finger, D3 with a removed one) is symmetric in the two fingers, so `member(i, j)` is asked
+/// for i < j only and drawn at (i, j) and (j, i).
 pub struct Layer<'a> {
     /// Legend label.
     pub label: String,
-    /// Whether the pair is a member.
+    /// Whether the pair i < j is a member.
     pub member: &'a dyn Fn(usize, usize) -> bool,
 }
 
@@ -49,25 +51,26 @@ fn fill(layers: usize, class: u8) -> RGBColor {
 }
 
 /// The legend labels of the cell classes that `layers` layers give, in class order 1, 2, 3.
-fn class_labels(layers: &[Layer<'_>]) -> Vec<(u8, String)> {
+fn class_labels(layers: &[Layer<'_>]) -> Result<Vec<(u8, String)>> {
     match layers {
-        [one] => vec![(1, one.label.clone())],
-        [a, b] => vec![(1, format!("{} only", a.label)), (2, format!("{} only", b.label)), (3, "both".into())],
-        _ => unreachable!("one map, or two to compare"),
+        [one] => Ok(vec![(1, one.label.clone())]),
+        [a, b] => Ok(vec![(1, format!("{} only", a.label)), (2, format!("{} only", b.label)), (3, "both".into())]),
+        _ => Err(Error::Render { msg: format!("a pair picture shows one map or two, not {}", layers.len()) }),
     }
 }
 
 /// The cells: block size, cell count, and the class (layer bits) of every cell, row-major with
 /// the y cell outer.
-pub fn cells(n: usize, layers: &[Layer<'_>]) -> (usize, usize, Vec<u8>) {
+fn cells(n: usize, layers: &[Layer<'_>]) -> (usize, usize, Vec<u8>) {
     let block = n.div_ceil(MAX_CELLS).max(1);
     let count = n.div_ceil(block);
     let mut class = vec![0u8; count * count];
     for (l, layer) in layers.iter().enumerate() {
-        for j in 0..n {
-            for i in 0..n {
-                if i != j && (layer.member)(i, j) {
+        for j in 1..n {
+            for i in 0..j {
+                if (layer.member)(i, j) {
                     class[(j / block) * count + i / block] |= 1 << l;
+                    class[(i / block) * count + j / block] |= 1 << l;
                 }
             }
         }
@@ -76,7 +79,7 @@ pub fn cells(n: usize, layers: &[Layer<'_>]) -> (usize, usize, Vec<u8>) {
 }
 
 /// Runs of equal, non-empty classes along each row of cells: (row, first cell, end cell, class).
-pub fn runs(count: usize, class: &[u8]) -> Vec<(usize, usize, usize, u8)> {
+fn runs(count: usize, class: &[u8]) -> Vec<(usize, usize, usize, u8)> {
     let mut out = Vec::new();
     for row in 0..count {
         let line = &class[row * count..(row + 1) * count];
@@ -100,19 +103,26 @@ pub fn pair_map(pic: &PairPicture<'_>, layers: &[Layer<'_>]) -> Result<Figure> {
     let n = pic.s.len();
     let (block, count, class) = cells(n, layers);
     let edge = |cell: usize| if cell * block < n { pic.s[cell * block] } else { pic.length };
-    let mut entries: Vec<(Swatch, String)> =
-        class_labels(layers).into_iter().map(|(c, label)| (Swatch::Fill(fill(layers.len(), c)), label)).collect();
+    // A class without cells says so (an overlay of nested maps has no "only" cells of the
+    // smaller one), so that the legend still names both maps.
+    let mut entries: Vec<(Swatch, String)> = class_labels(layers)?
+        .into_iter()
+        .map(|(c, label)| {
+            let label = if class.contains(&c) { label } else { format!("{label} (none)") };
+            (Swatch::Fill(fill(layers.len(), c)), label)
+        })
+        .collect();
     let unreachable = unreachable_runs(pic.reachable, block, count);
     if !unreachable.is_empty() {
         entries.push((Swatch::Fill(palette::UNREACHABLE), "unreachable".into()));
     }
     if let Some((_, label)) = &pic.marked {
-        entries.push((Swatch::Line(palette::VERMILLION, None), label.clone()));
+        entries.push((Swatch::Line(BLACK, None), label.clone()));
     }
     if block > 1 {
         entries.push((Swatch::Fill(WHITE), format!("cell: {block}×{block} contacts")));
     }
-    let legend_w = 44 + 8 * entries.iter().map(|(_, l)| l.chars().count()).max().unwrap_or(0) as u32;
+    let legend_w = legend_width(&entries);
     let (w, h) = (SIDE + 110 + legend_w, SIDE + 120);
     Figure::draw(w, h, |root: &Area<'_>| -> Drawn {
         title(root, &pic.title)?;
@@ -120,6 +130,8 @@ pub fn pair_map(pic: &PairPicture<'_>, layers: &[Layer<'_>]) -> Result<Figure> {
         let mut chart = ChartBuilder::on(&plot)
             .margin_top(44)
             .margin_right(12)
+            .margin_left(8)
+            .margin_bottom(8)
             .x_label_area_size(60)
             .y_label_area_size(78)
             .build_cartesian_2d(0.0..pic.length, 0.0..pic.length)?;
@@ -147,7 +159,7 @@ pub fn pair_map(pic: &PairPicture<'_>, layers: &[Layer<'_>]) -> Result<Figure> {
         }
         if let Some((m, _)) = &pic.marked {
             let at = (edge(m / block) + edge(m / block + 1)) / 2.0;
-            let style = palette::VERMILLION.stroke_width(2);
+            let style = BLACK.stroke_width(2);
             area.draw(&PathElement::new(vec![(at, 0.0), (at, pic.length)], style))?;
             area.draw(&PathElement::new(vec![(0.0, at), (pic.length, at)], style))?;
         }
@@ -182,10 +194,10 @@ mod tests {
 
     #[test]
     fn blocks_keep_any_member() {
-        let member = |i: usize, j: usize| (i, j) == (1500, 3);
+        let member = |i: usize, j: usize| (i, j) == (3, 1500);
         let (block, count, class) = cells(1600, &[Layer { label: "M2".into(), member: &member }]);
         assert_eq!((block, count), (3, 534));
-        assert_eq!(class.iter().filter(|&&c| c != 0).count(), 1);
-        assert_eq!(class[count + 500], 1);
+        assert_eq!(class.iter().filter(|&&c| c != 0).count(), 2);
+        assert_eq!((class[count + 500], class[500 * count + 1]), (1, 1));
     }
 }

@@ -17,6 +17,22 @@ pub const MAX_FRAMES: usize = 200;
 /// few rolls, and the last of every run) when it is long.
 pub const MAX_ANIMATION_FRAMES: usize = 480;
 
+/// How long a roll lasts in the animation, ms.
+const ROLL_MS: f64 = 160.0;
+
+/// How long a place or remove is held, ms.
+const HOLD_MS: f64 = 700.0;
+
+/// The longest the rolls, and the places and removes, of a plan last in the animation, ms: a
+/// long plan is sped up to fit.
+const FILM_MS: f64 = 30_000.0;
+
+/// The shortest a frame is shown, ms (viewers play shorter GIF delays slower, not faster).
+const MIN_FRAME_MS: f64 = 20.0;
+
+/// Most key steps on the contact sheet (evenly spaced), so that it stays one picture.
+const SHEET_TILES: usize = 40;
+
 /// Side of one picture, pixels.
 const FRAME: u32 = 480;
 
@@ -105,7 +121,7 @@ impl<'a> PlanPictures<'a> {
     }
 
     fn pose(&self, k: usize) -> Pose {
-        let what = match self.plan.steps.get(k.wrapping_sub(1)) {
+        let what = match k.checked_sub(1).map(|s| &self.plan.steps[s]) {
             None => "start".to_string(),
             Some(st) if st.action == Action::Roll => format!("step {k}: rolled"),
             Some(st) => format!("step {k}: {} finger {}", st.action, st.finger.unwrap_or(0)),
@@ -125,9 +141,13 @@ impl<'a> PlanPictures<'a> {
     /// stems and states; and how many key steps the plan has.
     pub fn key_steps(&self) -> (Vec<(String, usize)>, usize) {
         let keys: Vec<usize> = (0..=self.plan.steps.len()).filter(|&k| self.key(k)).collect();
-        let every = (keys.len() - 1).div_ceil(MAX_FRAMES - 1).max(1);
-        let shown = keys.iter().enumerate().filter(|&(n, _)| n % every == 0 || n + 1 == keys.len());
-        let named = shown.map(|(_, &k)| (if k == 0 { "start".into() } else { format!("step-{k:03}") }, k)).collect();
+        let shown = evenly(&keys, MAX_FRAMES);
+        // Padded to the plan's length, so that the files sort in step order.
+        let digits = self.plan.steps.len().to_string().len().max(3);
+        let named = shown
+            .into_iter()
+            .map(|k| (if k == 0 { "start".into() } else { format!("step-{k:0digits$}") }, k))
+            .collect();
         (named, keys.len())
     }
 
@@ -137,14 +157,15 @@ impl<'a> PlanPictures<'a> {
         Figure::draw(FRAME, FRAME, |root| self.draw(root, &pose))
     }
 
-    /// The key steps `ks` tiled four to a row.
+    /// The key steps `ks` (at most [`SHEET_TILES`] of them, evenly spaced) tiled four to a row.
     pub fn sheet(&self, ks: &[usize]) -> Result<Figure> {
+        let ks = evenly(ks, SHEET_TILES);
         let cols = ks.len().clamp(1, 4);
         let rows = ks.len().div_ceil(cols).max(1);
         // Long plans get smaller tiles, so that the sheet stays a picture one can open.
         let side = if ks.len() > 16 { FRAME * 2 / 3 } else { FRAME };
         Figure::draw(side * cols as u32, side * rows as u32, |root| {
-            for (area, &k) in root.split_evenly((rows, cols)).iter().zip(ks) {
+            for (area, &k) in root.split_evenly((rows, cols)).iter().zip(&ks) {
                 self.draw(area, &self.pose(k))?;
             }
             Ok(())
@@ -203,21 +224,28 @@ impl<'a> PlanPictures<'a> {
     /// it lifts off.
     pub fn trails(&self) -> Result<Figure> {
         let steps = self.plan.steps.len();
+        let touches = |f: usize| self.at.iter().any(|at| at[f].is_some());
+        let does = |a: Action| self.plan.steps.iter().any(|s| s.action == a);
         let mut entries: Vec<(Swatch, String)> = (1..=self.plan.fingers)
+            .filter(|&f| touches(f))
             .map(|f| (Swatch::Line(palette::SERIES[(f - 1) % palette::SERIES.len()], None), format!("finger {f}")))
             .collect();
-        entries.push((Swatch::Ring(BLACK), "placed".into()));
-        entries.push((Swatch::Cross(BLACK), "lifted".into()));
+        if does(Action::Place) {
+            entries.push((Swatch::Ring(BLACK), "placed".into()));
+        }
+        if does(Action::Remove) {
+            entries.push((Swatch::Cross(BLACK), "lifted".into()));
+        }
         entries.push((Swatch::Line(BLACK, None), "start pose".into()));
         entries.push((Swatch::Fill(palette::OBJECT), "end pose".into()));
         let side = 640;
         let t = &self.plan.totals;
         let heading = format!(
-            "{:.1}° in {steps} steps: {} rolls, {} re-grasp{}, cost {:.1}",
+            "{:.1}° in {}: {}, {}, cost {:.1}",
             self.plan.achieved_deg,
-            t.rolls,
-            t.regrasps,
-            if t.regrasps == 1 { "" } else { "s" },
+            plural(steps, "step"),
+            plural(t.rolls, "roll"),
+            plural(t.regrasps, "re-grasp"),
             t.cost
         );
         Figure::draw(side + 170, side + 40, |root| {
@@ -248,10 +276,14 @@ impl<'a> PlanPictures<'a> {
             match k.checked_sub(1).and_then(|p| self.at[p][f]) {
                 Some(j) => {
                     let (q0, t0, t1) = (self.kin.q[j as usize], self.theta(k - 1), self.theta(k));
-                    path.extend((1..=6).map(|s| {
-                        let t = s as f64 / 6.0;
-                        px(q0 + (q - q0) * t, t0 + (t1 - t0) * t)
-                    }));
+                    if j == i && t0 == t1 {
+                        // Another finger placed or lifted: this one did not move.
+                    } else {
+                        path.extend((1..=6).map(|s| {
+                            let t = s as f64 / 6.0;
+                            px(q0 + (q - q0) * t, t0 + (t1 - t0) * t)
+                        }));
+                    }
                 }
                 None => {
                     if k > 0 {
@@ -262,7 +294,10 @@ impl<'a> PlanPictures<'a> {
             }
             let leaves = self.at.get(k + 1).is_none_or(|next| next[f].is_none());
             if leaves {
-                area.draw(&PathElement::new(std::mem::take(&mut path), colour.stroke_width(2)))?;
+                // A stay without a roll is a point: its ring and cross show it.
+                if path.len() > 1 {
+                    area.draw(&PathElement::new(std::mem::take(&mut path), colour.stroke_width(2)))?;
+                }
                 if k + 1 < self.at.len() {
                     let (x, y) = px(q, self.theta(k));
                     area.draw(&Cross::new((x, y), 6, BLACK.stroke_width(2)))?;
@@ -290,36 +325,54 @@ impl<'a> PlanPictures<'a> {
         Ok(frames)
     }
 
-    /// The animation's poses and how long each is shown, ms.
+    /// The animation's poses and how long each is shown, ms. A roll lasts [`ROLL_MS`] and a
+    /// place or remove is held [`HOLD_MS`], both less in a long plan so that each kind lasts at
+    /// most [`FILM_MS`]; the start and the end are held 1.2 and 1.5 s. Rolls are interpolated
+    /// (up to three poses between two contacts) while the frames fit [`MAX_ANIMATION_FRAMES`];
+    /// beyond, a frame stands for several rolls, and beyond that only key steps are shown,
+    /// evenly spaced.
     fn animation_poses(&self) -> Vec<(Pose, u32)> {
         let steps = &self.plan.steps;
         let rolls = steps.iter().filter(|s| s.action == Action::Roll).count();
-        let others = steps.len() - rolls + 2;
-        let room = MAX_ANIMATION_FRAMES.saturating_sub(others).max(1);
-        let sub = (room / rolls.max(1)).clamp(1, 4);
-        let stride = rolls.div_ceil(room).max(1);
+        let keys: Vec<usize> = (1..=steps.len()).filter(|&k| self.key(k)).collect();
+        let per_roll = (FILM_MS / rolls.max(1) as f64).min(ROLL_MS);
+        let budget = MAX_ANIMATION_FRAMES - 1;
+        let hold = (FILM_MS / keys.len().min(budget).max(1) as f64).clamp(MIN_FRAME_MS, HOLD_MS);
+        let ms = |k: usize, v: f64| if k == steps.len() { 1500 } else { v.max(MIN_FRAME_MS).round() as u32 };
         let mut out = vec![(self.pose(0), 1200)];
-        let mut roll = 0;
+        if keys.len() > budget {
+            out.extend(evenly(&keys, budget).into_iter().map(|k| (self.pose(k), ms(k, hold))));
+            return out;
+        }
+        let others = steps.len() - rolls;
+        // Poses per roll (the last is the rolled state itself), each shown MIN_FRAME_MS at least.
+        let fit = budget.saturating_sub(others) / rolls.max(1);
+        let sub = fit.min(4).min((per_roll / MIN_FRAME_MS) as usize).max(1);
+        // Every roll shown, or one frame every `stride` rolls and every key step.
+        let free = budget - keys.len();
+        let stride = match free {
+            _ if others + rolls <= budget => 1,
+            0 => usize::MAX,
+            _ => rolls.div_ceil(free).max(2),
+        };
+        let (mut roll, mut pending) = (0, 0);
         for k in 1..=steps.len() {
-            let last = k == steps.len();
             if steps[k - 1].action != Action::Roll {
-                out.push((self.pose(k), if last { 1500 } else { 700 }));
+                out.push((self.pose(k), ms(k, hold)));
                 continue;
             }
             roll += 1;
-            if stride > 1 {
-                if roll % stride == 0 || self.key(k) {
-                    out.push((self.pose(k), if last { 1500 } else { 40 * stride as u32 }));
-                }
+            pending += 1;
+            if stride > 1 && roll % stride != 0 && !self.key(k) {
                 continue;
             }
-            for s in 1..=sub {
-                let mut pose = self.between(k, s as f64 / sub as f64);
-                if s == sub {
-                    pose = self.pose(k);
-                }
-                out.push((pose, if last && s == sub { 1500 } else { 160 / sub as u32 }));
+            let sub = if stride > 1 { 1 } else { sub };
+            let each = per_roll * pending as f64 / sub as f64;
+            for s in 1..sub {
+                out.push((self.between(k, s as f64 / sub as f64), ms(0, each)));
             }
+            out.push((self.pose(k), ms(k, each)));
+            pending = 0;
         }
         out
     }
@@ -337,6 +390,19 @@ impl<'a> PlanPictures<'a> {
             .collect();
         Pose { title: format!("step {k}: rolling, θ = {:.1}°", theta.to_degrees()), theta, fingers }
     }
+}
+
+/// "1 roll", "2 rolls".
+fn plural(n: usize, what: &str) -> String {
+    format!("{n} {what}{}", if n == 1 { "" } else { "s" })
+}
+
+/// At most `most` of `items`, evenly spaced, with the first and the last.
+fn evenly(items: &[usize], most: usize) -> Vec<usize> {
+    if items.len() <= most {
+        return items.to_vec();
+    }
+    (0..most).map(|i| items[i * (items.len() - 1) / (most - 1)]).collect()
 }
 
 fn closed(pts: &[(i32, i32)]) -> Vec<(i32, i32)> {

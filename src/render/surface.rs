@@ -1,7 +1,7 @@
 //! A solid's sampled surface seen orthographically from a fixed direction: one disc per
 //! contact, farthest first, shaded by its normal, with a grasp's contacts and finger spheres.
 
-use super::figure::{legend, palette, text, title, Area, Drawn, Figure, HPos, Swatch, VPos};
+use super::figure::{legend, legend_width, palette, text, title, Area, Drawn, Figure, HPos, Swatch, VPos};
 use crate::Result;
 use plotters::prelude::*;
 
@@ -63,14 +63,14 @@ pub fn surface(pic: &SurfacePicture<'_>) -> Result<Figure> {
     let mut order: Vec<usize> = (0..points.len()).collect();
     order.sort_by(|&a, &b| dot(points[a], w).total_cmp(&dot(points[b], w)));
     let dot_r = ((side as f64 - 2.0 * margin) / (points.len() as f64).sqrt() / 3.0).clamp(2.0, 7.0);
-    let mut entries = vec![
-        (Swatch::Fill(palette::BLUE), "contact (shaded by normal)".to_string()),
-        (Swatch::Fill(palette::ORANGE), "unreachable contact".to_string()),
-    ];
-    if !pic.grasp.is_empty() {
-        entries.push((Swatch::Ring(palette::VERMILLION), "grasp: finger spheres".into()));
+    let mut entries = vec![(Swatch::Fill(palette::BLUE), "contact (shaded by normal)".to_string())];
+    if pic.reachable.contains(&false) {
+        entries.push((Swatch::Fill(palette::ORANGE), "unreachable contact".into()));
     }
-    Figure::draw(side + 250, side + 44, |root: &Area<'_>| -> Drawn {
+    if !pic.grasp.is_empty() {
+        entries.push((Swatch::Ring(palette::VERMILLION), "grasp: contacts, finger spheres".into()));
+    }
+    Figure::draw(side + 20 + legend_width(&entries), side + 44, |root: &Area<'_>| -> Drawn {
         title(root, &pic.title)?;
         let (plot, side_area) = root.margin(44, 0, 0, 0).split_horizontally(side);
         for i in order {
