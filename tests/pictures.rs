@@ -335,10 +335,7 @@ fn plan_pictures_trails_and_animation() {
     }
     assert_no_overlap("sheet", &texts(&std::fs::read_to_string(pics.join("sheet.svg")).unwrap()));
     // The animation: a frame per step at least (rolls interpolated), the first held longer.
-    let file = std::fs::File::open(pics.join("plan.gif")).unwrap();
-    let decoder = image::codecs::gif::GifDecoder::new(std::io::BufReader::new(file)).unwrap();
-    let frames: Vec<image::Frame> =
-        image::AnimationDecoder::into_frames(decoder).collect::<Result<_, _>>().expect("the GIF decodes");
+    let frames = gif_frames(&pics.join("plan.gif"));
     // A short plan: every roll in four poses (three between contacts, then the rolled state).
     let rolls = steps.iter().filter(|st| st["action"] == "roll").count();
     assert!(1 + steps.len() + 3 * rolls <= 480 && rolls <= 375, "the plan is short");
@@ -346,6 +343,41 @@ fn plan_pictures_trails_and_animation() {
     assert_eq!(frames[0].buffer().dimensions(), (480, 480));
     let ms = |f: &image::Frame| f.delay().numer_denom_ms().0 / f.delay().numer_denom_ms().1.max(1);
     assert!(ms(&frames[0]) > ms(&frames[1]));
+}
+
+/// The GIF's frames.
+fn gif_frames(path: &Path) -> Vec<image::Frame> {
+    let file = std::fs::File::open(path).unwrap();
+    let decoder = image::codecs::gif::GifDecoder::new(std::io::BufReader::new(file)).unwrap();
+    image::AnimationDecoder::into_frames(decoder).collect::<Result<_, _>>().expect("the GIF decodes")
+}
+
+#[test]
+fn long_plans_give_a_film_of_bounded_length() {
+    let dir = tempfile::tempdir().unwrap();
+    let gmap = part(dir.path(), "p.gmap", "0");
+    let (plan, pics) = (dir.path().join("plan.json"), dir.path().join("pics"));
+    ok(&["plan", s(&gmap), "--rotate", "14000", "--weight", "3", "-o", s(&plan), "--render", s(&pics)]);
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&plan).unwrap()).unwrap();
+    let steps = json["steps"].as_array().unwrap().len();
+    let frames = gif_frames(&pics.join("plan.gif"));
+    let seconds: f64 = frames
+        .iter()
+        .map(|f| f64::from(f.delay().numer_denom_ms().0) / f64::from(f.delay().numer_denom_ms().1))
+        .sum::<f64>()
+        / 1000.0;
+    assert!(steps > 480 && frames.len() <= 480, "{} frames for {steps} steps", frames.len());
+    // 30 s of rolls, 30 s of places and removes, and the start and the end.
+    assert!((10.0..=63.0).contains(&seconds), "{seconds} s");
+    // Every step file sorts in step order.
+    let mut names: Vec<String> = std::fs::read_dir(&pics)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .filter(|n| n.starts_with("step-") && n.ends_with(".svg"))
+        .collect();
+    names.sort();
+    let numbers: Vec<usize> = names.iter().map(|n| n[5..n.len() - 4].parse().unwrap()).collect();
+    assert!(numbers.windows(2).all(|w| w[0] < w[1]), "{names:?}");
 }
 
 #[test]

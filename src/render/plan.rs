@@ -338,7 +338,9 @@ impl<'a> PlanPictures<'a> {
         let per_roll = (FILM_MS / rolls.max(1) as f64).min(ROLL_MS);
         let budget = MAX_ANIMATION_FRAMES - 1;
         let hold = (FILM_MS / keys.len().min(budget).max(1) as f64).clamp(MIN_FRAME_MS, HOLD_MS);
-        let ms = |k: usize, v: f64| if k == steps.len() { 1500 } else { v.max(MIN_FRAME_MS).round() as u32 };
+        let frame = |v: f64| v.max(MIN_FRAME_MS).round() as u32;
+        // The end is held longer than any step.
+        let ms = |k: usize, v: f64| if k == steps.len() { 1500 } else { frame(v) };
         let mut out = vec![(self.pose(0), 1200)];
         if keys.len() > budget {
             out.extend(evenly(&keys, budget).into_iter().map(|k| (self.pose(k), ms(k, hold))));
@@ -369,7 +371,7 @@ impl<'a> PlanPictures<'a> {
             let sub = if stride > 1 { 1 } else { sub };
             let each = per_roll * pending as f64 / sub as f64;
             for s in 1..sub {
-                out.push((self.between(k, s as f64 / sub as f64), ms(0, each)));
+                out.push((self.between(k, s as f64 / sub as f64), frame(each)));
             }
             out.push((self.pose(k), ms(k, each)));
             pending = 0;
