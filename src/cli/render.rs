@@ -64,14 +64,23 @@ pub(crate) fn run(a: Args) -> Result<()> {
                 ));
             }
             other.whole("render --compare")?;
-            if other.meta().contacts != file.meta().contacts {
+            let (mine, theirs) = (file.meta(), other.meta());
+            if theirs.contacts != mine.contacts {
+                // Say what differs: the sampling, the finger (reachability), or the contacts.
+                let why = if theirs.n != mine.n {
+                    format!("it has N = {}, FILE N = {}", theirs.n, mine.n)
+                } else if theirs.contacts.reachable() != mine.contacts.reachable() {
+                    format!(
+                        "its reachable contacts differ (finger radius {} against {})",
+                        show(theirs.params.radius()),
+                        show(mine.params.radius())
+                    )
+                } else {
+                    "its contact positions or normals differ".to_string()
+                };
                 return Err(Error::param(
                     "--compare",
-                    format!(
-                        "{}: its contacts differ from {}'s; an overlay needs the same ones",
-                        path.display(),
-                        a.file.display()
-                    ),
+                    format!("{}: {why}; an overlay needs the contacts of {}", path.display(), a.file.display()),
                 ));
             }
         }
