@@ -73,12 +73,7 @@ pub(crate) fn run(a: Args) -> Result<()> {
     if let Some(m) = maps.iter().find(|m| m.k > req.fingers) {
         return Err(Error::param("--maps", format!("{m} needs --fingers {}", m.k)));
     }
-    if !(a.seconds.is_finite() && a.seconds > 0.0) {
-        return Err(Error::param(
-            "--seconds",
-            format!("{} (must be a finite number > 0)", gaitmap::model::domain::show(a.seconds)),
-        ));
-    }
+    gaitmap::model::domain::finite_positive("--seconds", a.seconds)?;
     let backends: Vec<Box<dyn backend::Backend>> = a
         .backends
         .split(',')

@@ -20,10 +20,11 @@ mod source;
 mod sweep;
 
 use clap::{Parser, Subcommand};
+use gaitmap::render::{Figure, Format};
 use gaitmap::store::Output;
 use gaitmap::{Error, Result};
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 /// Set by Ctrl-C, SIGTERM or SIGHUP; long jobs poll it and stop cleanly.
@@ -55,6 +56,25 @@ pub(crate) fn write(out: &Output, bytes: &[u8]) -> Result<()> {
     } else {
         with_cleanup(|| out.write(bytes))
     }
+}
+
+/// Picture outputs (`-o`, `--plot`): each checked as any output is (never an input, never
+/// twice, nor one of `others`) before its format is read from its extension, so that the
+/// graver mistake is the one reported.
+pub(crate) fn picture_outputs(
+    paths: &[PathBuf],
+    inputs: &[&Path],
+    others: &[&Output],
+    flag: &str,
+) -> Result<Vec<(Format, Output)>> {
+    let outputs = paths.iter().map(|p| output(p, inputs)).collect::<Result<Vec<_>>>()?;
+    Output::check_distinct(&others.iter().copied().chain(&outputs).collect::<Vec<_>>())?;
+    paths.iter().zip(outputs).map(|(p, o)| Ok((Format::of(p, flag)?, o))).collect()
+}
+
+/// Write `figure` to every picture output.
+pub(crate) fn write_figure(figure: &Figure, outputs: &[(Format, Output)]) -> Result<()> {
+    outputs.iter().try_for_each(|(format, out)| write(out, &figure.encode(*format)?))
 }
 
 fn on_signal() {

@@ -4,7 +4,7 @@
 use gaitmap::index::{MapId, MapKind};
 use gaitmap::model::domain::show;
 use gaitmap::render::{pair_map, Figure, Format, Layer, PairPicture, SurfacePicture};
-use gaitmap::store::{Columns, MapFile, MapView, Meta, Output};
+use gaitmap::store::{Columns, MapFile, MapView, Meta};
 use gaitmap::{Error, Result};
 use std::path::PathBuf;
 
@@ -43,10 +43,7 @@ pub(crate) struct Args {
 pub(crate) fn run(a: Args) -> Result<()> {
     let mut inputs = vec![a.file.as_path()];
     inputs.extend(a.compare.as_deref());
-    // Where the pictures go is checked first (never over an input, never twice), then their formats.
-    let outputs = a.output.iter().map(|p| super::output(p, &inputs)).collect::<Result<Vec<_>>>()?;
-    Output::check_distinct(&outputs.iter().collect::<Vec<_>>())?;
-    let formats = a.output.iter().map(|p| Format::of(p, "--output")).collect::<Result<Vec<_>>>()?;
+    let outputs = super::picture_outputs(&a.output, &inputs, &[], "--output")?;
     let file = MapFile::open(&a.file, !a.no_verify)?;
     file.whole("render")?;
     let figure = if a.surface {
@@ -55,47 +52,48 @@ pub(crate) fn run(a: Args) -> Result<()> {
         if !a.grasp.is_empty() {
             return Err(Error::param("--grasp", "applies with --surface"));
         }
-        let other = a.compare.as_deref().map(|p| MapFile::open(p, !a.no_verify)).transpose()?;
-        if let (Some(other), Some(path)) = (&other, &a.compare) {
-            if same_file::is_same_file(path, &a.file).unwrap_or(false) {
-                return Err(Error::param(
-                    "--compare",
-                    format!("{} is FILE itself; give a second map file", path.display()),
-                ));
-            }
-            other.whole("render --compare")?;
-            let (mine, theirs) = (file.meta(), other.meta());
-            if theirs.contacts != mine.contacts {
-                // Say what differs: the sampling, the finger (reachability), or the contacts.
-                let why = if theirs.n != mine.n {
-                    format!("it has N = {}, FILE N = {}", theirs.n, mine.n)
-                } else if theirs.contacts.reachable() != mine.contacts.reachable() {
-                    format!(
-                        "its reachable contacts differ (finger radius {} against {})",
-                        show(theirs.params.radius()),
-                        show(mine.params.radius())
-                    )
-                } else {
-                    "its contact positions or normals differ".to_string()
-                };
-                return Err(Error::param(
-                    "--compare",
-                    format!("{}: {why}; an overlay needs the contacts of {}", path.display(), a.file.display()),
-                ));
-            }
-        }
+        let other = match a.compare.as_deref() {
+            Some(path) => Some(overlaid(&a, &file, path)?),
+            None => None,
+        };
         slice(&a, &file, other.as_ref())?
     };
-    for ((format, output), path) in formats.iter().zip(&outputs).zip(&a.output) {
-        super::write(output, &figure.encode(*format)?)?;
-        let (w, h) = figure.size();
-        let px = |v: u32| (v as f32 * figure.png_scale()).round() as u32;
+    super::write_figure(&figure, &outputs)?;
+    let (w, h) = figure.size();
+    let px = |v: u32| (v as f32 * figure.png_scale()).round() as u32;
+    for ((format, _), path) in outputs.iter().zip(&a.output) {
         match format {
             Format::Svg => note!("wrote {} ({w}×{h} SVG)", path.display()),
             Format::Png => note!("wrote {} ({}×{})", path.display(), px(w), px(h)),
         }
     }
     Ok(())
+}
+
+/// The `--compare` file, checked: a second file, whole, of the same contacts as FILE (saying
+/// what differs otherwise: the sampling, the finger's reach, or the contacts).
+fn overlaid(a: &Args, file: &MapFile, path: &std::path::Path) -> Result<MapFile> {
+    if same_file::is_same_file(path, &a.file).unwrap_or(false) {
+        return Err(Error::param("--compare", format!("{} is FILE itself; give a second map file", path.display())));
+    }
+    let other = MapFile::open(path, !a.no_verify)?;
+    other.whole("render --compare")?;
+    let (mine, theirs) = (file.meta(), other.meta());
+    if theirs.contacts == mine.contacts {
+        return Ok(other);
+    }
+    let why = if theirs.n != mine.n {
+        format!("it has N = {}, FILE N = {}", theirs.n, mine.n)
+    } else if theirs.contacts.reachable() != mine.contacts.reachable() {
+        let (r1, r2) = (show(theirs.params.radius()), show(mine.params.radius()));
+        format!("its reachable contacts differ (finger radius {r1} against {r2})")
+    } else {
+        "its contact positions or normals differ".to_string()
+    };
+    Err(Error::param(
+        "--compare",
+        format!("{}: {why}; an overlay needs the contacts of {}", path.display(), a.file.display()),
+    ))
 }
 
 /// Which slice of a map to draw, checked against the file.
@@ -149,31 +147,25 @@ fn slice(a: &Args, file: &MapFile, other: Option<&MapFile>) -> Result<Figure> {
         }
     };
     let metas: Vec<&Meta> = std::iter::once(file).chain(other).map(|f| f.meta()).collect();
-    let physics = |m: &Meta| format!("µ = {}, f_po = {}", show(m.params.mu()), show(m.params.pull_off()));
-    // A parameter both maps share goes in the title; one they differ in, in the legend.
-    let mu = |m: &Meta| format!("µ = {}", show(m.params.mu()));
-    let fpo = |m: &Meta| format!("f_po = {}", show(m.params.pull_off()));
-    let differ = |f: &dyn Fn(&Meta) -> String| metas.iter().any(|m| f(m) != f(meta));
-    let (mu_differs, fpo_differs) = (differ(&mu), differ(&fpo));
-    // The physics go in the title when the maps share them, else in the legend; maps of the
+    // µ and f_po, each in the title where the maps share it, else in the legend; maps of the
     // same physics are told apart by file name (by path where the names agree too).
-    let shared = metas.iter().all(|m| physics(m) == physics(meta));
+    let params = |m: &Meta| [format!("µ = {}", show(m.params.mu())), format!("f_po = {}", show(m.params.pull_off()))];
+    let differs = [0, 1].map(|i| metas.iter().any(|m| params(m)[i] != params(meta)[i]));
+    let pick = |m: &Meta, differing: bool| {
+        let kept = params(m).into_iter().zip(differs).filter(|&(_, d)| d == differing);
+        kept.map(|(p, _)| p).collect::<Vec<_>>().join(", ")
+    };
     let paths: Vec<&std::path::Path> = std::iter::once(a.file.as_path()).chain(a.compare.as_deref()).collect();
     let labels: Vec<String> = if metas.len() == 1 {
         vec![format!("in {id}")]
-    } else if !shared {
-        let own = |m: &Meta| match (mu_differs, fpo_differs) {
-            (true, true) => physics(m),
-            (true, false) => mu(m),
-            _ => fpo(m),
-        };
-        metas.iter().map(|m| own(m)).collect()
+    } else if differs.contains(&true) {
+        metas.iter().map(|m| pick(m, true)).collect()
     } else {
         let names: Vec<String> = paths
             .iter()
             .map(|p| p.file_name().map_or_else(|| p.display().to_string(), |f| f.to_string_lossy().into()))
             .collect();
-        if names.len() == 2 && names[0] == names[1] {
+        if names[0] == names[1] {
             paths.iter().map(|p| p.display().to_string()).collect()
         } else {
             names
@@ -182,12 +174,8 @@ fn slice(a: &Args, file: &MapFile, other: Option<&MapFile>) -> Result<Figure> {
     let members: Vec<Box<dyn Fn(usize, usize) -> bool + '_>> = views.iter().map(|v| member(v, slice)).collect();
     let layers: Vec<Layer<'_>> =
         members.iter().zip(&labels).map(|(m, label)| Layer { label: label.clone(), member: m.as_ref() }).collect();
-    let of = match (mu_differs, fpo_differs) {
-        (false, false) => format!(", {}", physics(meta)),
-        (true, false) => format!(", {}", fpo(meta)),
-        (false, true) => format!(", {}", mu(meta)),
-        (true, true) => String::new(),
-    };
+    let shared = pick(meta, false);
+    let of = if shared.is_empty() { shared } else { format!(", {shared}") };
     let (what, marked) = match slice {
         Slice::M2 => ("M2".to_string(), None),
         Slice::M3(f) => (format!("M3 with finger 3 at {f}"), Some((f, format!("finger 3 at contact {f}")))),

@@ -6,8 +6,7 @@ use gaitmap::generate::{drive, popcount, Request};
 use gaitmap::index::{MapId, TileIter};
 use gaitmap::model::domain::show;
 use gaitmap::model::AdhesionModel;
-use gaitmap::render::{Format, Line};
-use gaitmap::store::Output;
+use gaitmap::render::Line;
 use gaitmap::{Error, Result};
 use std::ops::ControlFlow;
 use std::path::PathBuf;
@@ -83,9 +82,7 @@ pub(crate) fn run(a: Args) -> Result<()> {
     let model: AdhesionModel = a.adhesion_model.parse()?;
     let inputs = a.source.inputs();
     let output = super::output(&a.output, &inputs)?;
-    let plots = a.plot.iter().map(|p| super::output(p, &inputs)).collect::<Result<Vec<_>>>()?;
-    Output::check_distinct(&std::iter::once(&output).chain(&plots).collect::<Vec<_>>())?;
-    let formats = a.plot.iter().map(|p| Format::of(p, "--plot")).collect::<Result<Vec<_>>>()?;
+    let plots = super::picture_outputs(&a.plot, &inputs, &[&output], "--plot")?;
     let (object, _) = a.source.load(a.radius, Some(a.fingers))?;
     let model_at = |mu: f64, fpo: f64| {
         let (physics, origin) = super::source::physics(&object, mu, fpo, model, None, a.radius, &a.solid)?;
@@ -97,7 +94,7 @@ pub(crate) fn run(a: Args) -> Result<()> {
         model_at(mu, fpo)?;
     }
     // The x axis is µ unless only f_po takes several values.
-    let (swept, xs) = if mus.len() > 1 || fpos.len() == 1 { ("mu", mus.clone()) } else { ("adhesion", fpos.clone()) };
+    let by_mu = mus.len() > 1 || fpos.len() == 1;
     let backend = backend::select_for(&a.backend, None, &object)?;
     let maps = MapId::all_for(a.fingers);
     let mut csv = format!("mu,adhesion,{}\n", maps.iter().map(|m| m.to_string()).collect::<Vec<_>>().join(","));
@@ -128,17 +125,27 @@ pub(crate) fn run(a: Args) -> Result<()> {
     super::write(&output, csv.as_bytes())?;
     if !plots.is_empty() {
         let lines = plot_series(&maps, &rows, mus.len(), &fpos);
-        let fixed = if swept == "mu" { format!("f_po = {}", show(fpos[0])) } else { format!("µ = {}", show(mus[0])) };
-        let fixed = if swept == "mu" && fpos.len() > 1 { String::new() } else { format!(", {fixed}") };
-        let title =
-            format!("Map sizes against {}: N = {}, r = {}{fixed}", axis_name(swept), object.len(), show(a.radius));
+        // The other parameter, when it has one value, goes in the title.
+        let (name, label, xs, fixed) = if by_mu {
+            (
+                "friction µ",
+                "friction coefficient µ",
+                &mus,
+                (fpos.len() == 1).then(|| format!(", f_po = {}", show(fpos[0]))),
+            )
+        } else {
+            ("pull-off force f_po", "pull-off force f_po", &fpos, Some(format!(", µ = {}", show(mus[0]))))
+        };
+        let title = format!(
+            "Map sizes against {name}: N = {}, r = {}{}",
+            object.len(),
+            show(a.radius),
+            fixed.unwrap_or_default()
+        );
         if a.log && lines.iter().all(|l| l.ys.iter().all(|&y| y == 0.0)) {
             note!("gaitmap: warning: every count is 0, which a log axis cannot show; the plot's axis is linear");
         }
-        let figure = gaitmap::render::line_chart(&title, axis_label(swept), &xs, &lines, a.log)?;
-        for (format, plot) in formats.iter().zip(&plots) {
-            super::write(plot, &figure.encode(*format)?)?;
-        }
+        super::write_figure(&gaitmap::render::line_chart(&title, label, xs, &lines, a.log)?, &plots)?;
     }
     Ok(())
 }
@@ -156,24 +163,6 @@ fn plot_series(maps: &[MapId], rows: &[Vec<u64>], mus: usize, fpos: &[f64]) -> V
         }
     }
     series
-}
-
-/// The swept parameter as a title names it.
-fn axis_name(swept: &str) -> &'static str {
-    if swept == "mu" {
-        "friction µ"
-    } else {
-        "pull-off force f_po"
-    }
-}
-
-/// The x axis label.
-fn axis_label(swept: &str) -> &'static str {
-    if swept == "mu" {
-        "friction coefficient µ"
-    } else {
-        "pull-off force f_po"
-    }
 }
 
 #[cfg(test)]

@@ -167,6 +167,15 @@ pub fn check_physics(
     Ok(())
 }
 
+/// `v` finite and > 0 (a radius, a duration), else an error naming the argument `name`.
+pub fn finite_positive(name: &str, v: f64) -> crate::Result<()> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(crate::Error::param(name, format!("{} (must be a finite number > 0)", show(v))))
+    }
+}
+
 /// A number as messages show it: plain between 1e-4 and 1e9, else in exponent form, so
 /// that 1e200 does not print 200 digits.
 pub fn show(v: f64) -> String {

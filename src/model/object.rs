@@ -56,12 +56,7 @@ impl Object {
         if !solid {
             return Ok(Object::Plane(Shape::parse(spec)?.sample(n, radius)?));
         }
-        if !(radius.is_finite() && radius > 0.0) {
-            return Err(Error::param(
-                "--radius",
-                format!("{} (must be a finite number > 0)", crate::model::domain::show(radius)),
-            ));
-        }
+        super::domain::finite_positive("--radius", radius)?;
         let set = match Mesh::names_mesh(spec) {
             true => Mesh::read(std::path::Path::new(spec))?.sample(n, radius)?,
             false => SolidShape::parse(spec)?.sample(n, radius)?,

@@ -67,9 +67,7 @@ impl Params {
 pub(crate) fn check_values(mu: f64, pull_off: f64, radius: f64, wext: &[f64]) -> Result<()> {
     finite_nonneg("--mu", mu)?;
     finite_nonneg("--adhesion", pull_off)?;
-    if !(radius.is_finite() && radius > 0.0) {
-        return Err(Error::param("--radius", format!("{} (must be a finite number > 0)", show(radius))));
-    }
+    super::domain::finite_positive("--radius", radius)?;
     if wext.iter().any(|v| !v.is_finite()) {
         return Err(Error::param("--wext", "components must be finite numbers"));
     }

@@ -169,12 +169,7 @@ impl Shape {
         if !(3..=super::domain::MAX_CONTACTS).contains(&n) {
             return Err(Error::param("--samples", format!("{n} (need 3..={})", super::domain::MAX_CONTACTS)));
         }
-        if !(radius.is_finite() && radius > 0.0) {
-            return Err(Error::param(
-                "--radius",
-                format!("{} (must be a finite number > 0)", crate::model::domain::show(radius)),
-            ));
-        }
+        super::domain::finite_positive("--radius", radius)?;
         let (contacts, perimeter, outline) = match self {
             Shape::Circle(r) => {
                 let contacts = (0..n)

@@ -20,11 +20,8 @@ const PLOT: (u32, u32) = (620, 400);
 
 /// A chart of `lines` against `xs`, on a linear or (`log`) logarithmic count axis.
 pub fn line_chart(heading: &str, xlabel: &str, xs: &[f64], lines: &[Line], log: bool) -> Result<Figure> {
-    let entries: Vec<(Swatch, String)> = lines
-        .iter()
-        .enumerate()
-        .map(|(k, l)| (Swatch::Line(palette::SERIES[k % palette::SERIES.len()], Some(k)), l.label.clone()))
-        .collect();
+    let entries: Vec<(Swatch, String)> =
+        lines.iter().enumerate().map(|(k, l)| (Swatch::Line(palette::series(k), Some(k)), l.label.clone())).collect();
     let legend_w = legend_width(&entries);
     let (lo, hi) = span(xs.iter().copied());
     let ys = || lines.iter().flat_map(|l| l.ys.iter().copied());
@@ -103,7 +100,7 @@ where
         .y_desc(if log { "count (log scale)" } else { "count" })
         .draw()?;
     for (k, line) in lines.iter().enumerate() {
-        let colour = palette::SERIES[k % palette::SERIES.len()];
+        let colour = palette::series(k);
         let points: Vec<(f64, f64)> = xs.iter().copied().zip(line.ys.iter().copied()).collect();
         // A log axis has no 0: the line breaks there.
         for run in points.split(|p| log && p.1 <= 0.0).filter(|r| !r.is_empty()) {

@@ -8,6 +8,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::Pos;
 pub(super) use plotters::style::text_anchor::{HPos, VPos};
 use resvg::{tiny_skia, usvg};
+use std::borrow::Cow;
 use std::path::Path;
 use std::sync::{Arc, OnceLock};
 
@@ -65,11 +66,6 @@ impl Figure {
         Ok(Figure { svg, width, height })
     }
 
-    /// The SVG document.
-    pub fn svg(&self) -> &str {
-        &self.svg
-    }
-
     /// Size in pixels at scale 1.
     pub fn size(&self) -> (u32, u32) {
         (self.width, self.height)
@@ -95,25 +91,25 @@ impl Figure {
     }
 
     /// The picture encoded as `format`; PNGs at [`Figure::png_scale`].
-    pub fn encode(&self, format: Format) -> Result<Vec<u8>> {
+    pub fn encode(&self, format: Format) -> Result<Cow<'_, [u8]>> {
         match format {
-            Format::Svg => Ok(self.svg.clone().into_bytes()),
+            Format::Svg => Ok(Cow::Borrowed(self.svg.as_bytes())),
             Format::Png => {
                 // RGBA as rendered: converting to RGB first would hold a second copy.
                 let img = self.rgba(self.png_scale())?;
                 let mut png = Vec::new();
                 img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png).map_err(failed)?;
-                Ok(png)
+                Ok(Cow::Owned(png))
             }
         }
     }
 }
 
 /// PNG pixels per SVG pixel: 2 gives print-ready rasters from screen-sized layouts.
-pub const PNG_SCALE: f32 = 2.0;
+const PNG_SCALE: f32 = 2.0;
 
 /// Most pixels of a PNG (80 MB of RGBA while it is encoded).
-pub const MAX_PNG_PIXELS: u64 = 20 << 20;
+const MAX_PNG_PIXELS: u64 = 20 << 20;
 
 /// A drawing or encoding library's error, as gaitmap's.
 pub(crate) fn failed(e: impl std::fmt::Display) -> Error {
@@ -142,26 +138,31 @@ pub(crate) fn options() -> &'static usvg::Options<'static> {
 }
 
 /// The Okabe–Ito palette: told apart by readers with any common colour-vision deficiency.
-pub mod palette {
+pub(super) mod palette {
     use plotters::style::RGBColor;
     /// Blue.
-    pub const BLUE: RGBColor = RGBColor(0, 114, 178);
+    pub(crate) const BLUE: RGBColor = RGBColor(0, 114, 178);
     /// Orange.
-    pub const ORANGE: RGBColor = RGBColor(230, 159, 0);
+    pub(crate) const ORANGE: RGBColor = RGBColor(230, 159, 0);
     /// Sky blue.
-    pub const SKY: RGBColor = RGBColor(86, 180, 233);
+    pub(crate) const SKY: RGBColor = RGBColor(86, 180, 233);
     /// Bluish green.
-    pub const GREEN: RGBColor = RGBColor(0, 158, 115);
+    pub(crate) const GREEN: RGBColor = RGBColor(0, 158, 115);
     /// Vermillion: marks and highlights.
-    pub const VERMILLION: RGBColor = RGBColor(213, 94, 0);
+    pub(crate) const VERMILLION: RGBColor = RGBColor(213, 94, 0);
     /// Reddish purple.
-    pub const PURPLE: RGBColor = RGBColor(204, 121, 167);
+    pub(crate) const PURPLE: RGBColor = RGBColor(204, 121, 167);
     /// Light grey: what a finger cannot reach.
-    pub const UNREACHABLE: RGBColor = RGBColor(221, 221, 221);
+    pub(crate) const UNREACHABLE: RGBColor = RGBColor(221, 221, 221);
     /// The object's fill in plan pictures.
-    pub const OBJECT: RGBColor = RGBColor(215, 220, 228);
+    pub(crate) const OBJECT: RGBColor = RGBColor(215, 220, 228);
     /// Series colours in order.
-    pub const SERIES: [RGBColor; 6] = [BLUE, ORANGE, GREEN, VERMILLION, PURPLE, SKY];
+    const SERIES: [RGBColor; 6] = [BLUE, ORANGE, GREEN, VERMILLION, PURPLE, SKY];
+
+    /// The colour of series (or finger) `k`, 0-based.
+    pub(crate) fn series(k: usize) -> RGBColor {
+        SERIES[k % SERIES.len()]
+    }
 }
 
 /// How a legend entry is drawn.

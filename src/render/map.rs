@@ -8,7 +8,7 @@ use plotters::prelude::*;
 
 /// Most cells along an axis: beyond, a cell stands for a block of contacts and is coloured when
 /// any pair of its block is a member, so a map of any N keeps one pixel or more per cell.
-pub const MAX_CELLS: usize = 600;
+const MAX_CELLS: usize = 600;
 
 /// Pixels of the square plot.
 const SIDE: u32 = 600;

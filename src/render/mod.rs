@@ -9,7 +9,7 @@ mod plan;
 mod surface;
 
 pub use chart::{line_chart, Line};
-pub use figure::{palette, Figure, Format, MAX_PNG_PIXELS, PNG_SCALE};
-pub use map::{pair_map, Layer, PairPicture, MAX_CELLS};
-pub use plan::{PlanPictures, MAX_ANIMATION_FRAMES, MAX_FRAMES};
+pub use figure::{Figure, Format};
+pub use map::{pair_map, Layer, PairPicture};
+pub use plan::PlanPictures;
 pub use surface::{surface, SurfacePicture};

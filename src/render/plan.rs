@@ -5,17 +5,17 @@
 
 use super::figure::{legend, palette, text, title, Area, Drawn, Figure, HPos, Swatch, VPos};
 use crate::model::{ContactSet, Vec2};
-use crate::plan::{rotate, Action, Kinematics, Plan};
+use crate::plan::{rotate, Action, FingerContact, Kinematics, Plan};
 use crate::Result;
 use plotters::prelude::*;
 use std::io::Write;
 
 /// Most key-step pictures (a longer plan gets every few of its key steps, evenly spaced).
-pub const MAX_FRAMES: usize = 200;
+const MAX_FRAMES: usize = 200;
 
 /// Most animation frames: rolls are interpolated while the plan is short, and sampled (every
 /// few rolls, and the last of every run) when it is long.
-pub const MAX_ANIMATION_FRAMES: usize = 480;
+const MAX_ANIMATION_FRAMES: usize = 480;
 
 /// How long a roll lasts in the animation, ms.
 const ROLL_MS: f64 = 160.0;
@@ -75,19 +75,15 @@ impl<'a> PlanPictures<'a> {
     /// Pictures of `plan` over the object `contacts` with the planner's kinematics.
     pub fn new(contacts: &ContactSet, kin: &'a Kinematics, plan: &'a Plan) -> Self {
         let outline = contacts.contacts.iter().map(|c| c.p - kin.origin).collect();
-        let mut now = vec![None; plan.fingers + 1];
-        for c in &plan.start {
-            now[c.finger] = Some(c.index);
-        }
-        let mut at = vec![now];
-        for st in &plan.steps {
-            let mut now = vec![None; plan.fingers + 1];
-            for c in &st.contacts {
-                now[c.finger] = Some(c.index);
+        let by_finger = |touching: &[FingerContact]| {
+            let mut at = vec![None; plan.fingers + 1];
+            for c in touching {
+                at[c.finger] = Some(c.index);
             }
-            at.push(now);
-        }
-        PlanPictures { kin, plan, outline, at }
+            at
+        };
+        let at = std::iter::once(&plan.start[..]).chain(plan.steps.iter().map(|s| &s.contacts[..])).map(by_finger);
+        PlanPictures { kin, plan, outline, at: at.collect() }
     }
 
     /// The rotation after `k` steps, radians.
@@ -204,7 +200,7 @@ impl<'a> PlanPictures<'a> {
     }
 
     fn finger(&self, area: &Area<'_>, at: (i32, i32), r: f64, f: &Finger) -> Drawn {
-        let colour = palette::SERIES[(f.label - 1) % palette::SERIES.len()];
+        let colour = palette::series(f.label - 1);
         let ri = r.round() as i32;
         if f.look == Look::Lifted {
             return area.draw(&Circle::new(at, ri, colour.stroke_width(2)));
@@ -228,7 +224,7 @@ impl<'a> PlanPictures<'a> {
         let does = |a: Action| self.plan.steps.iter().any(|s| s.action == a);
         let mut entries: Vec<(Swatch, String)> = (1..=self.plan.fingers)
             .filter(|&f| touches(f))
-            .map(|f| (Swatch::Line(palette::SERIES[(f - 1) % palette::SERIES.len()], None), format!("finger {f}")))
+            .map(|f| (Swatch::Line(palette::series(f - 1), None), format!("finger {f}")))
             .collect();
         if does(Action::Place) {
             entries.push((Swatch::Ring(BLACK), "placed".into()));
@@ -266,7 +262,7 @@ impl<'a> PlanPictures<'a> {
 
     /// Finger `f`'s path, one polyline per stay in contact, rolls followed along their arcs.
     fn trail(&self, area: &Area<'_>, f: usize, px: &impl Fn(Vec2, f64) -> (i32, i32)) -> Drawn {
-        let colour = palette::SERIES[(f - 1) % palette::SERIES.len()];
+        let colour = palette::series(f - 1);
         let mut path: Vec<(i32, i32)> = Vec::new();
         for k in 0..self.at.len() {
             let Some(i) = self.at[k][f] else {
@@ -274,17 +270,14 @@ impl<'a> PlanPictures<'a> {
             };
             let q = self.kin.q[i as usize];
             match k.checked_sub(1).and_then(|p| self.at[p][f]) {
-                Some(j) => {
-                    let (q0, t0, t1) = (self.kin.q[j as usize], self.theta(k - 1), self.theta(k));
-                    if j == i && t0 == t1 {
-                        // Another finger placed or lifted: this one did not move.
-                    } else {
-                        path.extend((1..=6).map(|s| {
-                            let t = s as f64 / 6.0;
-                            px(q0 + (q - q0) * t, t0 + (t1 - t0) * t)
-                        }));
-                    }
+                // A step that moved it (not another finger's place or remove), along its arc.
+                Some(j) if j != i || self.theta(k - 1) != self.theta(k) => {
+                    path.extend((1..=6).map(|s| {
+                        let (q, theta) = self.rolling(k, j, i, s as f64 / 6.0);
+                        px(q, theta)
+                    }));
                 }
+                Some(_) => {}
                 None => {
                     if k > 0 {
                         area.draw(&Circle::new(px(q, self.theta(k)), 6, BLACK.stroke_width(2)))?;
@@ -379,15 +372,26 @@ impl<'a> PlanPictures<'a> {
         out
     }
 
+    /// Part way (`t` in 0..1) through step `k`, a finger rolling from contact `from` to `to`:
+    /// its centre in the object frame and the object's rotation, both interpolated linearly.
+    fn rolling(&self, k: usize, from: u32, to: u32, t: f64) -> (Vec2, f64) {
+        let (qa, qb) = (self.kin.q[from as usize], self.kin.q[to as usize]);
+        (qa + (qb - qa) * t, self.turning(k, t))
+    }
+
+    /// The object's rotation part way (`t` in 0..1) through step `k`.
+    fn turning(&self, k: usize, t: f64) -> f64 {
+        let (t0, t1) = (self.theta(k - 1), self.theta(k));
+        t0 + (t1 - t0) * t
+    }
+
     /// Part way (`t` in 0..1) through roll step `k`: θ and every rolling finger interpolated.
     fn between(&self, k: usize, t: f64) -> Pose {
-        let (t0, t1) = (self.theta(k - 1), self.theta(k));
-        let theta = t0 + (t1 - t0) * t;
+        let theta = self.turning(k, t);
         let fingers = (1..=self.plan.fingers)
             .filter_map(|f| {
-                let (a, b) = (self.at[k - 1][f]?, self.at[k][f]?);
-                let (qa, qb) = (self.kin.q[a as usize], self.kin.q[b as usize]);
-                Some(Finger { label: f, q: qa + (qb - qa) * t, look: Look::Touching })
+                let q = self.rolling(k, self.at[k - 1][f]?, self.at[k][f]?, t).0;
+                Some(Finger { label: f, q, look: Look::Touching })
             })
             .collect();
         Pose { title: format!("step {k}: rolling, θ = {:.1}°", theta.to_degrees()), theta, fingers }

@@ -17,6 +17,20 @@ use crate::index::ones;
 use crate::model::decide::{is_zero_norm, Load, ZERO_TARGET_REL};
 use multiversion::multiversion;
 
+/// (lanes of `v` above `hi`, lanes below `lo`) by the instruction set the enclosing
+/// multiversioned kernel is compiled for: a compare and a mask move per 16 lanes where there
+/// is one, [`pack_lanes`] elsewhere. A macro, because `match_target!` only works in the body of
+/// a `#[multiversion]` function.
+macro_rules! pack {
+    ($v:expr, $hi:expr, $lo:expr) => {
+        multiversion::target::match_target! {
+            "x86_64+avx512f" => x86::pack_avx512($v, $hi, $lo),
+            "x86_64+avx2" => x86::pack_avx2($v, $hi, $lo),
+            _ => pack_lanes($v, $hi, $lo),
+        }
+    };
+}
+
 /// Lanes per block: one u32 word of output.
 pub(super) const L: usize = 32;
 /// One f32 value per lane.
@@ -90,14 +104,7 @@ impl RowGens {
 /// gains nothing from it on the inputs measured: few of its blocks are settled this way.)
 #[multiversion(targets("x86_64+avx512f+avx512bw+avx512vl+avx2+fma", "x86_64+avx2+fma", "aarch64+neon"))]
 pub(super) fn separated(row: &RowGens, lane: &LaneGens<'_>, band: f32) -> u32 {
-    use multiversion::target::match_target;
-    let above = |v: &Lanes| -> u32 {
-        match_target! {
-            "x86_64+avx512f" => x86::pack_avx512(v, band, f32::NEG_INFINITY).0,
-            "x86_64+avx2" => x86::pack_avx2(v, band, f32::NEG_INFINITY).0,
-            _ => pack_lanes(v, band, f32::NEG_INFINITY).0,
-        }
-    };
+    let above = |v: &Lanes| -> u32 { pack!(v, band, f32::NEG_INFINITY).0 };
     let mut v: Lanes = [0.0; L];
     let mut outside = 0;
     for plane in &row.plane[..row.planes] {
@@ -143,17 +150,10 @@ pub(super) fn signs(
     band: f32,
     out: &mut Signs,
 ) {
-    use multiversion::target::match_target;
     let bhat = bhat.map(|b| [&b[0], &b[1], &b[2]]);
     let mr = row.mr;
     let mut v: Lanes = [0.0; L];
-    let pack = |v: &Lanes, hi: f32, lo: f32| -> (u32, u32) {
-        match_target! {
-            "x86_64+avx512f" => x86::pack_avx512(v, hi, lo),
-            "x86_64+avx2" => x86::pack_avx2(v, hi, lo),
-            _ => pack_lanes(v, hi, lo),
-        }
-    };
+    let pack = |v: &Lanes, hi: f32, lo: f32| -> (u32, u32) { pack!(v, hi, lo) };
     // D_k rows (no lane) have only row-constant triples, which their compiled certificates
     // ([`RowCone`]) decided once per row: a block needs the B signs alone.
     if lane.is_some() || bhat.is_none() {
@@ -254,14 +254,7 @@ fn every(b: bool) -> u32 {
 /// leaves f32's normal range is normalised in f64 instead.
 #[multiversion(targets("x86_64+avx512f+avx512bw+avx512vl+avx2+fma", "x86_64+avx2+fma", "aarch64+neon"))]
 pub(super) fn targets(load: &Load, pulls: &Pulls, bhat: &mut V3) -> u32 {
-    use multiversion::target::match_target;
-    let above_half = |v: &Lanes| -> u32 {
-        match_target! {
-            "x86_64+avx512f" => x86::pack_avx512(v, 0.5, f32::NEG_INFINITY).0,
-            "x86_64+avx2" => x86::pack_avx2(v, 0.5, f32::NEG_INFINITY).0,
-            _ => pack_lanes(v, 0.5, f32::NEG_INFINITY).0,
-        }
-    };
+    let above_half = |v: &Lanes| -> u32 { pack!(v, 0.5, f32::NEG_INFINITY).0 };
     let lane = &pulls.lane;
     let mut flags = [[0.0f32; L]; 2];
     if let (false, [own]) = (pulls.from_zero, pulls.then) {
@@ -505,7 +498,6 @@ pub(super) fn hull_member(
     band: f32,
     scratch: &mut Signs,
 ) -> u32 {
-    use multiversion::target::match_target;
     let list = &c.hull_member;
     let entries = &list.entries[cert * list.width..][..list.width];
     let mut v: Lanes = [0.0; L];
@@ -513,11 +505,7 @@ pub(super) fn hull_member(
         let i = e as usize / 2;
         let signs = match triple(row, Some(lane), c.tables.triples[i].map(|x| x as usize), &mut v) {
             Some(d) => (every(d > band), every(d < -band)),
-            None => match_target! {
-                "x86_64+avx512f" => x86::pack_avx512(&v, band, -band),
-                "x86_64+avx2" => x86::pack_avx2(&v, band, -band),
-                _ => pack_lanes(&v, band, -band),
-            },
+            None => pack!(&v, band, -band),
         };
         scratch.set(i, signs);
     }
