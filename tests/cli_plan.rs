@@ -98,13 +98,10 @@ fn budgets_and_impossible_rotations_say_what_happened() {
 fn plan_prints_sane_numbers() {
     let dir = tempfile::tempdir().unwrap();
     let gmap = part_maps(dir.path());
+    // A rotation the start already achieves is refused, not answered with an empty plan.
     for rot in ["--rotate=1e-300", "--rotate=-1e-300"] {
-        let text = ok(&["plan", s(&gmap), rot]);
-        let first = text.lines().next().unwrap();
-        assert!(first.starts_with(&format!("rotate {}° (reached 0.00°)", &rot[9..])), "{first}");
-        assert!(text.lines().all(|l| l.len() < 200), "{text}");
-        assert!(!text.contains("-0.00"), "negative zero: {text}");
-        assert!(text.contains("cost 0.00"), "{text}");
+        let msg = fails(&["plan", s(&gmap), rot], &["--rotate", &rot[9..], "goal tolerance"], &[]);
+        assert!(msg.lines().all(|l| l.len() < 200) && !msg.contains("-0"), "{msg}");
     }
     let text = ok(&["plan", s(&gmap), "--rotate", "0.1234567891"]);
     assert!(text.starts_with("rotate 0.123457° "), "{text}");

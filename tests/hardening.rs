@@ -100,6 +100,15 @@ fn special_read_only_and_linked_outputs_are_handled() {
     // /dev/stdout when stdout is a pipe (the test captures it): written through the links the
     // kernel resolves itself, to the pipe.
     assert!(run(&sample(Path::new("/dev/stdout"))).starts_with("s,x,y,nx,ny"));
+    // `-` is standard output, whatever it is, and no file named "-" appears; map files refuse it.
+    let here = std::env::current_dir().unwrap().join("-");
+    assert!(!here.exists());
+    assert!(run(&sample(Path::new("-"))).starts_with("s,x,y,nx,ny"));
+    assert!(!here.exists(), "`-o -` wrote a file named '-'");
+    fails(
+        &generate_args(&["--shape", "circle:50", "--samples", "12"], "2", "0.3", "5", &["-o", "-"]),
+        &["standard output", "regular file"],
+    );
     assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
     // Read-only files need --force, and keep their mode; other modes are kept too.
     let ro = dir.path().join("ro.csv");

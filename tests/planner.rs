@@ -365,7 +365,10 @@ fn bad_requests_are_refused() {
     for rot in [0.0, f64::NAN, f64::INFINITY, -1e6] {
         refused(PlanRequest { rotate_deg: rot, ..r() }, "--rotate", "non-zero");
     }
-    refused(PlanRequest { rotate_deg: 1e-300, start: Some(vec![0, 72]), ..r() }, "--start", "0,72");
+    for rot in [1e-300, -1e-12, 5.7e-8] {
+        refused(PlanRequest { rotate_deg: rot, ..r() }, "--rotate", "goal tolerance");
+    }
+    refused(PlanRequest { start: Some(vec![0, 72]), ..r() }, "--start", "0,72");
     refused(PlanRequest { max_expansions: 0, ..r() }, "--max-expansions", "at least 1");
     refused(PlanRequest { max_memory: 0, ..r() }, "--max-memory", "at least 1");
     refused(PlanRequest { start: Some(vec![3, 3]), ..r() }, "--start", "distinct");

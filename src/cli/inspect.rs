@@ -2,7 +2,7 @@
 
 use gaitmap::index::MapId;
 use gaitmap::model::Physics;
-use gaitmap::store::{npy, MapFile};
+use gaitmap::store::{npy, MapFile, STDOUT};
 use gaitmap::{Error, Result};
 use std::io::Write;
 use std::path::PathBuf;
@@ -114,7 +114,7 @@ pub(crate) fn list(a: ListArgs) -> Result<()> {
     let view = file.map(id)?;
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::with_capacity(1 << 16, stdout.lock());
-    let io = |e| Error::io("<stdout>", e);
+    let io = |e| Error::io(STDOUT, e);
     for t in view.members() {
         let line: Vec<String> = t.iter().map(u32::to_string).collect();
         writeln!(out, "{}", line.join(" ")).map_err(io)?;

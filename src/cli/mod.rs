@@ -21,7 +21,7 @@ mod sweep;
 
 use clap::{Parser, Subcommand};
 use gaitmap::render::{Figure, Format};
-use gaitmap::store::Output;
+use gaitmap::store::{Output, STDOUT};
 use gaitmap::{Error, Result};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -110,7 +110,7 @@ pub(crate) fn check_interrupt() -> Result<()> {
 /// Print to stdout, reporting a full disk as an error and a closed pipe as a quiet stop.
 pub(crate) fn print(text: &str) -> Result<()> {
     let mut out = std::io::stdout().lock();
-    out.write_all(text.as_bytes()).and_then(|()| out.flush()).map_err(|e| Error::io("<stdout>", e))
+    out.write_all(text.as_bytes()).and_then(|()| out.flush()).map_err(|e| Error::io(STDOUT, e))
 }
 
 #[derive(Parser)]
@@ -125,8 +125,9 @@ struct Cli {
     /// Replace an output file even if it is read-only, or a folder of gaitmap's own output
     /// (`export --npy`, `plan --render`; a folder holding anything else is refused). Outputs
     /// are never the same file as an input; a symbolic link is followed and the file it
-    /// points to is replaced; FIFOs and character devices (`/dev/stdout`) are written through,
-    /// except by map files, which are written in place and refuse them.
+    /// points to is replaced; FIFOs, character devices (`/dev/stdout`) and `-` (standard
+    /// output) are written through, except by map files, which are written in place and refuse
+    /// them.
     #[arg(long, global = true)]
     force: bool,
 }
@@ -185,7 +186,7 @@ pub(crate) fn run() -> i32 {
             130
         }
         Err(Error::Io { path, source })
-            if source.kind() == std::io::ErrorKind::BrokenPipe && path.as_os_str() == "<stdout>" =>
+            if source.kind() == std::io::ErrorKind::BrokenPipe && path.as_os_str() == STDOUT =>
         {
             0
         }

@@ -17,7 +17,8 @@ pub(crate) struct Args {
     /// Map file to plan over (omit with --on-demand).
     #[arg(conflicts_with = "on_demand")]
     file: Option<PathBuf>,
-    /// Rotation to achieve, degrees (negative: clockwise; non-zero, at most ±36000).
+    /// Rotation to achieve, degrees (negative: clockwise; beyond the goal tolerance of 1e-9 rad,
+    /// at most ±36000).
     #[arg(long, allow_negative_numbers = true)]
     rotate: f64,
     /// Initial grasp: contact indices of fingers 1, 2[, 3]; omitted, the planner picks the best.
@@ -47,7 +48,7 @@ pub(crate) struct Args {
     /// Print the plan as JSON.
     #[arg(long)]
     json: bool,
-    /// Also write the JSON plan here.
+    /// Also write the JSON plan here (`-`: standard output).
     #[arg(short, long)]
     output: Option<PathBuf>,
     /// Draw the plan into this folder: every key step, a contact sheet of them and the

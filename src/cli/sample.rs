@@ -15,7 +15,7 @@ pub(crate) struct Args {
     /// Finger radius r (decides which contacts are reachable).
     #[arg(long, allow_negative_numbers = true)]
     radius: f64,
-    /// Output contact-set CSV.
+    /// Output contact-set CSV (`-`: standard output).
     #[arg(short, long)]
     output: PathBuf,
 }

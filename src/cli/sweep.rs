@@ -35,7 +35,7 @@ pub(crate) struct Args {
     /// auto, gpu, cpu or reference.
     #[arg(long, default_value = "auto")]
     backend: String,
-    /// Output CSV.
+    /// Output CSV (`-`: standard output).
     #[arg(short, long)]
     output: PathBuf,
     /// Also draw the counts of M2, M3, D3 and D4 (where the maps have them) against the swept

@@ -8,6 +8,7 @@
 //! - a symbolic link is followed: the file it points to is replaced, the link stays;
 //! - a FIFO or character device (`/dev/null`, `/dev/stdout`) is written through, never
 //!   renamed over; map files, which are written in place and renamed, refuse them;
+//! - `-` is standard output, written through like a FIFO;
 //! - folders, sockets and block devices are refused.
 //!
 //! Temporary files are named `.gaitmap-PID@HOST@RANDOM.tmp`. A process killed with SIGKILL
@@ -34,13 +35,22 @@ enum Target {
     Replace { path: PathBuf, mode: u32 },
     /// A FIFO or character device, written through.
     Stream { path: PathBuf, what: &'static str },
+    /// `-`: this process's standard output, written through whatever it is (a pipe, a
+    /// terminal, a file the shell opened).
+    Stdout,
 }
+
+/// The name of standard output in errors; a closed pipe there is a quiet stop (the CLI).
+pub const STDOUT: &str = "<stdout>";
 
 impl Output {
     /// Check `given` as the output of a command that reads `inputs`; `force` allows replacing
     /// a read-only file.
     pub fn new(given: &Path, inputs: &[&Path], force: bool) -> Result<Output> {
         let bad = |msg: String| Error::Input { path: given.to_path_buf(), msg };
+        if given.as_os_str() == "-" {
+            return Ok(Output { given: given.to_path_buf(), target: Target::Stdout });
+        }
         if given.as_os_str().to_string_lossy().ends_with('/') {
             return Err(bad("names a folder; give a file name".into()));
         }
@@ -104,16 +114,20 @@ impl Output {
 
     /// Whether the output is a FIFO or device, written through without a temporary file.
     pub fn is_stream(&self) -> bool {
-        matches!(self.target, Target::Stream { .. })
+        matches!(self.target, Target::Stream { .. } | Target::Stdout)
     }
 
     fn target_path(&self) -> &Path {
         match &self.target {
             Target::Replace { path, .. } | Target::Stream { path, .. } => path,
+            Target::Stdout => Path::new(STDOUT),
         }
     }
 
     fn check_not_input(&self, inputs: &[&Path]) -> Result<()> {
+        if matches!(self.target, Target::Stdout) {
+            return Ok(());
+        }
         let path = self.target_path();
         for input in inputs {
             if same_file(path, input) {
@@ -133,6 +147,10 @@ impl Output {
                 let mut f = OpenOptions::new().write(true).open(path).map_err(|e| Error::io(path, e))?;
                 f.write_all(bytes).map_err(|e| Error::io(path, e))
             }
+            Target::Stdout => {
+                let mut out = std::io::stdout().lock();
+                out.write_all(bytes).and_then(|()| out.flush()).map_err(|e| Error::io(STDOUT, e))
+            }
             Target::Replace { path, mode } => {
                 let tmp = temp_file_in(parent_of(path), *mode)?;
                 let io = |e| Error::io(path, e);
@@ -148,6 +166,7 @@ impl Output {
         match &self.target {
             Target::Replace { path, mode } => temp_file_in(parent_of(path), *mode),
             Target::Stream { what, .. } => Err(self.not_a_file(what)),
+            Target::Stdout => Err(self.not_a_file("standard output")),
         }
     }
 
@@ -188,6 +207,7 @@ impl Output {
                 Ok((with(".partial"), with(".journal")))
             }
             Target::Stream { what, .. } => Err(self.not_a_file(what)),
+            Target::Stdout => Err(self.not_a_file("standard output")),
         }
     }
 

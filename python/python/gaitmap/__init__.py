@@ -157,7 +157,8 @@ def plan(map_file, rotate_deg, start=None, weight=1.0, on_demand=False, fingers=
     map_file : MapFile
         The maps to plan over (planar, a whole file, not a shard's part).
     rotate_deg : float
-        Rotation to achieve, degrees; negative turns clockwise; non-zero, at most ±36000.
+        Rotation to achieve, degrees; negative turns clockwise; beyond the goal tolerance of
+        1e-9 rad, at most ±36000.
     start : sequence of int, optional
         The initial grasp (contact indices of fingers 1, 2[, 3]); None lets the planner pick.
     weight : float

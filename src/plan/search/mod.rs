@@ -40,6 +40,9 @@ const MAX_FINGERS: usize = 4;
 /// a larger value is a typo (or radians mistaken for degrees: no bound can catch those).
 pub const MAX_ROTATE_DEG: f64 = 36_000.0;
 
+/// How close to the requested rotation a plan must come, radians (the goal test).
+pub(in crate::plan) const GOAL_TOLERANCE: f64 = 1e-9;
+
 /// Default memory budget of the search, bytes: 4 GiB, well under a 16–24 GB machine's RAM and
 /// about 10 million states at ~400 bytes each.
 pub const DEFAULT_MAX_MEMORY: usize = 4 << 30;
@@ -143,6 +146,18 @@ impl PlanRequest<'_> {
                 format!("{shown} (give a non-zero number of degrees within ±{MAX_ROTATE_DEG})"),
             ));
         }
+        if r.abs().to_radians() <= GOAL_TOLERANCE {
+            // The start itself would meet the goal: an empty plan would answer nothing asked.
+            return Err(Error::param(
+                "--rotate",
+                format!(
+                    "{}° is within the planner's goal tolerance ({GOAL_TOLERANCE:e} rad = {}°): \
+                     every grasp already achieves it; give a larger rotation",
+                    format_deg(r),
+                    format_deg(GOAL_TOLERANCE.to_degrees())
+                ),
+            ));
+        }
         if !(self.weight.is_finite() && self.weight >= 1.0) {
             return Err(Error::param(
                 "--weight",
@@ -223,7 +238,7 @@ struct Node {
 
 /// How far behind in rotation a state may be and still dominate, radians: rolls out and back
 /// again sum to the start's θ only up to rounding, and such a copy must not survive as "further"
-/// by an ulp. The goal test allows 1e-9.
+/// by an ulp. The goal test allows [`GOAL_TOLERANCE`].
 const THETA_TOLERANCE: f64 = 1e-12;
 
 /// A kept state of a configuration, with what [`Search::dominates`] compares first inline (so
@@ -581,7 +596,7 @@ impl<'a> Search<'a> {
                 // its lower cost covers).
                 continue;
             }
-            if !e.places && self.sign * node.theta >= self.goal - 1e-9 {
+            if !e.places && self.sign * node.theta >= self.goal - GOAL_TOLERANCE {
                 return Ok((e.node, expansions));
             }
             if req.interrupted() {
@@ -720,7 +735,7 @@ impl<'a> Search<'a> {
         for t in 1..=self.kin.n() as u32 {
             let (dt, _, cost, grasp) = next;
             (th, g, cur) = (th + dt, g + cost, grasp);
-            let event = (towards && self.sign * th >= self.goal - 1e-9) || self.removable(&cur);
+            let event = (towards && self.sign * th >= self.goal - GOAL_TOLERANCE) || self.removable(&cur);
             let onward = if event || t == self.kin.n() as u32 { None } else { self.roll(&cur, d, th) };
             match onward {
                 Some(r) => next = r,

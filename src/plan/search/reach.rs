@@ -76,7 +76,7 @@ impl Search<'_> {
                 continue; // improved since
             }
             furthest = furthest.max(t);
-            if t >= self.goal - 1e-9 {
+            if t >= self.goal - super::GOAL_TOLERANCE {
                 return Ok(Reach::Goal);
             }
             let held = self.memory(false)
