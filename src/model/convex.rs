@@ -22,7 +22,7 @@
 //! the same question one dimension up: (0, 1) ∈ cone{(p_i, 1)} ([`hull_fit`]).
 
 use multiversion::multiversion;
-use nalgebra::{DMatrix, DVector, SMatrix, SVector};
+use nalgebra::{DMatrix, DVector, SVector};
 
 /// Cosines g_j · y (unit generators, y the residual's direction) at or below this certify that
 /// no generator can bring the point closer.
@@ -193,24 +193,61 @@ const V: usize = W + 1;
 /// Why it is worth having (docs/BACKENDS.md, "Solids"): where it holds, the certified hull fit
 /// cannot end anywhere but at a zero residual, so it is a certificate of the fit's "yes".
 pub fn simplex_holds_origin(points: &[SVector<f64, W>], simplex: &[usize; V]) -> bool {
-    let m = SMatrix::<f64, V, V>::from_fn(|r, c| if r < W { points[simplex[c]][r] } else { 1.0 });
-    let Some(inverse) = m.lu().try_inverse() else { return false };
-    if !m.iter().chain(inverse.iter()).all(|v| v.is_finite()) {
+    let m: Square = std::array::from_fn(|r| std::array::from_fn(|c| if r < W { points[simplex[c]][r] } else { 1.0 }));
+    let Some(inverse) = invert(&m) else { return false };
+    if !m.iter().chain(&inverse).flatten().all(|v| v.is_finite()) {
         return false;
     }
-    let residual = SMatrix::<f64, V, V>::identity() - inverse * m;
-    let norm = |a: &SMatrix<f64, V, V>| a.row_iter().map(|r| r.abs().sum()).fold(0.0, f64::max);
+    let residual: Square = std::array::from_fn(|r| {
+        std::array::from_fn(|c| (r == c) as u8 as f64 - (0..V).map(|k| inverse[r][k] * m[k][c]).sum::<f64>())
+    });
+    let norm = |a: &Square| a.iter().map(|row| row.iter().map(|v| v.abs()).sum::<f64>()).fold(0.0, f64::max);
     // The computed residual rounds by at most (V + 1)·ε·‖R‖‖M‖ (∞-norms; |M| entries ≤ 1).
     let e = norm(&residual) + (V as f64 + 1.0) * f64::EPSILON * norm(&inverse) * norm(&m);
     if e.is_nan() || e >= 0.5 {
         return false;
     }
     let off = norm(&inverse) * e / (1.0 - e);
-    (0..V).all(|i| {
-        let lambda = inverse[(i, W)] - off;
-        let grad = (0..W).map(|c| inverse[(i, c)].powi(2)).sum::<f64>().sqrt() + (W as f64).sqrt() * off;
+    inverse.iter().all(|row| {
+        let lambda = row[W] - off;
+        let grad = row[..W].iter().map(|v| v * v).sum::<f64>().sqrt() + (W as f64).sqrt() * off;
         lambda > 0.0 && lambda >= INTERIOR_MARGIN * grad
     })
+}
+
+/// A (W + 1)-square matrix by rows.
+type Square = [[f64; V]; V];
+
+/// An approximate inverse by Gauss–Jordan elimination with partial pivoting, on fixed-size
+/// arrays: the check runs once per member that no pair holds, and took a third less time this
+/// way than with nalgebra's LU inverse and products. `None` for a zero pivot;
+/// [`simplex_holds_origin`] bounds the inverse's error itself.
+fn invert(m: &Square) -> Option<Square> {
+    let mut a = *m;
+    let mut inv: Square = std::array::from_fn(|r| std::array::from_fn(|c| (r == c) as u8 as f64));
+    for col in 0..V {
+        let pivot = (col..V).fold(col, |best, r| if a[r][col].abs() > a[best][col].abs() { r } else { best });
+        if a[pivot][col] == 0.0 {
+            return None;
+        }
+        a.swap(col, pivot);
+        inv.swap(col, pivot);
+        let scale = 1.0 / a[col][col];
+        for c in 0..V {
+            a[col][c] *= scale;
+            inv[col][c] *= scale;
+        }
+        for r in (0..V).filter(|&r| r != col) {
+            let f = a[r][col];
+            if f != 0.0 {
+                for c in 0..V {
+                    a[r][c] -= f * a[col][c];
+                    inv[r][c] -= f * inv[col][c];
+                }
+            }
+        }
+    }
+    Some(inv)
 }
 
 /// What a small Lawson–Hanson fit of (0, 1) against the lifted points (p, 1) found: proposals
@@ -399,6 +436,8 @@ struct ActiveSet {
     x: [f64; V],
     gram: [[f64; V]; V],
     l: [[f64; V]; V],
+    /// 1 / L's diagonal.
+    inv_diag: [f64; V],
     z: [f64; V],
     /// Rows of `l` and `z` that are up to date.
     factored: usize,
@@ -412,6 +451,7 @@ impl ActiveSet {
             x: [0.0; V],
             gram: [[0.0; V]; V],
             l: [[0.0; V]; V],
+            inv_diag: [0.0; V],
             z: [0.0; V],
             factored: 0,
             count: 0,
@@ -453,7 +493,9 @@ impl ActiveSet {
     /// matrix is not positive definite.
     fn least_squares(&mut self) -> Option<[f64; V]> {
         let p = self.count;
-        let l = &mut self.l;
+        let (l, inv) = (&mut self.l, &mut self.inv_diag);
+        // Multiplications by the diagonal's reciprocals, kept with the factor: the divisions
+        // were most of a solve's time.
         for a in self.factored..p {
             for b in 0..=a {
                 let v = self.gram[a][b] - l[a][..b].iter().zip(&l[b][..b]).map(|(x, y)| x * y).sum::<f64>();
@@ -462,16 +504,17 @@ impl ActiveSet {
                         return None;
                     }
                     l[a][a] = v.sqrt();
+                    inv[a] = 1.0 / l[a][a];
                 } else {
-                    l[a][b] = v / l[b][b];
+                    l[a][b] = v * inv[b];
                 }
             }
-            self.z[a] = (1.0 - (0..a).map(|c| l[a][c] * self.z[c]).sum::<f64>()) / l[a][a];
+            self.z[a] = (1.0 - (0..a).map(|c| l[a][c] * self.z[c]).sum::<f64>()) * inv[a];
             self.factored = a + 1;
         }
         let mut s = self.z;
         for a in (0..p).rev() {
-            s[a] = (s[a] - (a + 1..p).map(|c| l[c][a] * s[c]).sum::<f64>()) / l[a][a];
+            s[a] = (s[a] - (a + 1..p).map(|c| l[c][a] * s[c]).sum::<f64>()) * inv[a];
         }
         Some(s)
     }

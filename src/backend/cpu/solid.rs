@@ -42,6 +42,44 @@ pub(crate) struct SolidDecider<'a> {
     /// Each contact's edge wrenches in f32, `per_contact` of them, contact after contact.
     points: Vec<P6>,
     per_contact: usize,
+    /// M₂ with a separating direction for each pair outside it, once a hull test of three or
+    /// more contacts asks ([`Self::prepare`]).
+    pairs: std::sync::OnceLock<PairTable>,
+}
+
+/// Most pairs whose directions [`PairTable`] keeps (24 bytes each: 100 MB, N ≈ 2900).
+const PAIR_DIRECTIONS: usize = 1 << 22;
+
+/// M₂ as the CPU decides it, and for each pair outside it a direction that separates its
+/// hull from the origin (f32; NaN where the decision left none), by the pair's colex rank.
+/// A hull test's tuple is outside its hull wherever such a direction of two of its contacts
+/// also separates the others' edge wrenches: the nearest point of a pair's hull is often the
+/// nearest of the tuple's, so this settles most of the tuples that the row's own directions
+/// do not, without a fit.
+struct PairTable {
+    held: Vec<u64>,
+    directions: Vec<P6>,
+}
+
+impl PairTable {
+    fn rank(i: u32, j: u32) -> usize {
+        let (i, j) = (i.min(j) as usize, i.max(j) as usize);
+        i + j * (j - 1) / 2
+    }
+
+    fn held(&self, i: u32, j: u32) -> bool {
+        let r = Self::rank(i, j);
+        self.held[r / 64] >> (r % 64) & 1 == 1
+    }
+
+    /// The pair's direction as a unit f64 functional, if it has one.
+    fn direction(&self, i: u32, j: u32) -> Option<Wrench6> {
+        let y = &self.directions[Self::rank(i, j)];
+        if y[0].is_nan() {
+            return None;
+        }
+        Wrench6::from_fn(|r, _| y[r] as f64).try_normalize(0.0)
+    }
 }
 
 impl<'a> SolidDecider<'a> {
@@ -51,7 +89,8 @@ impl<'a> SolidDecider<'a> {
         let per_contact = problem.edges_per_contact();
         let points =
             problem.records.iter().flat_map(|r| r.edges.iter().map(|g| std::array::from_fn(|c| g[c] as f32))).collect();
-        Ok(SolidDecider { problem, binomials: Binomials::new(n), compat, stride, points, per_contact })
+        let binomials = Binomials::new(n);
+        Ok(SolidDecider { problem, binomials, compat, stride, points, per_contact, pairs: Default::default() })
     }
 
     /// The compatibility matrix: rows of `stride` words, bit j of row i set when i and j are.
@@ -164,9 +203,43 @@ impl<'a> SolidDecider<'a> {
     /// M₂ for [`SolidProblem::held_by_a_pair`], by this decider, before a fill of map `id`
     /// that asks it (outside the fill's parallel loop).
     pub(crate) fn prepare(&self, id: MapId) {
-        if self.problem.needs_pairs(id) {
-            self.problem.prepare_pairs(|i, j| self.equilibrium(&[i, j], &mut Chunk::default()));
+        if !self.problem.needs_pairs(id) {
+            return;
         }
+        let n = self.binomials.n();
+        if n * n.saturating_sub(1) / 2 > PAIR_DIRECTIONS {
+            self.problem.prepare_pairs(|i, j| self.equilibrium(&[i, j], &mut Chunk::default()));
+            return;
+        }
+        let table = self.pairs.get_or_init(|| self.pair_table());
+        self.problem.prepare_pairs(|i, j| table.held(i, j));
+    }
+
+    /// Every pair decided, rows j of the pairs (i, j), i < j, in parallel: a row's chunk keeps
+    /// the directions that separate j, and the one that decided a "no" is the pair's.
+    fn pair_table(&self) -> PairTable {
+        let n = self.binomials.n() as u32;
+        let rows: Vec<Vec<(bool, P6)>> = (1..n)
+            .into_par_iter()
+            .map(|j| {
+                let mut chunk = Chunk::default();
+                (0..j)
+                    .map(|i| {
+                        let held = self.equilibrium(&[i, j], &mut chunk);
+                        let y =
+                            chunk.row.directions.first().filter(|y| !held && self.problem.separates_hull(&[i, j], y));
+                        (held, y.map_or([f32::NAN; 6], |y| std::array::from_fn(|c| y[c] as f32)))
+                    })
+                    .collect()
+            })
+            .collect();
+        let count = (n as usize * n.saturating_sub(1) as usize) / 2;
+        let mut table = PairTable { held: vec![0; count.div_ceil(64)], directions: Vec::with_capacity(count) };
+        for (r, (held, y)) in rows.into_iter().flatten().enumerate() {
+            table.held[r / 64] |= (held as u64) << (r % 64);
+            table.directions.push(y);
+        }
+        table
     }
 
     /// The search's points for `test` on `tuple`: the edge wrenches, and −b̂ for a cone.
@@ -227,7 +300,7 @@ impl Chunk {
                 self.counts.witnessed += 1;
                 return true;
             }
-            Test::Hull => self.certify_hull(d.problem, tuple),
+            Test::Hull => self.certify_hull(d, tuple),
             Test::Cone(b) => self.separate_cone(d, tuple, &b).then_some(false),
         };
         if let Some(held) = decided {
@@ -245,16 +318,26 @@ impl Chunk {
         held
     }
 
-    /// The hull test by certificate where one settles it: a direction the row keeps, else the
+    /// The hull test by certificate where one settles it: a direction the row keeps, or one
+    /// that separates a pair of the first contact with another ([`PairTable`]), else the
     /// small fit's simplex or direction ([`SolidProblem::hull_certificate`]). The f32 search is
     /// not asked: with the row's directions it separates few of the tuples that get this far
     /// (one in ten on a sphere), and the small fit decides nearly all of them both ways.
-    fn certify_hull(&mut self, problem: &SolidProblem, tuple: &[u32]) -> Option<bool> {
+    fn certify_hull(&mut self, d: &SolidDecider, tuple: &[u32]) -> Option<bool> {
+        let problem = d.problem;
         let (first, rest) = tuple.split_at(1);
         self.row.enter(problem, rest);
         if self.row.separates(problem, first) {
             self.counts.separated += 1;
             return Some(false);
+        }
+        if let Some(table) = d.pairs.get().filter(|_| rest.len() >= 2) {
+            let mut pairs = rest.iter().filter_map(|&r| table.direction(first[0], r));
+            if let Some(y) = pairs.find(|y| problem.separates_hull(tuple, y)) {
+                self.row.keep(y);
+                self.counts.separated += 1;
+                return Some(false);
+            }
         }
         let face = self.row.face.get_or_insert_with(|| problem.rest_face(rest));
         match problem.hull_certificate_from(tuple, face) {
