@@ -519,3 +519,46 @@ impl ActiveSet {
         Some(s)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A pseudo-random matrix with entries in [−1, 1] and a last row of ones, like the simplex
+    /// check's (entries from a hash of their position, so that the rows are independent).
+    fn matrix(seed: f64) -> Square {
+        let entry = |k: usize| ((k as f64 * 12.9898 + seed).sin() * 43758.5453).fract() * 2.0 - 1.0;
+        std::array::from_fn(|r| std::array::from_fn(|c| if r < W { entry(V * r + c) } else { 1.0 }))
+    }
+
+    #[test]
+    fn invert_gives_an_inverse_and_refuses_singular_matrices() {
+        for seed in [0.37, 1.3, 2.9] {
+            let m = matrix(seed);
+            let inv = invert(&m).expect("invertible");
+            for (r, row) in inv.iter().enumerate() {
+                for c in 0..V {
+                    let v: f64 = row.iter().zip(&m).map(|(x, m_row)| x * m_row[c]).sum();
+                    assert!((v - (r == c) as u8 as f64).abs() < 1e-10, "seed {seed}: ({r},{c}) = {v}");
+                }
+            }
+        }
+        let mut singular = matrix(0.37);
+        singular.iter_mut().for_each(|row| row[3] = row[5]);
+        assert!(invert(&singular).is_none_or(|inv| inv.iter().flatten().any(|v| !v.is_finite() || v.abs() > 1e12)));
+    }
+
+    #[test]
+    fn the_simplex_check_refuses_repeated_and_non_finite_points() {
+        // The simplex of e_1, …, e_6 and −(1, …, 1): the origin deep inside, at equal weights.
+        let mut points: Vec<SVector<f64, W>> = (0..W).map(|k| SVector::from_fn(|r, _| (r == k) as u8 as f64)).collect();
+        points.push(SVector::from_element(-1.0));
+        let simplex = std::array::from_fn(|i| i);
+        assert!(simplex_holds_origin(&points, &simplex));
+        let mut repeated = simplex;
+        repeated[6] = 0;
+        assert!(!simplex_holds_origin(&points, &repeated));
+        points[2][1] = f64::NAN;
+        assert!(!simplex_holds_origin(&points, &simplex));
+    }
+}

@@ -47,7 +47,8 @@ pub(crate) struct SolidDecider<'a> {
     pairs: std::sync::OnceLock<PairTable>,
 }
 
-/// Most pairs whose directions [`PairTable`] keeps (24 bytes each: 100 MB, N ≈ 2900).
+/// Most pairs [`PairTable`] keeps (25 bytes each: 105 MB, N ≈ 2900); beyond, M₂ is decided
+/// pair by pair as before and hull tests go without the pairs' directions.
 const PAIR_DIRECTIONS: usize = 1 << 22;
 
 /// M₂ as the CPU decides it, and for each pair outside it a direction that separates its
@@ -57,7 +58,7 @@ const PAIR_DIRECTIONS: usize = 1 << 22;
 /// nearest of the tuple's, so this settles most of the tuples that the row's own directions
 /// do not, without a fit.
 struct PairTable {
-    held: Vec<u64>,
+    held: Vec<bool>,
     directions: Vec<P6>,
 }
 
@@ -68,8 +69,7 @@ impl PairTable {
     }
 
     fn held(&self, i: u32, j: u32) -> bool {
-        let r = Self::rank(i, j);
-        self.held[r / 64] >> (r % 64) & 1 == 1
+        self.held[Self::rank(i, j)]
     }
 
     /// The pair's direction as a unit f64 functional, if it has one.
@@ -201,7 +201,8 @@ impl<'a> SolidDecider<'a> {
     }
 
     /// M₂ for [`SolidProblem::held_by_a_pair`], by this decider, before a fill of map `id`
-    /// that asks it (outside the fill's parallel loop).
+    /// that asks it (outside the fill's parallel loop); with it, up to [`PAIR_DIRECTIONS`]
+    /// pairs, the [`PairTable`] that hull tests try before their fit.
     pub(crate) fn prepare(&self, id: MapId) {
         if !self.problem.needs_pairs(id) {
             return;
@@ -215,31 +216,33 @@ impl<'a> SolidDecider<'a> {
         self.problem.prepare_pairs(|i, j| table.held(i, j));
     }
 
-    /// Every pair decided, rows j of the pairs (i, j), i < j, in parallel: a row's chunk keeps
-    /// the directions that separate j, and the one that decided a "no" is the pair's.
+    /// Every pair decided, the rows j of the pairs (i, j), i < j, in parallel, each into its
+    /// own slice of the table. A row's chunk keeps the directions that separate j; the first
+    /// of them, where it separates the pair too (checked), is the pair's.
     fn pair_table(&self) -> PairTable {
-        let n = self.binomials.n() as u32;
-        let rows: Vec<Vec<(bool, P6)>> = (1..n)
-            .into_par_iter()
-            .map(|j| {
-                let mut chunk = Chunk::default();
-                (0..j)
-                    .map(|i| {
-                        let held = self.equilibrium(&[i, j], &mut chunk);
-                        let y =
-                            chunk.row.directions.first().filter(|y| !held && self.problem.separates_hull(&[i, j], y));
-                        (held, y.map_or([f32::NAN; 6], |y| std::array::from_fn(|c| y[c] as f32)))
-                    })
-                    .collect()
-            })
-            .collect();
-        let count = (n as usize * n.saturating_sub(1) as usize) / 2;
-        let mut table = PairTable { held: vec![0; count.div_ceil(64)], directions: Vec::with_capacity(count) };
-        for (r, (held, y)) in rows.into_iter().flatten().enumerate() {
-            table.held[r / 64] |= (held as u64) << (r % 64);
-            table.directions.push(y);
+        let n = self.binomials.n();
+        let count = n * n.saturating_sub(1) / 2;
+        let (mut held, mut directions) = (vec![false; count], vec![[f32::NAN; 6]; count]);
+        // Row j is ranks j(j − 1)/2 .. j(j + 1)/2.
+        let (mut h, mut d) = (&mut held[..], &mut directions[..]);
+        let mut rows = Vec::with_capacity(n);
+        for j in 1..n {
+            let (row_held, rest_held) = std::mem::take(&mut h).split_at_mut(j);
+            let (row_directions, rest_directions) = std::mem::take(&mut d).split_at_mut(j);
+            rows.push((j as u32, row_held, row_directions));
+            (h, d) = (rest_held, rest_directions);
         }
-        table
+        rows.into_par_iter().for_each(|(j, held, directions)| {
+            let mut chunk = Chunk::default();
+            for i in 0..j {
+                held[i as usize] = self.equilibrium(&[i, j], &mut chunk);
+                let y = chunk.row.directions.first();
+                if let Some(y) = y.filter(|y| !held[i as usize] && self.problem.separates_hull(&[i, j], y)) {
+                    directions[i as usize] = std::array::from_fn(|c| y[c] as f32);
+                }
+            }
+        });
+        PairTable { held, directions }
     }
 
     /// The search's points for `test` on `tuple`: the edge wrenches, and −b̂ for a cone.
