@@ -103,6 +103,12 @@ fn plan_prints_sane_numbers() {
         let msg = fails(&["plan", s(&gmap), rot], &["--rotate", &rot[9..], "goal tolerance"], &[]);
         assert!(msg.lines().all(|l| l.len() < 200) && !msg.contains("-0"), "{msg}");
     }
+    // `-o -` is the JSON plan on stdout, once, with or without --json (it parses whole).
+    for extra in [&[][..], &["--json"][..]] {
+        let out = ok(&[&["plan", s(&gmap), "--rotate", "30", "-o", "-"][..], extra].concat());
+        let plan: serde_json::Value = serde_json::from_str(&out).unwrap_or_else(|e| panic!("{e}: {out}"));
+        assert_eq!(plan["rotate_deg"], 30.0);
+    }
     let text = ok(&["plan", s(&gmap), "--rotate", "0.1234567891"]);
     assert!(text.starts_with("rotate 0.123457° "), "{text}");
 }

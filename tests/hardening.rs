@@ -105,6 +105,10 @@ fn special_read_only_and_linked_outputs_are_handled() {
     assert!(!here.exists());
     assert!(run(&sample(Path::new("-"))).starts_with("s,x,y,nx,ny"));
     assert!(!here.exists(), "`-o -` wrote a file named '-'");
+    let gmap = part_map(dir.path());
+    fails(&["export", s(&gmap), "--npy", "-"], &["standard output", "folder"]);
+    fails(&["plan", s(&gmap), "--rotate", "30", "--render", "-"], &["standard output", "folder"]);
+    assert!(!here.exists(), "a folder named '-' was made");
     fails(
         &generate_args(&["--shape", "circle:50", "--samples", "12"], "2", "0.3", "5", &["-o", "-"]),
         &["standard output", "regular file"],

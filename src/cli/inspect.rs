@@ -135,6 +135,7 @@ pub(crate) struct ExportArgs {
 }
 
 pub(crate) fn export(a: ExportArgs) -> Result<()> {
+    super::folder(&a.npy)?;
     let file = MapFile::open(&a.file, !a.no_verify)?;
     let written = super::with_cleanup(|| npy::export(&file, &a.npy, super::forced(), &super::INTERRUPTED))?;
     for p in written {

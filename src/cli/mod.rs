@@ -90,7 +90,22 @@ static FORCE: AtomicBool = AtomicBool::new(false);
 
 /// Check an output path against the command's inputs before any work starts.
 pub(crate) fn output(path: &Path, inputs: &[&Path]) -> Result<Output> {
+    if path.as_os_str() == "-" {
+        return Ok(Output::stdout());
+    }
     Output::new(path, inputs, FORCE.load(Ordering::Relaxed))
+}
+
+/// Refuse `-` as an output folder: it means standard output for files, so a folder of that
+/// name would be a trap.
+pub(crate) fn folder(path: &Path) -> Result<()> {
+    if path.as_os_str() == "-" {
+        return Err(Error::Input {
+            path: path.to_path_buf(),
+            msg: "is standard output, which cannot hold a folder; give a folder name".into(),
+        });
+    }
+    Ok(())
 }
 
 /// Whether `--force` was given.

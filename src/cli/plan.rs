@@ -6,7 +6,7 @@ use gaitmap::plan::{
     self, format_deg, Action, FileMaps, Kinematics, MapSource, Objective, OnDemandMaps, Plan, PlanRequest,
     SearchProgress,
 };
-use gaitmap::store::{MapFile, OutputDir};
+use gaitmap::store::{MapFile, Output, OutputDir};
 use gaitmap::{Error, Result};
 use indicatif::{HumanBytes, ProgressBar, ProgressStyle};
 use std::io::Write;
@@ -95,6 +95,7 @@ pub(crate) fn run(a: Args) -> Result<()> {
         .render
         .as_deref()
         .map(|d| {
+            super::folder(d)?;
             OutputDir::new(d, &keep, super::forced(), |name| [".png", ".svg", ".gif"].iter().any(|e| name.ends_with(e)))
         })
         .transpose()?;
@@ -143,14 +144,16 @@ pub(crate) fn run(a: Args) -> Result<()> {
     };
     warn_overshoot(&plan);
     let json = serde_json::to_string_pretty(&plan).expect("serialises");
-    if let Some(out) = &output {
+    // Files first, so that a closed or full stdout leaves them complete.
+    let to_stdout = output.as_ref().is_some_and(Output::is_stdout);
+    if let Some(out) = output.as_ref().filter(|_| !to_stdout) {
         super::write(out, json.as_bytes())?;
     }
-    // Files first, so that a closed or full stdout leaves them complete.
     if let Some(dir) = render {
         super::with_cleanup(|| write_pictures(&dir, &contacts, &kin, &plan))?;
     }
-    if a.json {
+    // `-o -` is the JSON on stdout, once, as --json prints it.
+    if a.json || to_stdout {
         super::print(&format!("{json}\n"))
     } else {
         let mut text = Vec::new();

@@ -8,7 +8,7 @@
 //! - a symbolic link is followed: the file it points to is replaced, the link stays;
 //! - a FIFO or character device (`/dev/null`, `/dev/stdout`) is written through, never
 //!   renamed over; map files, which are written in place and renamed, refuse them;
-//! - `-` is standard output, written through like a FIFO;
+//! - [`Output::stdout`] (the CLI's `-`) is this process's standard output, written through;
 //! - folders, sockets and block devices are refused.
 //!
 //! Temporary files are named `.gaitmap-PID@HOST@RANDOM.tmp`. A process killed with SIGKILL
@@ -48,9 +48,6 @@ impl Output {
     /// a read-only file.
     pub fn new(given: &Path, inputs: &[&Path], force: bool) -> Result<Output> {
         let bad = |msg: String| Error::Input { path: given.to_path_buf(), msg };
-        if given.as_os_str() == "-" {
-            return Ok(Output { given: given.to_path_buf(), target: Target::Stdout });
-        }
         if given.as_os_str().to_string_lossy().ends_with('/') {
             return Err(bad("names a folder; give a file name".into()));
         }
@@ -93,8 +90,19 @@ impl Output {
         Ok(out)
     }
 
+    /// This process's standard output, whatever it is (the CLI's `-`): written through, never
+    /// the same file as an input, refused by map files.
+    pub fn stdout() -> Output {
+        Output { given: PathBuf::from("-"), target: Target::Stdout }
+    }
+
+    /// Whether this is [`Output::stdout`].
+    pub fn is_stdout(&self) -> bool {
+        matches!(self.target, Target::Stdout)
+    }
+
     /// Refuse two outputs of one command that name the same file (the second would silently
-    /// replace the first); FIFOs and devices may be shared.
+    /// replace the first); FIFOs, devices and standard output may be shared.
     pub fn check_distinct(outputs: &[&Output]) -> Result<()> {
         let files: Vec<&Output> = outputs.iter().copied().filter(|o| !o.is_stream()).collect();
         for (i, a) in files.iter().enumerate() {
@@ -112,7 +120,8 @@ impl Output {
         Ok(())
     }
 
-    /// Whether the output is a FIFO or device, written through without a temporary file.
+    /// Whether the output is a FIFO, a device or standard output, written through without a
+    /// temporary file.
     pub fn is_stream(&self) -> bool {
         matches!(self.target, Target::Stream { .. } | Target::Stdout)
     }
@@ -125,7 +134,7 @@ impl Output {
     }
 
     fn check_not_input(&self, inputs: &[&Path]) -> Result<()> {
-        if matches!(self.target, Target::Stdout) {
+        if self.is_stdout() {
             return Ok(());
         }
         let path = self.target_path();

@@ -69,7 +69,7 @@ impl Objective {
 /// What to plan.
 pub struct PlanRequest<'a> {
     /// Rotation to achieve, degrees (sign = direction, counter-clockwise positive); finite,
-    /// non-zero, |rotate_deg| ≤ [`MAX_ROTATE_DEG`].
+    /// beyond [`GOAL_TOLERANCE`] (in radians) and |rotate_deg| ≤ [`MAX_ROTATE_DEG`].
     pub rotate_deg: f64,
     /// Number of fingers F: 2..=4 and at most the maps' K.
     pub fingers: usize,
