@@ -114,6 +114,33 @@ fn special_read_only_and_linked_outputs_are_handled() {
         &["standard output", "regular file"],
     );
     assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
+    // Standard output redirected to a file (`-o /dev/stdout >> log`) is appended to, never
+    // renamed over; other descriptors open on files are refused; `-o - >> input` is refused.
+    let log = dir.path().join("log");
+    std::fs::write(&log, "kept\n").unwrap();
+    let appending = || std::fs::OpenOptions::new().append(true).open(&log).unwrap();
+    let status = |args: &[&str], out: std::fs::File| command(args).stdout(out).status().unwrap();
+    let to_stdout = sample(Path::new("/dev/stdout"));
+    assert!(status(&to_stdout.iter().map(String::as_str).collect::<Vec<_>>(), appending()).success());
+    let text = std::fs::read_to_string(&log).unwrap();
+    assert!(text.starts_with("kept\ns,x,y,nx,ny") && text.lines().count() == 14, "{text}");
+    let gmap_args =
+        generate_args(&["--shape", "circle:50", "--samples", "12"], "2", "0.3", "5", &["-o", "/dev/stdout"]);
+    assert!(!status(&gmap_args, appending()).success());
+    let input = dir.path().join("in.csv");
+    std::fs::copy("data/part.csv", &input).unwrap();
+    let appending_input = std::fs::OpenOptions::new().append(true).open(&input).unwrap();
+    let input_args = ["sample", "--shape", s(&input), "--samples", "5", "--radius", "1", "-o", "-"];
+    assert!(!status(&input_args, appending_input).success());
+    assert_eq!(std::fs::read(&input).unwrap(), std::fs::read("data/part.csv").unwrap());
+    assert_eq!(std::fs::read_to_string(&log).unwrap(), text, "a refused run changed the file");
+    let args = sample(Path::new("/proc/self/fd/0"));
+    let out = command(&args.iter().map(String::as_str).collect::<Vec<_>>())
+        .stdin(std::fs::File::open(&log).unwrap())
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&out.stderr).contains("descriptor 0, open on a regular file"));
+    assert_eq!(std::fs::read_to_string(&log).unwrap(), text, "a refused run changed the file");
     // Read-only files need --force, and keep their mode; other modes are kept too.
     let ro = dir.path().join("ro.csv");
     std::fs::write(&ro, "keep me").unwrap();

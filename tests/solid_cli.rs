@@ -325,3 +325,24 @@ fn solid_files_that_lie_about_themselves_are_refused() {
         fails(&["stats", s(&path)], &[needle]);
     }
 }
+
+/// `bench` compares backends whose tile sizes share no factor of the old block size (a solid's
+/// CPU tile is 2¹⁵ / m words): with 16 cone edges every overlap must still be compared and agree.
+#[test]
+fn bench_compares_solid_backends_whatever_their_tile_sizes() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("sphere.csv");
+    ok(&["sample", "--shape", "sphere:1", "--samples", "120", "--radius", "0.1", "-o", s(&csv)]);
+    for edges in ["12", "16"] {
+        let args = ["bench", "--contacts", s(&csv), "--fingers", "3", "--mu", "0.5", "--radius", "0.1"];
+        let extra =
+            ["--cone-edges", edges, "--backends", "reference,cpu", "--maps", "M3", "--seconds", "0.3", "--json"];
+        let json: serde_json::Value = serde_json::from_str(&ok(&[&args[..], &extra[..]].concat())).unwrap();
+        let runs = json["maps"]["M3"].as_array().unwrap();
+        assert_eq!(runs.len(), 2);
+        assert!(runs[0]["coverage"].as_f64().unwrap() > 0.0 && runs[1]["coverage"] == 1.0, "{json}");
+        for run in runs {
+            assert_eq!(run["identical_to_others"], true, "m = {edges}: {json}");
+        }
+    }
+}

@@ -16,8 +16,10 @@ use std::collections::HashMap;
 use std::ops::ControlFlow;
 use std::time::Instant;
 
-/// Words per compared block; every backend's tile size is a multiple of it.
-const COMPARE_WORDS: usize = 4096;
+/// Words per compared block. Blocks are aligned to the map, not to tiles, and only blocks a
+/// tile holds whole are hashed: tile sizes differ between backends and need not be multiples
+/// of anything (a solid's CPU tile is 2¹⁵ / m words).
+const COMPARE_WORDS: u64 = 64;
 
 #[derive(clap::Args)]
 pub(crate) struct Args {
@@ -116,10 +118,15 @@ fn measure(backend: &dyn backend::Backend, model: ModelRef<'_>, id: MapId, secon
     let mut bits = 0;
     drive(filler.as_ref(), id, spread(tiles.len()).map(|i| tiles[i]), &super::INTERRUPTED, |t, buf| {
         bits += t.bits(bit_count).end - t.bits(bit_count).start;
-        // Hash in fixed blocks so backends with different tile sizes can be compared.
-        for (j, block) in buf.chunks(COMPARE_WORDS).enumerate() {
-            let key = t.first_word + (j * COMPARE_WORDS) as u64;
-            hashes.insert(key, xxhash_rust::xxh3::xxh3_64(bytemuck::cast_slice(block)));
+        // Blocks [b·B, min((b + 1)·B, words)) that lie wholly in the tile, keyed by b.
+        let end = t.first_word + buf.len() as u64;
+        for b in t.first_word.div_ceil(COMPARE_WORDS)..words.div_ceil(COMPARE_WORDS) {
+            let (from, to) = (b * COMPARE_WORDS, ((b + 1) * COMPARE_WORDS).min(words));
+            if to > end {
+                break;
+            }
+            let block = &buf[(from - t.first_word) as usize..(to - t.first_word) as usize];
+            hashes.insert(b, xxhash_rust::xxh3::xxh3_64(bytemuck::cast_slice(block)));
         }
         let out_of_time = start.elapsed().as_secs_f64() > seconds;
         Ok(if out_of_time { ControlFlow::Break(()) } else { ControlFlow::Continue(()) })

@@ -91,7 +91,7 @@ static FORCE: AtomicBool = AtomicBool::new(false);
 /// Check an output path against the command's inputs before any work starts.
 pub(crate) fn output(path: &Path, inputs: &[&Path]) -> Result<Output> {
     if path.as_os_str() == "-" {
-        return Ok(Output::stdout());
+        return Output::stdout(inputs);
     }
     Output::new(path, inputs, FORCE.load(Ordering::Relaxed))
 }
@@ -140,9 +140,9 @@ struct Cli {
     /// Replace an output file even if it is read-only, or a folder of gaitmap's own output
     /// (`export --npy`, `plan --render`; a folder holding anything else is refused). Outputs
     /// are never the same file as an input; a symbolic link is followed and the file it
-    /// points to is replaced; FIFOs, character devices (`/dev/stdout`) and `-` (standard
-    /// output) are written through, except by map files, which are written in place and refuse
-    /// them.
+    /// points to is replaced; FIFOs, character devices and standard output (`-` or
+    /// `/dev/stdout`, appended to under `>>`) are written through, except by map files, which
+    /// are written in place and refuse them; other descriptors open on files are refused.
     #[arg(long, global = true)]
     force: bool,
 }

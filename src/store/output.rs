@@ -48,6 +48,19 @@ impl Output {
     /// a read-only file.
     pub fn new(given: &Path, inputs: &[&Path], force: bool) -> Result<Output> {
         let bad = |msg: String| Error::Input { path: given.to_path_buf(), msg };
+        if let Some(fd) = descriptor(given) {
+            // Reopening a descriptor's file by name and renaming over it would replace a
+            // redirected file (`-o /dev/stdout >> log`) instead of writing to it.
+            if fd == 1 {
+                return Output::stdout(inputs).map(|out| Output { given: given.to_path_buf(), ..out });
+            }
+            if std::fs::metadata(given).is_ok_and(|m| m.is_file()) {
+                return Err(bad(format!(
+                    "is descriptor {fd}, open on a regular file, which gaitmap would replace rather than \
+                     write to; name the file itself (or give - for standard output)"
+                )));
+            }
+        }
         if given.as_os_str().to_string_lossy().ends_with('/') {
             return Err(bad("names a folder; give a file name".into()));
         }
@@ -90,10 +103,13 @@ impl Output {
         Ok(out)
     }
 
-    /// This process's standard output, whatever it is (the CLI's `-`): written through, never
-    /// the same file as an input, refused by map files.
-    pub fn stdout() -> Output {
-        Output { given: PathBuf::from("-"), target: Target::Stdout }
+    /// This process's standard output, whatever it is (the CLI's `-`, and `/dev/stdout`):
+    /// written through its descriptor, so `>> log` appends; never the same file as an input
+    /// (`-o - >> input` is refused); refused by map files.
+    pub fn stdout(inputs: &[&Path]) -> Result<Output> {
+        let out = Output { given: PathBuf::from("-"), target: Target::Stdout };
+        out.check_not_input(inputs)?;
+        Ok(out)
     }
 
     /// Whether this is [`Output::stdout`].
@@ -134,10 +150,8 @@ impl Output {
     }
 
     fn check_not_input(&self, inputs: &[&Path]) -> Result<()> {
-        if self.is_stdout() {
-            return Ok(());
-        }
-        let path = self.target_path();
+        // Standard output is compared by what it is open on (Linux names it /dev/stdout).
+        let path = if self.is_stdout() { Path::new("/dev/stdout") } else { self.target_path() };
         for input in inputs {
             if same_file(path, input) {
                 return Err(Error::Input {
@@ -667,6 +681,18 @@ fn same_file(a: &Path, b: &Path) -> bool {
     match (std::fs::metadata(a), std::fs::metadata(b)) {
         (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
         _ => false,
+    }
+}
+
+/// The descriptor a path names by number: /dev/stdin, /dev/stdout, /dev/stderr, /dev/fd/N,
+/// /proc/self/fd/N.
+fn descriptor(path: &Path) -> Option<u32> {
+    let p = path.to_str()?;
+    match p {
+        "/dev/stdin" => Some(0),
+        "/dev/stdout" => Some(1),
+        "/dev/stderr" => Some(2),
+        _ => p.strip_prefix("/dev/fd/").or_else(|| p.strip_prefix("/proc/self/fd/"))?.parse().ok(),
     }
 }
 
