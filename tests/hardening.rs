@@ -474,7 +474,9 @@ fn stdout_errors_are_reported_and_closed_pipes_are_quiet() {
     let gmap = part_map(dir.path());
     let csv = dir.path().join("in.csv");
     let bench = ["bench", "--contacts", s(&csv), "--fingers", "2", "--mu", "0.3", "--radius", "7", "--seconds", "0.1"];
-    let commands: [&[&str]; 6] = [
+    let commands: [&[&str]; 8] = [
+        &["--help"],
+        &["plan", "--help"],
         &["stats", s(&gmap)],
         &["stats", s(&gmap), "--json"],
         &["list", s(&gmap), "--map", "M2"],
@@ -608,6 +610,17 @@ fn odd_inputs_and_flags_get_clear_errors_before_any_work() {
     fails(
         &["bench", "--contacts", s(&csv), "--fingers", "2", "--mu", "0.3", "--radius", "7", "--seconds", "nan"],
         &["--seconds"],
+    );
+    fails(
+        &["bench", "--contacts", s(&csv), "--fingers", "2", "--mu", "0.3", "--radius", "7", "--maps", "M2,D2,M2"],
+        &["--maps", "M2 is named twice"],
+    );
+    // Extreme values are printed as numbers, not as 300 digits.
+    let sweep_tiny = ["sweep", "--contacts", s(&csv), "--radius", "7", "--mu", "1e-300,1e6", "-o", "-"];
+    let out = ok(&sweep_tiny);
+    assert!(
+        out.lines().nth(1).unwrap().starts_with("1e-300,0,") && out.lines().nth(2).unwrap().starts_with("1000000,0,"),
+        "{out}"
     );
     fails(
         &generate_args(

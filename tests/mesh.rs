@@ -125,6 +125,11 @@ fn a_superquadric_with_unit_exponents_is_the_ellipsoid() {
     {
         assert!(SolidShape::parse(bad).is_err(), "{bad}");
     }
+    // An exponent of 0 or below is named as an exponent, not as a size.
+    for bad in ["superquadric:1,1,1,0,1", "superquadric:1,1,1,1,-2"] {
+        let msg = SolidShape::parse(bad).unwrap_err().to_string();
+        assert!(msg.contains("exponents E1, E2 must lie in"), "{bad}: {msg}");
+    }
 }
 
 fn write(dir: &Path, name: &str, text: &str) -> PathBuf {

@@ -9,6 +9,7 @@ use super::generate::Input;
 use gaitmap::backend;
 use gaitmap::generate::drive;
 use gaitmap::index::{MapId, TileIter};
+use gaitmap::model::domain::show;
 use gaitmap::model::ModelRef;
 use gaitmap::{Error, Result};
 use serde_json::json;
@@ -75,6 +76,10 @@ pub(crate) fn run(a: Args) -> Result<()> {
     if let Some(m) = maps.iter().find(|m| m.k > req.fingers) {
         return Err(Error::param("--maps", format!("{m} needs --fingers {}", m.k)));
     }
+    // The report is keyed by map: a repeat would run twice and show once.
+    if let Some(m) = maps.iter().enumerate().find_map(|(i, m)| maps[..i].contains(m).then_some(m)) {
+        return Err(Error::param("--maps", format!("{m} is named twice")));
+    }
     gaitmap::model::domain::finite_positive("--seconds", a.seconds)?;
     let backends: Vec<Box<dyn backend::Backend>> = a
         .backends
@@ -91,8 +96,8 @@ pub(crate) fn run(a: Args) -> Result<()> {
             text += &format!(
                 "{id}: {} tuples (N = {n}, µ = {}, f_po = {})\n",
                 id.bit_count(n).expect("validated"),
-                req.physics.mu(),
-                req.physics.pull_off()
+                show(req.physics.mu()),
+                show(req.physics.pull_off())
             );
             text += &table(&runs, &rows);
         }

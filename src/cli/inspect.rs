@@ -1,6 +1,7 @@
 //! `gaitmap stats`, `list` and `export`: reading map files.
 
 use gaitmap::index::MapId;
+use gaitmap::model::domain::show;
 use gaitmap::model::Physics;
 use gaitmap::store::{npy, MapFile, STDOUT};
 use gaitmap::{Error, Result};
@@ -62,9 +63,9 @@ pub(crate) fn stats(a: StatsArgs) -> Result<()> {
             a.file.display(),
             meta.n,
             meta.fingers,
-            p.mu(),
-            p.pull_off(),
-            p.radius()
+            show(p.mu()),
+            show(p.pull_off()),
+            show(p.radius())
         );
         if let Some(p) = file.part() {
             text += &format!(

@@ -175,9 +175,26 @@ enum Command {
     Sweep(sweep::Args),
 }
 
+/// Print clap's help, version or usage error; its exit status, or 1 if standard output cannot
+/// take the help (`--help > /dev/full`): a closed pipe (`| head -1`) stays quiet, like every
+/// other command's output.
+fn parse_failure(e: &clap::Error) -> i32 {
+    match e.print() {
+        Ok(()) => e.exit_code(),
+        Err(io) if io.kind() == std::io::ErrorKind::BrokenPipe => e.exit_code(),
+        Err(io) => {
+            note!("gaitmap: error: {}", Error::io(STDOUT, io));
+            1
+        }
+    }
+}
+
 /// Run the command line; returns the process exit status.
 pub(crate) fn run() -> i32 {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return parse_failure(&e),
+    };
     FORCE.store(cli.force, Ordering::Relaxed);
     let _ = ctrlc::set_handler(on_signal);
     let result = check_threads().and_then(|()| match cli.command {

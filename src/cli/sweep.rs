@@ -115,6 +115,7 @@ pub(crate) fn run(a: Args) -> Result<()> {
             })?;
             counts.push(c);
         }
+        let (mu, fpo) = (show(mu), show(fpo));
         csv += &format!("{mu},{fpo},{}\n", counts.iter().map(u64::to_string).collect::<Vec<_>>().join(","));
         note!(
             "µ = {mu}, f_po = {fpo}: {}",

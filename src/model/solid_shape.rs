@@ -66,7 +66,8 @@ impl SolidShape {
     /// number rules and messages ([`super::shape::Shape::parse`]).
     pub fn parse(spec: &str) -> Result<SolidShape> {
         let (name, nums) = named_numbers(spec, &format!("expected NAME:ARGS ({SOLIDS})"))?;
-        positive_sizes(spec, &nums)?;
+        // A superquadric's last two values are exponents, checked against their own range.
+        positive_sizes(spec, &nums[..nums.len().min(3)])?;
         match (name, nums.as_slice()) {
             ("sphere", &[r]) => Ok(SolidShape::Sphere { r }),
             ("ellipsoid", &[a, b, c]) if a.max(b).max(c) <= MAX_AXIS_RATIO * a.min(b).min(c) => {
