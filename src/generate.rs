@@ -32,6 +32,12 @@ pub struct Request<'a> {
     pub origin: Option<Vec3>,
 }
 
+/// The revision of the solid decision's definition, recorded in a solid file's version so
+/// that `merge` and `--resume` never join parts decided under different definitions. Raised
+/// whenever a change can move a bit: 2 since 2026-12-22, when the small fit's solves and the
+/// simplex check that the reference's fallback asks were rounded anew (docs/BACKENDS.md).
+const SOLID_REVISION: u32 = 2;
+
 impl Request<'_> {
     /// Check the request as a whole and build its wrench records.
     pub fn model(&self) -> Result<Model> {
@@ -48,7 +54,10 @@ impl Request<'_> {
     pub fn meta(&self, model: &Model) -> Meta {
         let (origin, torque_scale) = model.frame();
         Meta {
-            tool_version: env!("CARGO_PKG_VERSION").to_string(),
+            tool_version: match self.physics {
+                Physics::Plane(_) => env!("CARGO_PKG_VERSION").to_string(),
+                Physics::Space(_) => format!("{}+solid.{SOLID_REVISION}", env!("CARGO_PKG_VERSION")),
+            },
             n: self.object.len(),
             fingers: self.fingers,
             params: self.physics,

@@ -103,6 +103,10 @@ fn plan_prints_sane_numbers() {
         let msg = fails(&["plan", s(&gmap), rot], &["--rotate", &rot[9..], "goal tolerance"], &[]);
         assert!(msg.lines().all(|l| l.len() < 200) && !msg.contains("-0"), "{msg}");
     }
+    // Just beyond it, a plan of whole rolls: short lines, no negative zero anywhere.
+    let text = ok(&["plan", s(&gmap), "--rotate=-5.8e-8"]);
+    assert!(text.starts_with("rotate -5.8e-8° (reached -"), "{text}");
+    assert!(text.lines().all(|l| l.len() < 200) && !text.contains("-0.00"), "{text}");
     // `-o -` is the JSON plan on stdout, once, with or without --json (it parses whole).
     for extra in [&[][..], &["--json"][..]] {
         let out = ok(&[&["plan", s(&gmap), "--rotate", "30", "-o", "-"][..], extra].concat());

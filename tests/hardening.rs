@@ -97,8 +97,7 @@ fn special_read_only_and_linked_outputs_are_handled() {
     };
     run(&sample(&fifo));
     assert!(reader.join().unwrap().starts_with("s,x,y,nx,ny"));
-    // /dev/stdout when stdout is a pipe (the test captures it): written through the links the
-    // kernel resolves itself, to the pipe.
+    // /dev/stdout when stdout is a pipe (the test captures it): standard output, the pipe.
     assert!(run(&sample(Path::new("/dev/stdout"))).starts_with("s,x,y,nx,ny"));
     // `-` is standard output, whatever it is, and no file named "-" appears; map files refuse it.
     let here = std::env::current_dir().unwrap().join("-");
@@ -134,6 +133,30 @@ fn special_read_only_and_linked_outputs_are_handled() {
     assert!(!status(&input_args, appending_input).success());
     assert_eq!(std::fs::read(&input).unwrap(), std::fs::read("data/part.csv").unwrap());
     assert_eq!(std::fs::read_to_string(&log).unwrap(), text, "a refused run changed the file");
+    // However /dev/stdout is spelt or linked, it is standard output; a closed descriptor is
+    // refused before any work.
+    let stdout_link = dir.path().join("stdout.csv");
+    std::os::unix::fs::symlink("/dev/stdout", &stdout_link).unwrap();
+    for spelt in [Path::new("//dev/./stdout"), Path::new("/proc/self/../thread-self/fd/1"), &stdout_link] {
+        let before = std::fs::read_to_string(&log).unwrap();
+        assert!(status(&sample(spelt).iter().map(String::as_str).collect::<Vec<_>>(), appending()).success());
+        let after = std::fs::read_to_string(&log).unwrap();
+        assert!(after.starts_with(&before) && after.len() > before.len(), "{}: {after}", spelt.display());
+        let gmap_args = generate_args(&["--shape", "circle:50", "--samples", "12"], "2", "0.3", "5", &["-o", s(spelt)]);
+        assert!(!status(&gmap_args, appending()).success());
+        assert_eq!(std::fs::read_to_string(&log).unwrap(), after, "{}: a map file reached the log", spelt.display());
+    }
+    fails(
+        &sample(Path::new("/dev/fd/9")).iter().map(String::as_str).collect::<Vec<_>>(),
+        &["descriptor 9", "not open"],
+    );
+    let plot = dir.path().join("plot.svg");
+    std::os::unix::fs::symlink("/dev/stdout", &plot).unwrap();
+    fails(
+        &["sweep", "--contacts", s(&input), "--radius", "7", "--mu", "0.3", "-o", "-", "--plot", s(&plot)],
+        &["standard output", "give one of them a file"],
+    );
+    let text = std::fs::read_to_string(&log).unwrap();
     let args = sample(Path::new("/proc/self/fd/0"));
     let out = command(&args.iter().map(String::as_str).collect::<Vec<_>>())
         .stdin(std::fs::File::open(&log).unwrap())
@@ -488,6 +511,18 @@ fn stdout_errors_are_reported_and_closed_pipes_are_quiet() {
         full_stdout(args);
         closed_stdout(args);
     }
+    // A usage error keeps its status when stderr cannot take it.
+    let full = std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
+    assert_eq!(command(&["no-such-command"]).stderr(full).status().unwrap().code(), Some(2));
+    // Printing onto a file the command reads is refused, and the file is unchanged.
+    let before = std::fs::read(&gmap).unwrap();
+    for args in [&["stats", s(&gmap)][..], &["list", s(&gmap), "--map", "M2"], &["plan", s(&gmap), "--rotate", "30"]] {
+        let onto = std::fs::OpenOptions::new().append(true).open(&gmap).unwrap();
+        let out = command(args).stdout(onto).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success() && err.contains("same file as the input"), "{args:?}: {err}");
+    }
+    assert_eq!(std::fs::read(&gmap).unwrap(), before);
 }
 
 #[test]

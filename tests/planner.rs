@@ -368,7 +368,7 @@ fn bad_requests_are_refused() {
     for rot in [1e-300, -1e-12, 5.7e-8] {
         refused(PlanRequest { rotate_deg: rot, ..r() }, "--rotate", "goal tolerance");
     }
-    // Just beyond the tolerance (1.01e-9 rad) a plan is asked for, and found: one roll.
+    // Just beyond the tolerance (1.01e-9 rad) a plan is asked for, and found.
     let tiny = plan_part(&PlanRequest { rotate_deg: 5.8e-8, ..r() }).expect("a plan for 5.8e-8°");
     assert!(!tiny.steps.is_empty() && tiny.achieved_deg >= 5.8e-8 - 1e-9_f64.to_degrees(), "{tiny:?}");
     refused(PlanRequest { start: Some(vec![0, 72]), ..r() }, "--start", "0,72");

@@ -343,6 +343,7 @@ fn bench_compares_solid_backends_whatever_their_tile_sizes() {
         assert!(runs[0]["coverage"].as_f64().unwrap() > 0.0 && runs[1]["coverage"] == 1.0, "{json}");
         for run in runs {
             assert_eq!(run["identical_to_others"], true, "m = {edges}: {json}");
+            assert!(run["blocks_compared"].as_u64().unwrap() > 0, "m = {edges}: nothing compared: {json}");
         }
     }
 }

@@ -17,6 +17,11 @@ use std::collections::HashMap;
 use std::ops::ControlFlow;
 use std::time::Instant;
 
+/// The first item that repeats an earlier one.
+fn repeated<T: PartialEq>(items: &[T]) -> Option<&T> {
+    items.iter().enumerate().find_map(|(i, x)| items[..i].contains(x).then_some(x))
+}
+
 /// Words per compared block. Blocks are aligned to the map, not to tiles, and only blocks a
 /// tile holds whole are hashed: tile sizes differ between backends and need not be multiples
 /// of anything (a solid's CPU tile is 2¹⁵ / m words).
@@ -65,6 +70,7 @@ struct Run {
 }
 
 pub(crate) fn run(a: Args) -> Result<()> {
+    super::stdout_not_input(&a.input.inputs())?;
     let (object, _) = a.input.object()?;
     let req = a.input.request_for(&object, None)?;
     let model = req.model()?;
@@ -77,15 +83,16 @@ pub(crate) fn run(a: Args) -> Result<()> {
         return Err(Error::param("--maps", format!("{m} needs --fingers {}", m.k)));
     }
     // The report is keyed by map: a repeat would run twice and show once.
-    if let Some(m) = maps.iter().enumerate().find_map(|(i, m)| maps[..i].contains(m).then_some(m)) {
+    if let Some(m) = repeated(&maps) {
         return Err(Error::param("--maps", format!("{m} is named twice")));
     }
+    let names: Vec<&str> = a.backends.split(',').map(str::trim).collect();
+    if let Some(b) = repeated(&names) {
+        return Err(Error::param("--backends", format!("{b} is named twice")));
+    }
     gaitmap::model::domain::finite_positive("--seconds", a.seconds)?;
-    let backends: Vec<Box<dyn backend::Backend>> = a
-        .backends
-        .split(',')
-        .map(|b| backend::select_for(b.trim(), a.adapter.as_deref(), &object))
-        .collect::<Result<_>>()?;
+    let backends: Vec<Box<dyn backend::Backend>> =
+        names.iter().map(|b| backend::select_for(b, a.adapter.as_deref(), &object)).collect::<Result<_>>()?;
     let mut report = serde_json::Map::new();
     let mut text = String::new();
     for id in &maps {
@@ -147,11 +154,15 @@ fn measure(backend: &dyn backend::Backend, model: ModelRef<'_>, id: MapId, secon
     })
 }
 
-/// One JSON row per run: rates, the speed-up over the reference and whether every tile two
-/// runs share hashed the same.
+/// One JSON row per run: rates, the speed-up over the reference, whether every block two runs
+/// share hashed the same, and how many of its blocks another run shares (0: nothing compared).
 fn rows(runs: &[Run]) -> Vec<serde_json::Value> {
     let base = runs.iter().find(|r| r.backend == "reference").map(|r| r.bits as f64 / r.seconds);
     let identical = |r: &Run| runs.iter().all(|o| o.hashes.iter().all(|(t, h)| r.hashes.get(t).is_none_or(|x| x == h)));
+    let compared = |r: &Run| {
+        let others = || runs.iter().filter(|o| !std::ptr::eq(*o, r));
+        r.hashes.keys().filter(|b| others().any(|o| o.hashes.contains_key(b))).count()
+    };
     runs.iter()
         .map(|r| {
             let rate = r.bits as f64 / r.seconds;
@@ -159,7 +170,7 @@ fn rows(runs: &[Run]) -> Vec<serde_json::Value> {
                 "backend": r.backend, "tuples": r.bits, "seconds": r.seconds, "tuples_per_s": rate,
                 "coverage": r.coverage, "speedup_vs_reference": base.map(|b| rate / b),
                 "peak_rss_mb": r.peak_rss.map(|p| p as f64 / 1048576.0), "identical_to_others": identical(r),
-                "detail": r.detail,
+                "blocks_compared": compared(r), "detail": r.detail,
             })
         })
         .collect()

@@ -122,6 +122,15 @@ pub(crate) fn check_interrupt() -> Result<()> {
     }
 }
 
+/// Refuse to print to standard output where it is open on one of `inputs`: `stats m.gmap >>
+/// m.gmap` would append to the file it reads.
+pub(crate) fn stdout_not_input(inputs: &[&Path]) -> Result<()> {
+    Output::stdout(inputs).map(drop).map_err(|e| match e {
+        Error::Input { msg, .. } => Error::Input { path: STDOUT.into(), msg },
+        e => e,
+    })
+}
+
 /// Print to stdout, reporting a full disk as an error and a closed pipe as a quiet stop.
 pub(crate) fn print(text: &str) -> Result<()> {
     let mut out = std::io::stdout().lock();
@@ -175,17 +184,17 @@ enum Command {
     Sweep(sweep::Args),
 }
 
-/// Print clap's help, version or usage error; its exit status, or 1 if standard output cannot
-/// take the help (`--help > /dev/full`): a closed pipe (`| head -1`) stays quiet, like every
-/// other command's output.
+/// Print clap's help or version (to stdout) or usage error (to stderr); its exit status, or 1
+/// if stdout cannot take the help (`--help > /dev/full`). A closed pipe (`| head -1`) stays
+/// quiet, like every other command's output, and a usage error that stderr cannot take keeps
+/// its status: there is nowhere left to say more.
 fn parse_failure(e: &clap::Error) -> i32 {
     match e.print() {
-        Ok(()) => e.exit_code(),
-        Err(io) if io.kind() == std::io::ErrorKind::BrokenPipe => e.exit_code(),
-        Err(io) => {
+        Err(io) if !e.use_stderr() && io.kind() != std::io::ErrorKind::BrokenPipe => {
             note!("gaitmap: error: {}", Error::io(STDOUT, io));
             1
         }
+        _ => e.exit_code(),
     }
 }
 

@@ -123,6 +123,11 @@ pub(crate) fn run(a: Args) -> Result<()> {
         );
         rows.push(counts);
     }
+    // A CSV file first, so that a plot that cannot be written loses no counts; standard output
+    // last, so that a closed or full stdout (`-o -`) leaves the pictures complete.
+    if !output.is_stdout() {
+        super::write(&output, csv.as_bytes())?;
+    }
     if !plots.is_empty() {
         let lines = plot_series(&maps, &rows, mus.len(), &fpos);
         // The other parameter, when it has one value, goes in the title.
@@ -147,8 +152,10 @@ pub(crate) fn run(a: Args) -> Result<()> {
         }
         super::write_figure(&gaitmap::render::line_chart(&title, label, xs, &lines, a.log)?, &plots)?;
     }
-    // The CSV last, so that a closed or full stdout (`-o -`) leaves the pictures complete.
-    super::write(&output, csv.as_bytes())
+    if output.is_stdout() {
+        super::write(&output, csv.as_bytes())?;
+    }
+    Ok(())
 }
 
 /// The plotted lines: M2, M3, D3 and D4 (those the maps have) against the swept parameter. Rows run µ-major, so with

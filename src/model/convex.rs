@@ -524,7 +524,7 @@ impl ActiveSet {
 mod tests {
     use super::*;
 
-    /// A pseudo-random matrix with entries in [−1, 1] and a last row of ones, like the simplex
+    /// A pseudo-random matrix with entries in (−3, 1) and a last row of ones, like the simplex
     /// check's (entries from a hash of their position, so that the rows are independent).
     fn matrix(seed: f64) -> Square {
         let entry = |k: usize| ((k as f64 * 12.9898 + seed).sin() * 43758.5453).fract() * 2.0 - 1.0;
@@ -532,7 +532,7 @@ mod tests {
     }
 
     #[test]
-    fn invert_gives_an_inverse_and_refuses_singular_matrices() {
+    fn invert_gives_an_inverse_and_nothing_usable_for_singular_matrices() {
         for seed in [0.37, 1.3, 2.9] {
             let m = matrix(seed);
             let inv = invert(&m).expect("invertible");

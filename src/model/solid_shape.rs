@@ -62,8 +62,9 @@ impl SolidShape {
         ["sphere:", "ellipsoid:", "superquadric:"].iter().any(|p| spec.trim_start().starts_with(p))
     }
 
-    /// Parse `sphere:R` or `ellipsoid:A,B,C` (positive, finite lengths), with the planar shapes'
-    /// number rules and messages ([`super::shape::Shape::parse`]).
+    /// Parse `sphere:R`, `ellipsoid:A,B,C` or `superquadric:A,B,C,E1,E2` (positive, finite
+    /// lengths; exponents in [`EXPONENTS`]), with the planar shapes' number rules and messages
+    /// ([`super::shape::Shape::parse`]).
     pub fn parse(spec: &str) -> Result<SolidShape> {
         let (name, nums) = named_numbers(spec, &format!("expected NAME:ARGS ({SOLIDS})"))?;
         // A superquadric's last two values are exponents, checked against their own range.

@@ -6,9 +6,12 @@
 //! - a regular file is replaced atomically (a temporary file beside it, fsynced, renamed over
 //!   it) and keeps its permissions; a read-only one is replaced only with `--force`;
 //! - a symbolic link is followed: the file it points to is replaced, the link stays;
-//! - a FIFO or character device (`/dev/null`, `/dev/stdout`) is written through, never
-//!   renamed over; map files, which are written in place and renamed, refuse them;
-//! - [`Output::stdout`] (the CLI's `-`) is this process's standard output, written through;
+//! - a FIFO or character device (`/dev/null`) is written through, never renamed over; map
+//!   files, which are written in place and renamed, refuse them;
+//! - [`Output::stdout`] (the CLI's `-`, and `/dev/stdout` however spelt or linked) is this
+//!   process's standard output, written through its descriptor;
+//! - any other path to a descriptor (/dev/fd/N, /proc/PID/fd/N) open on a regular file is
+//!   refused, since reopening it by name and renaming over it would replace that file;
 //! - folders, sockets and block devices are refused.
 //!
 //! Temporary files are named `.gaitmap-PID@HOST@RANDOM.tmp`. A process killed with SIGKILL
@@ -48,24 +51,35 @@ impl Output {
     /// a read-only file.
     pub fn new(given: &Path, inputs: &[&Path], force: bool) -> Result<Output> {
         let bad = |msg: String| Error::Input { path: given.to_path_buf(), msg };
-        if let Some(fd) = descriptor(given) {
+        if let Some(d) = descriptor(given) {
             // Reopening a descriptor's file by name and renaming over it would replace a
             // redirected file (`-o /dev/stdout >> log`) instead of writing to it.
-            if fd == 1 {
-                return Output::stdout(inputs).map(|out| Output { given: given.to_path_buf(), ..out });
-            }
-            if std::fs::metadata(given).is_ok_and(|m| m.is_file()) {
-                return Err(bad(format!(
-                    "is descriptor {fd}, open on a regular file, which gaitmap would replace rather than \
-                     write to; name the file itself (or give - for standard output)"
-                )));
+            let whose = if d.own { String::new() } else { format!(" of process {}", d.pid) };
+            match (d.fd, std::fs::metadata(given)) {
+                (Some(1), _) if d.own => {
+                    let out = Output { given: given.to_path_buf(), target: Target::Stdout };
+                    out.check_not_input(inputs)?;
+                    return Ok(out);
+                }
+                (Some(fd), Ok(m)) if m.is_file() => {
+                    return Err(bad(format!(
+                        "is descriptor {fd}{whose}, open on a regular file, which gaitmap would replace \
+                         rather than write to; name the file itself"
+                    )));
+                }
+                // A pipe, terminal or device: written through below.
+                (Some(_), Ok(_)) => {}
+                (fd, _) => {
+                    let fd = fd.map_or_else(|| "a descriptor".to_string(), |fd| format!("descriptor {fd}"));
+                    return Err(bad(format!("names {fd}{whose} that is not open")));
+                }
             }
         }
         if given.as_os_str().to_string_lossy().ends_with('/') {
             return Err(bad("names a folder; give a file name".into()));
         }
-        // A FIFO or device reached through links the kernel resolves itself (/dev/stdout →
-        // /proc/self/fd/1 → a pipe) is written through the given path.
+        // A FIFO or device reached through links the kernel resolves itself (/dev/stderr →
+        // /proc/self/fd/2 → a pipe) is written through the given path.
         if let Some(what @ ("a FIFO" | "a character device")) =
             std::fs::metadata(given).ok().and_then(|m| special_kind(&m))
         {
@@ -118,8 +132,16 @@ impl Output {
     }
 
     /// Refuse two outputs of one command that name the same file (the second would silently
-    /// replace the first); FIFOs, devices and standard output may be shared.
+    /// replace the first), or that are both standard output (the two would be interleaved
+    /// there); FIFOs and devices may be shared.
     pub fn check_distinct(outputs: &[&Output]) -> Result<()> {
+        let mut stdout = outputs.iter().filter(|o| o.is_stdout());
+        if let (Some(first), Some(second)) = (stdout.next(), stdout.next()) {
+            return Err(Error::Input {
+                path: second.given.clone(),
+                msg: format!("is standard output, as is the output {}; give one of them a file", first.given.display()),
+            });
+        }
         let files: Vec<&Output> = outputs.iter().copied().filter(|o| !o.is_stream()).collect();
         for (i, a) in files.iter().enumerate() {
             for b in &files[..i] {
@@ -197,10 +219,7 @@ impl Output {
     fn not_a_file(&self, what: &str) -> Error {
         Error::Input {
             path: self.given.clone(),
-            msg: format!(
-                "is {what}; a map file is written in place and renamed, so give a regular file \
-                 (`gaitmap sweep` or `bench` compute maps without storing them)"
-            ),
+            msg: format!("is {what}; a map file is written in place and renamed, so give a regular file"),
         }
     }
 
@@ -684,16 +703,47 @@ fn same_file(a: &Path, b: &Path) -> bool {
     }
 }
 
-/// The descriptor a path names by number: /dev/stdin, /dev/stdout, /dev/stderr, /dev/fd/N,
-/// /proc/self/fd/N.
-fn descriptor(path: &Path) -> Option<u32> {
-    let p = path.to_str()?;
-    match p {
-        "/dev/stdin" => Some(0),
-        "/dev/stdout" => Some(1),
-        "/dev/stderr" => Some(2),
-        _ => p.strip_prefix("/dev/fd/").or_else(|| p.strip_prefix("/proc/self/fd/"))?.parse().ok(),
+/// A path that names a process's file descriptor ([`descriptor`]).
+struct Descriptor {
+    /// Its number; `None` for a name in a descriptor folder that is not one.
+    fd: Option<u32>,
+    pid: u32,
+    /// Whether the process is this one.
+    own: bool,
+}
+
+/// Whether `given` names a file descriptor (/dev/stdout, /dev/fd/N, /proc/self/fd/N,
+/// /proc/PID/task/TID/fd/N, however spelt and through however many links): each link is
+/// followed one hop at a time, and each hop's folder is asked whether it is a descriptor
+/// folder of /proc, before the kernel's own link from there to the open file (which names the
+/// redirected file itself) is followed. `None` where /proc is not mounted.
+fn descriptor(given: &Path) -> Option<Descriptor> {
+    let mut path = given.to_path_buf();
+    for _ in 0..40 {
+        if let Some(d) = descriptor_entry(&path) {
+            return Some(d);
+        }
+        if !std::fs::symlink_metadata(&path).ok()?.file_type().is_symlink() {
+            return None;
+        }
+        let to = std::fs::read_link(&path).ok()?;
+        path = if to.is_absolute() { to } else { parent_of(&path).join(to) };
     }
+    None
+}
+
+/// [`descriptor`] for one path, not following it: its folder, links resolved, is
+/// /proc/PID/fd or /proc/PID/task/TID/fd.
+fn descriptor_entry(path: &Path) -> Option<Descriptor> {
+    let folder = std::fs::canonicalize(parent_of(path)).ok()?;
+    let parts: Vec<&str> = folder.iter().filter_map(|c| c.to_str()).collect();
+    let number = |s: &str| -> Option<u32> { s.bytes().all(|b| b.is_ascii_digit()).then(|| s.parse().ok()).flatten() };
+    let pid = match parts.as_slice() {
+        ["/", "proc", pid, "fd"] | ["/", "proc", pid, "task", _, "fd"] => number(pid)?,
+        _ => return None,
+    };
+    let fd = path.file_name().and_then(|n| n.to_str()).and_then(number);
+    Some(Descriptor { fd, pid, own: pid == std::process::id() })
 }
 
 /// Whether two paths name one file.
