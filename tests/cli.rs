@@ -91,6 +91,8 @@ fn sample_generate_stats_list_render_export() {
         "-o",
         s(&gmap),
     ]);
+    let stats = ok(&["stats", s(&gmap)]);
+    assert!(stats.contains("w_ext = [0.1, -0.2, 0], r = 7"), "{stats}");
     ok(&["sample", "--shape", "data/part.svg", "--samples", "50", "--radius", "7", "-o", s(&csv)]);
 }
 

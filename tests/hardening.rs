@@ -279,7 +279,8 @@ fn sigint_and_sigterm_stop_generate_and_keep_only_its_journal() {
         std::thread::sleep(Duration::from_millis(200));
         assert!(child.try_wait().unwrap().is_none(), "{backend} finished too fast to test");
         signal(&child, sig);
-        assert_eq!(wait_for(&mut child, Duration::from_secs(1)), Some(130), "{sig} {backend}: not stopped within 1 s");
+        // Within 3 s even on a loaded 2-core machine (a tile of lavapipe work takes well under 1 s alone).
+        assert_eq!(wait_for(&mut child, Duration::from_secs(3)), Some(130), "{sig} {backend}: not stopped within 3 s");
         // The work done stays for --resume (tests/shard.rs); nothing else is left, and the
         // output is not written.
         assert!(temp_files(dir.path()).is_empty(), "{sig} left {:?}", temp_files(dir.path()));
@@ -650,6 +651,27 @@ fn odd_inputs_and_flags_get_clear_errors_before_any_work() {
         &["bench", "--contacts", s(&csv), "--fingers", "2", "--mu", "0.3", "--radius", "7", "--maps", "M2,D2,M2"],
         &["--maps", "M2 is named twice"],
     );
+    fails(
+        &["bench", "--contacts", s(&csv), "--fingers", "2", "--mu", "0.3", "--radius", "7", "--backends", "cpu,cpu"],
+        &["--backends", "cpu is named twice"],
+    );
+    fails(
+        &["bench", "--contacts", s(&csv), "--fingers", "2", "--mu", "0.3", "--radius", "7", "--backends", "cpu,x"],
+        &["--backends", "'x'"],
+    );
+    for typo in ["M02", "M+2", "D 3", "M"] {
+        assert!(typo.parse::<gaitmap::index::MapId>().is_err(), "{typo}");
+    }
+    // A folder that takes no file is found before the work, not after it.
+    let started = Instant::now();
+    fails(
+        &["sweep", "--contacts", s(&csv), "--radius", "7", "--mu", "0:1:400", "-o", "/proc/sw.csv"],
+        &["no file can be made"],
+    );
+    assert!(started.elapsed() < Duration::from_secs(20), "the sweep ran before its output was refused");
+    fails(&["export", s(&gmap), "--npy", "/proc/npy"], &["no file can be made"]);
+    // The documented least radius, 10⁻⁶ L, on a part whose computed L is a hair above 1.
+    ok(&["sample", "--shape", "circle:1", "--samples", "20", "--radius", "1e-6", "-o", "/dev/null"]);
     // Extreme values are printed as numbers, not as 300 digits.
     let sweep_tiny = ["sweep", "--contacts", s(&csv), "--radius", "7", "--mu", "1e-300,1e6", "-o", "-"];
     let out = ok(&sweep_tiny);

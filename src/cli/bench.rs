@@ -91,8 +91,14 @@ pub(crate) fn run(a: Args) -> Result<()> {
         return Err(Error::param("--backends", format!("{b} is named twice")));
     }
     gaitmap::model::domain::finite_positive("--seconds", a.seconds)?;
-    let backends: Vec<Box<dyn backend::Backend>> =
-        names.iter().map(|b| backend::select_for(b, a.adapter.as_deref(), &object)).collect::<Result<_>>()?;
+    // The backend's own error names generate's --backend.
+    let select = |b: &&str| {
+        backend::select_for(b, a.adapter.as_deref(), &object).map_err(|e| match e {
+            Error::Param { name, msg } if name == "--backend" => Error::param("--backends", msg),
+            e => e,
+        })
+    };
+    let backends: Vec<Box<dyn backend::Backend>> = names.iter().map(select).collect::<Result<_>>()?;
     let mut report = serde_json::Map::new();
     let mut text = String::new();
     for id in &maps {

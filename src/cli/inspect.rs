@@ -44,15 +44,13 @@ pub(crate) fn stats(a: StatsArgs) -> Result<()> {
         format!("{out}\n")
     } else {
         let p = &meta.params;
+        let list = |v: &[f64]| format!("[{}]", v.iter().map(|&x| show(x)).collect::<Vec<_>>().join(", "));
         let (wext, extra) = match p {
-            Physics::Plane(q) => (format!("{:?}", q.wext), String::new()),
+            Physics::Plane(q) => (list(&q.wext), String::new()),
             Physics::Space(q) => {
-                let soft = if q.torsion > 0.0 { format!(", torsion γ = {}", q.torsion) } else { String::new() };
-                let o = &meta.origin;
-                (
-                    format!("{:?}", q.wext),
-                    format!(", m = {} pyramid edges{soft}, torque about o = {o:?}, solid", q.edges),
-                )
+                let soft = if q.torsion > 0.0 { format!(", torsion γ = {}", show(q.torsion)) } else { String::new() };
+                let o = list(&meta.origin);
+                (list(&q.wext), format!(", m = {} pyramid edges{soft}, torque about o = {o}, solid", q.edges))
             }
         };
         let model = match p {

@@ -211,7 +211,12 @@ impl std::str::FromStr for MapId {
             Some('D') => MapKind::Regrasp,
             _ => return Err(bad()),
         };
-        let k: usize = chars.as_str().parse().map_err(|_| bad())?;
+        // Digits only, no leading zero or sign: "M02" and "M+2" are typos, not M2.
+        let digits = chars.as_str();
+        if digits.starts_with('0') || !digits.bytes().all(|b| b.is_ascii_digit()) {
+            return Err(bad());
+        }
+        let k: usize = digits.parse().map_err(|_| bad())?;
         let lo = if kind == MapKind::Equilibrium { 1 } else { 2 };
         if !(lo..=MAX_K).contains(&k) {
             return Err(bad());

@@ -116,7 +116,10 @@ fn inward_normals(set: &ContactSet, area: f64) -> Result<(), String> {
 
 /// A finger radius `r` against a part of extent `l`.
 pub fn check_radius(r: f64, l: f64) -> crate::Result<()> {
-    if r >= RADIUS.0 * l && r <= RADIUS.1 * l {
+    // L is computed, so a radius at a documented bound of a part of round size (1e-6 on
+    // circle:1, whose L rounds to 1 + 2⁻⁵²) must not fall outside by an ulp.
+    let slack = 1.0 + 1e-12;
+    if r >= RADIUS.0 * l / slack && r <= RADIUS.1 * l * slack {
         return Ok(());
     }
     Err(crate::Error::param(

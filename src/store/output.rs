@@ -94,6 +94,7 @@ impl Output {
                 if !dir.is_dir() {
                     return Err(bad(format!("the folder {} does not exist", dir.display())));
                 }
+                takes_files(dir).map_err(bad)?;
                 Target::Replace { path, mode: 0o666 & !umask() }
             }
             Err(e) => return Err(Error::io(given, e)),
@@ -104,6 +105,7 @@ impl Output {
                     Some(what) => return Err(bad(format!("is {what}; refusing to write to it"))),
                     None if m.is_dir() => return Err(bad("is a folder; give a file name".into())),
                     None => {
+                        takes_files(parent_of(&path)).map_err(bad)?;
                         if !writable(&path, &m) && !force {
                             return Err(bad("is read-only; pass --force to replace it".into()));
                         }
@@ -353,6 +355,7 @@ impl OutputDir {
         if !parent.is_dir() {
             return Err(bad(format!("the folder {} does not exist", parent.display())));
         }
+        takes_files(parent).map_err(bad)?;
         Ok(OutputDir { dest, mode })
     }
 
@@ -650,6 +653,20 @@ pub(crate) fn temp_file_in(dir: &Path, mode: u32) -> Result<tempfile::NamedTempF
     // Writable by the owner until it is complete; [`Output::publish`] sets `mode`.
     set_mode(tmp.path(), mode | 0o200).map_err(|e| Error::io(tmp.path(), e))?;
     Ok(tmp)
+}
+
+/// Whether a temporary file can be made in `dir`, as the rename needs: tried before any work
+/// (a folder of a read-only mount, or of /proc or /sys, fails here rather than after the
+/// work); why not otherwise.
+fn takes_files(dir: &Path) -> std::result::Result<(), String> {
+    match temp_builder(|b| b.tempfile_in(dir)) {
+        Ok(_probe) => Ok(()),
+        Err(e) => {
+            // The kind alone: tempfile's error adds the probe's own name.
+            let why = std::io::Error::from(e.kind());
+            Err(format!("cannot be written: no file can be made in its folder {} ({why})", dir.display()))
+        }
+    }
 }
 
 /// The pid of a temporary file or folder this host's gaitmap left, from its name.
