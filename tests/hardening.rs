@@ -512,6 +512,15 @@ fn stdout_errors_are_reported_and_closed_pipes_are_quiet() {
         full_stdout(args);
         closed_stdout(args);
     }
+    // A standard output open for reading only takes nothing: an error, not a silent success.
+    for args in
+        [&["stats", s(&gmap)][..], &["sample", "--shape", "circle:9", "--samples", "9", "--radius", "1", "-o", "-"]]
+    {
+        let read_only = std::fs::File::open(&gmap).unwrap();
+        let out = command(args).stdout(read_only).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.code() == Some(1) && err.contains("open for reading only"), "{args:?}: {err}");
+    }
     // A usage error keeps its status when stderr cannot take it.
     let full = std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
     assert_eq!(command(&["no-such-command"]).stderr(full).status().unwrap().code(), Some(2));

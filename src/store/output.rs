@@ -128,6 +128,18 @@ impl Output {
         Ok(out)
     }
 
+    /// Whether standard output can be written: one opened for reading only (`1< file`) takes
+    /// nothing, and Rust's own stdout would report that as success.
+    fn check_stdout_writable(&self) -> Result<()> {
+        #[cfg(unix)]
+        if rustix::fs::fcntl_getfl(std::io::stdout())
+            .is_ok_and(|f| f & rustix::fs::OFlags::ACCMODE == rustix::fs::OFlags::RDONLY)
+        {
+            return Err(Error::Input { path: self.given.clone(), msg: "is open for reading only".into() });
+        }
+        Ok(())
+    }
+
     /// Whether this is [`Output::stdout`].
     pub fn is_stdout(&self) -> bool {
         matches!(self.target, Target::Stdout)
@@ -174,6 +186,9 @@ impl Output {
     }
 
     fn check_not_input(&self, inputs: &[&Path]) -> Result<()> {
+        if self.is_stdout() {
+            self.check_stdout_writable()?;
+        }
         // Standard output is compared by what it is open on (Linux names it /dev/stdout).
         let path = if self.is_stdout() { Path::new("/dev/stdout") } else { self.target_path() };
         for input in inputs {
