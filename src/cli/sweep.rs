@@ -21,7 +21,9 @@ pub(crate) struct Args {
     /// Finger radius.
     #[arg(long)]
     radius: f64,
-    /// µ values: one value, a list A,B,C or a range A:B:COUNT.
+    /// µ values: one value, a list A,B,C or a range A:B:COUNT (COUNT evenly spaced values
+    /// from A to B, those between rounded to 10⁻¹⁰ of the step: 0.1:0.7:7 gives 0.3, not
+    /// 0.30000000000000004).
     #[arg(long, allow_hyphen_values = true)]
     mu: String,
     /// f_po values, same forms.
@@ -60,14 +62,29 @@ fn values(name: &str, spec: &str) -> Result<Vec<f64>> {
     };
     if let Some((a, rest)) = spec.split_once(':') {
         let (b, n) = rest.split_once(':').ok_or_else(bad)?;
-        let (a, b, n) = (num(a)?, num(b)?, n.trim().parse::<usize>().map_err(|_| bad())?);
+        let (a, b, n) = (num(a)? + 0.0, num(b)? + 0.0, n.trim().parse::<usize>().map_err(|_| bad())?);
         if !(2..=MAX_VALUES).contains(&n) {
             return Err(Error::param(name, format!("'{spec}': COUNT must be 2..={MAX_VALUES}")));
         }
-        // Both ends exactly as given, in either direction.
-        return Ok((0..n).map(|i| if i + 1 == n { b } else { a + (b - a) * i as f64 / (n - 1) as f64 }).collect());
+        // Both ends exactly as given, in either direction; the values between on a decimal grid
+        // 10⁻¹⁰ of the step fine, so that 0.1:0.7:7 gives µ = 0.3 (the number a user types), not
+        // its binary neighbour 0.30000000000000004.
+        let step = (b - a).abs() / (n - 1) as f64;
+        let decimals = (step > 0.0).then(|| (10 - step.log10().floor() as i64).max(0) as usize);
+        let on_grid = |v: f64| match decimals {
+            Some(d) => format!("{v:.d$}").parse::<f64>().unwrap_or(v),
+            None => v,
+        };
+        return Ok((0..n)
+            .map(|i| match i {
+                0 => a,
+                _ if i + 1 == n => b,
+                _ => on_grid(a + (b - a) * i as f64 / (n - 1) as f64),
+            })
+            .collect());
     }
-    spec.split(',').map(num).collect()
+    // −0 is 0 (and prints so).
+    spec.split(',').map(|v| num(v).map(|v| v + 0.0)).collect()
 }
 
 pub(crate) fn run(a: Args) -> Result<()> {
@@ -181,6 +198,22 @@ mod tests {
     fn ranges_end_exactly_on_both_ends() {
         assert_eq!(values("--mu", "0.5:0.1:3").unwrap(), [0.5, 0.3, 0.1]);
         assert_eq!(*values("--mu", "0.1:0.7:7").unwrap().last().unwrap(), 0.7);
+    }
+
+    #[test]
+    fn ranges_give_the_decimals_a_user_types() {
+        assert_eq!(values("--mu", "0.1:0.7:7").unwrap(), [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7]);
+        assert_eq!(values("--adhesion", "0:10:11").unwrap(), (0..=10).map(f64::from).collect::<Vec<_>>());
+        assert_eq!(values("--adhesion", "-0.3:0.3:3").unwrap(), [-0.3, 0.0, 0.3]);
+        assert_eq!(values("--mu", "1e-300:3e-300:3").unwrap(), [1e-300, 2e-300, 3e-300]);
+        assert_eq!(values("--mu", "1e200:3e200:3").unwrap(), [1e200, 2e200, 3e200]);
+        // A step with no short decimal stays within 10⁻¹⁰ of a step of its exact value.
+        let thirds = values("--mu", "0:1:4").unwrap();
+        assert!((thirds[1] - 1.0 / 3.0).abs() < 1e-11 && (thirds[2] - 2.0 / 3.0).abs() < 1e-11);
+        // A range narrow against its values keeps them apart.
+        assert_eq!(values("--mu", "0.3:0.3000000000001:3").unwrap(), [0.3, 0.30000000000005, 0.3000000000001]);
+        assert_eq!(values("--mu", "0.5:0.5:3").unwrap(), [0.5; 3]);
+        assert_eq!(values("--mu", "-0").unwrap()[0].to_bits(), 0.0f64.to_bits());
     }
 
     #[test]

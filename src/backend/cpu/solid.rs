@@ -42,8 +42,8 @@ pub(crate) struct SolidDecider<'a> {
     /// Each contact's edge wrenches in f32, `per_contact` of them, contact after contact.
     points: Vec<P6>,
     per_contact: usize,
-    /// M₂ with a separating direction for each pair outside it, once a hull test of three or
-    /// more contacts asks ([`Self::prepare`]).
+    /// A separating direction for each pair outside M₂, once a hull test of three or more
+    /// contacts asks ([`Self::prepare`]).
     pairs: std::sync::OnceLock<PairTable>,
 }
 
@@ -51,14 +51,13 @@ pub(crate) struct SolidDecider<'a> {
 /// pair by pair as before and hull tests go without the pairs' directions.
 const PAIR_DIRECTIONS: usize = 1 << 22;
 
-/// M₂ as the CPU decides it, and for each pair outside it a direction that separates its
-/// hull from the origin (f32; NaN where the decision left none), by the pair's colex rank.
+/// For each pair outside M₂ a direction that separates its hull from the origin (f32; NaN where
+/// the decision left none, and for the pairs of M₂), by the pair's colex rank.
 /// A hull test's tuple is outside its hull wherever such a direction of two of its contacts
 /// also separates the others' edge wrenches: the nearest point of a pair's hull is often the
 /// nearest of the tuple's, so this settles most of the tuples that the row's own directions
 /// do not, without a fit.
 struct PairTable {
-    held: Vec<bool>,
     directions: Vec<P6>,
 }
 
@@ -66,10 +65,6 @@ impl PairTable {
     fn rank(i: u32, j: u32) -> usize {
         let (i, j) = (i.min(j) as usize, i.max(j) as usize);
         i + j * (j - 1) / 2
-    }
-
-    fn held(&self, i: u32, j: u32) -> bool {
-        self.held[Self::rank(i, j)]
     }
 
     /// The pair's direction as a unit f64 functional, if it has one.
@@ -212,14 +207,19 @@ impl<'a> SolidDecider<'a> {
             self.problem.prepare_pairs(|i, j| self.equilibrium(&[i, j], &mut Chunk::default()));
             return;
         }
-        let table = self.pairs.get_or_init(|| self.pair_table());
-        self.problem.prepare_pairs(|i, j| table.held(i, j));
+        // M₂ goes to the problem's bit matrix; only the directions stay here.
+        self.pairs.get_or_init(|| {
+            let (held, table) = self.pair_table();
+            self.problem.prepare_pairs(|i, j| held[PairTable::rank(i, j)]);
+            table
+        });
     }
 
-    /// Every pair decided, the rows j of the pairs (i, j), i < j, in parallel, each into its
-    /// own slice of the table. A row's chunk keeps the directions that separate j; the first
-    /// of them, where it separates the pair too (checked), is the pair's.
-    fn pair_table(&self) -> PairTable {
+    /// Every pair decided (M₂ by colex rank) with the table of directions, the rows j of the
+    /// pairs (i, j), i < j, in parallel, each into its own slice. A row's chunk keeps the
+    /// directions that separate j; the first of them, where it separates the pair too
+    /// (checked), is the pair's.
+    fn pair_table(&self) -> (Vec<bool>, PairTable) {
         let n = self.binomials.n();
         let count = n * n.saturating_sub(1) / 2;
         let (mut held, mut directions) = (vec![false; count], vec![[f32::NAN; 6]; count]);
@@ -242,7 +242,7 @@ impl<'a> SolidDecider<'a> {
                 }
             }
         });
-        PairTable { held, directions }
+        (held, PairTable { directions })
     }
 
     /// The search's points for `test` on `tuple`: the edge wrenches, and −b̂ for a cone.
