@@ -513,14 +513,32 @@ fn stdout_errors_are_reported_and_closed_pipes_are_quiet() {
         closed_stdout(args);
     }
     // A standard output open for reading only takes nothing: an error, not a silent success.
-    for args in
-        [&["stats", s(&gmap)][..], &["sample", "--shape", "circle:9", "--samples", "9", "--radius", "1", "-o", "-"]]
-    {
+    let sample = ["sample", "--shape", "circle:9", "--samples", "9", "--radius", "1", "-o", "-"];
+    let silent: [&[&str]; 5] = [&["stats", s(&gmap)], &sample, &["--help"], &["--version"], &["adapters"]];
+    for args in silent {
         let read_only = std::fs::File::open(&gmap).unwrap();
         let out = command(args).stdout(read_only).output().unwrap();
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(out.status.code() == Some(1) && err.contains("open for reading only"), "{args:?}: {err}");
     }
+    // Nor does one closed at the start (`>&-`), which Rust's runtime fills with /dev/null.
+    for args in silent {
+        let out = std::process::Command::new("sh")
+            .args(["-c", "\"$0\" \"$@\" >&-", env!("CARGO_BIN_EXE_gaitmap")])
+            .args(args)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.code() == Some(1) && err.contains("is closed"), "{args:?} >&-: {err}");
+    }
+    // An output file that standard output is open on too would swallow the printed lines.
+    let plan = dir.path().join("plan.json");
+    std::fs::write(&plan, "{}").unwrap();
+    let onto = std::fs::OpenOptions::new().append(true).open(&plan).unwrap();
+    let out = command(&["plan", s(&gmap), "--rotate", "30", "-o", s(&plan)]).stdout(onto).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.code() == Some(1) && err.contains("also where standard output goes"), "{err}");
+    assert_eq!(std::fs::read_to_string(&plan).unwrap(), "{}");
     // A usage error keeps its status when stderr cannot take it.
     let full = std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
     assert_eq!(command(&["no-such-command"]).stderr(full).status().unwrap().code(), Some(2));

@@ -189,6 +189,13 @@ enum Command {
 /// quiet, like every other command's output, and a usage error that stderr cannot take keeps
 /// its status: there is nowhere left to say more.
 fn parse_failure(e: &clap::Error) -> i32 {
+    // --help and --version print to standard output: refused where nothing could arrive.
+    if !e.use_stderr() {
+        if let Err(err) = stdout_not_input(&[]) {
+            note!("gaitmap: error: {err}");
+            return 1;
+        }
+    }
     match e.print() {
         Err(io) if !e.use_stderr() && io.kind() != std::io::ErrorKind::BrokenPipe => {
             note!("gaitmap: error: {}", Error::io(STDOUT, io));
@@ -253,6 +260,7 @@ fn check_threads() -> Result<()> {
 }
 
 fn adapters() -> Result<()> {
+    stdout_not_input(&[])?;
     let list = gaitmap::backend::adapters();
     let mut text = String::new();
     if list.is_empty() {

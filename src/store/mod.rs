@@ -27,7 +27,7 @@ mod writer;
 
 pub use merge::merge;
 pub use meta::{Columns, ContactColumns, Meta, Part, Planar, SolidColumns};
-pub use output::{Output, OutputDir, StagedDir, STDOUT};
+pub use output::{record_stdout_at_start, Output, OutputDir, StagedDir, STDOUT};
 pub(crate) use reader::check_contacts;
 pub use reader::{MapFile, MapView};
 pub use writer::MapWriter;

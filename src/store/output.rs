@@ -23,6 +23,7 @@ use crate::{Error, Result};
 use std::fs::OpenOptions;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// A checked output path; see the module docs for the rules.
 #[derive(Debug)]
@@ -129,8 +130,15 @@ impl Output {
     }
 
     /// Whether standard output can be written: one opened for reading only (`1< file`) takes
-    /// nothing, and Rust's own stdout would report that as success.
+    /// nothing, and Rust's own stdout would report that as success; nor does one that was
+    /// closed when the process started ([`record_stdout_at_start`]).
     fn check_stdout_writable(&self) -> Result<()> {
+        if STDOUT_CLOSED.load(Ordering::Relaxed) {
+            return Err(Error::Input {
+                path: self.given.clone(),
+                msg: "is closed (>&-); nothing could be written".into(),
+            });
+        }
         #[cfg(unix)]
         if rustix::fs::fcntl_getfl(std::io::stdout())
             .is_ok_and(|f| f & rustix::fs::OFlags::ACCMODE == rustix::fs::OFlags::RDONLY)
@@ -191,6 +199,15 @@ impl Output {
         }
         // Standard output is compared by what it is open on (Linux names it /dev/stdout).
         let path = if self.is_stdout() { Path::new("/dev/stdout") } else { self.target_path() };
+        // A file replaced while standard output is open on it (`-o plan.json >> plan.json`)
+        // would take the printed lines into the file it replaces, where they are lost.
+        if matches!(self.target, Target::Replace { .. }) && same_file(path, Path::new("/dev/stdout")) {
+            return Err(Error::Input {
+                path: self.given.clone(),
+                msg: "is also where standard output goes; redirect standard output elsewhere or choose another output"
+                    .into(),
+            });
+        }
         for input in inputs {
             if same_file(path, input) {
                 return Err(Error::Input {
@@ -782,6 +799,23 @@ fn descriptor_entry(path: &Path) -> Option<Descriptor> {
 #[cfg(not(unix))]
 fn same_file(a: &Path, b: &Path) -> bool {
     same_file::is_same_file(a, b).unwrap_or(false)
+}
+
+/// Whether this process started with standard output closed (`>&-`).
+static STDOUT_CLOSED: AtomicBool = AtomicBool::new(false);
+
+/// Record whether descriptor 1 is open. Rust's runtime opens /dev/null on a closed standard
+/// output before `main`, so that every line printed would vanish without an error; the command
+/// line calls this earlier, from the executable's initialisers, so that outputs to standard
+/// output can be refused instead. It makes one system call and touches nothing else.
+pub fn record_stdout_at_start() {
+    #[cfg(unix)]
+    {
+        // SAFETY: the descriptor is only asked for its flags, which fails harmlessly (EBADF)
+        // when it is closed; nothing is read, written or kept through it.
+        let fd = unsafe { std::os::fd::BorrowedFd::borrow_raw(1) };
+        STDOUT_CLOSED.store(rustix::io::fcntl_getfd(fd).is_err(), Ordering::Relaxed);
+    }
 }
 
 #[cfg(test)]
