@@ -521,7 +521,9 @@ fn stdout_errors_are_reported_and_closed_pipes_are_quiet() {
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(out.status.code() == Some(1) && err.contains("open for reading only"), "{args:?}: {err}");
     }
-    // Nor does one closed at the start (`>&-`), which Rust's runtime fills with /dev/null.
+    // Nor does one closed at the start (`>&-`), which Rust's runtime fills with /dev/null (told
+    // apart on Linux only).
+    #[cfg(target_os = "linux")]
     for args in silent {
         let out = std::process::Command::new("sh")
             .args(["-c", "\"$0\" \"$@\" >&-", env!("CARGO_BIN_EXE_gaitmap")])

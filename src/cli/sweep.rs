@@ -69,6 +69,9 @@ fn values(name: &str, spec: &str) -> Result<Vec<f64>> {
         // Both ends exactly as given, in either direction; the values between on a decimal grid
         // 10⁻¹⁰ of the step fine, so that 0.1:0.7:7 gives µ = 0.3 (the number a user types), not
         // its binary neighbour 0.30000000000000004.
+        if !(b - a).is_finite() {
+            return Err(Error::param(name, format!("'{spec}': the range is wider than a double can hold")));
+        }
         let step = (b - a).abs() / (n - 1) as f64;
         let decimals = (step > 0.0).then(|| (10 - step.log10().floor() as i64).max(0) as usize);
         let on_grid = |v: f64| match decimals {
@@ -79,7 +82,7 @@ fn values(name: &str, spec: &str) -> Result<Vec<f64>> {
             .map(|i| match i {
                 0 => a,
                 _ if i + 1 == n => b,
-                _ => on_grid(a + (b - a) * i as f64 / (n - 1) as f64),
+                _ => on_grid(a + (b - a) * (i as f64 / (n - 1) as f64)) + 0.0,
             })
             .collect());
     }
@@ -214,6 +217,12 @@ mod tests {
         assert_eq!(values("--mu", "0.3:0.3000000000001:3").unwrap(), [0.3, 0.30000000000005, 0.3000000000001]);
         assert_eq!(values("--mu", "0.5:0.5:3").unwrap(), [0.5; 3]);
         assert_eq!(values("--mu", "-0").unwrap()[0].to_bits(), 0.0f64.to_bits());
+        // Across zero: b − a rounds to 0.7999999999999999, which the grid absorbs, and the value
+        // at zero is +0 (a −1.4·10⁻¹⁷ rounded).
+        let across = values("--adhesion", "-0.1:0.7:9").unwrap();
+        assert_eq!(across, [-0.1, 0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7]);
+        assert_eq!(across[1].to_bits(), 0.0f64.to_bits());
+        assert!(values("--mu", "-1e308:1e308:3").is_err());
     }
 
     #[test]

@@ -811,10 +811,11 @@ static STDOUT_CLOSED: AtomicBool = AtomicBool::new(false);
 pub fn record_stdout_at_start() {
     #[cfg(unix)]
     {
-        // SAFETY: the descriptor is only asked for its flags, which fails harmlessly (EBADF)
-        // when it is closed; nothing is read, written or kept through it.
-        let fd = unsafe { std::os::fd::BorrowedFd::borrow_raw(1) };
-        STDOUT_CLOSED.store(rustix::io::fcntl_getfd(fd).is_err(), Ordering::Relaxed);
+        // SAFETY: fcntl(F_GETFD) on a descriptor number only reads its flags, and fails with
+        // EBADF when it is closed; no memory is passed and nothing is kept (a raw call, since
+        // Rust's descriptor types promise an open descriptor).
+        let flags = unsafe { libc::fcntl(1, libc::F_GETFD) };
+        STDOUT_CLOSED.store(flags == -1, Ordering::Relaxed);
     }
 }
 
