@@ -340,7 +340,9 @@ fn bench_compares_solid_backends_whatever_their_tile_sizes() {
         let json: serde_json::Value = serde_json::from_str(&ok(&[&args[..], &extra[..]].concat())).unwrap();
         let runs = json["maps"]["M3"].as_array().unwrap();
         assert_eq!(runs.len(), 2);
-        assert!(runs[0]["coverage"].as_f64().unwrap() > 0.0 && runs[1]["coverage"] == 1.0, "{json}");
+        // Each backend covers what its time budget allows (the CPU often all of it, not on a
+        // loaded machine); the tiles both covered are compared.
+        assert!(runs.iter().all(|r| r["coverage"].as_f64().unwrap() > 0.0), "{json}");
         for run in runs {
             assert_eq!(run["identical_to_others"], true, "m = {edges}: {json}");
             assert!(run["blocks_compared"].as_u64().unwrap() > 0, "m = {edges}: nothing compared: {json}");
