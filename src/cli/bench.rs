@@ -70,7 +70,7 @@ struct Run {
 }
 
 pub(crate) fn run(a: Args) -> Result<()> {
-    super::stdout_not_input(&a.input.inputs())?;
+    super::check_stdout(&a.input.inputs())?;
     let (object, _) = a.input.object()?;
     let req = a.input.request_for(&object, None)?;
     let model = req.model()?;

@@ -21,7 +21,7 @@ pub(crate) struct StatsArgs {
 }
 
 pub(crate) fn stats(a: StatsArgs) -> Result<()> {
-    super::stdout_not_input(&[&a.file])?;
+    super::check_stdout(&[&a.file])?;
     let file = MapFile::open(&a.file, !a.no_verify)?;
     let meta = file.meta();
     let mut counts = serde_json::Map::new();
@@ -108,7 +108,7 @@ pub(crate) struct ListArgs {
 }
 
 pub(crate) fn list(a: ListArgs) -> Result<()> {
-    super::stdout_not_input(&[&a.file])?;
+    super::check_stdout(&[&a.file])?;
     let id: MapId = a.map.parse()?;
     let file = MapFile::open(&a.file, !a.no_verify)?;
     file.whole("list")?;

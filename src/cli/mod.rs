@@ -122,9 +122,10 @@ pub(crate) fn check_interrupt() -> Result<()> {
     }
 }
 
-/// Refuse to print to standard output where it is open on one of `inputs`: `stats m.gmap >>
-/// m.gmap` would append to the file it reads.
-pub(crate) fn stdout_not_input(inputs: &[&Path]) -> Result<()> {
+/// Refuse to print to standard output where nothing would arrive (closed, or open for reading
+/// only) or where it is open on one of `inputs` (`stats m.gmap >> m.gmap` would append to the
+/// file it reads).
+pub(crate) fn check_stdout(inputs: &[&Path]) -> Result<()> {
     Output::stdout(inputs).map(drop).map_err(|e| match e {
         Error::Input { msg, .. } => Error::Input { path: STDOUT.into(), msg },
         e => e,
@@ -191,7 +192,7 @@ enum Command {
 fn parse_failure(e: &clap::Error) -> i32 {
     // --help and --version print to standard output: refused where nothing could arrive.
     if !e.use_stderr() {
-        if let Err(err) = stdout_not_input(&[]) {
+        if let Err(err) = check_stdout(&[]) {
             note!("gaitmap: error: {err}");
             return 1;
         }
@@ -260,7 +261,7 @@ fn check_threads() -> Result<()> {
 }
 
 fn adapters() -> Result<()> {
-    stdout_not_input(&[])?;
+    check_stdout(&[])?;
     let list = gaitmap::backend::adapters();
     let mut text = String::new();
     if list.is_empty() {

@@ -86,7 +86,7 @@ enum ObjectiveArg {
 pub(crate) fn run(a: Args) -> Result<()> {
     let mut inputs = a.source.inputs();
     inputs.extend(a.file.as_deref());
-    super::stdout_not_input(&inputs)?;
+    super::check_stdout(&inputs)?;
     let output = a.output.as_deref().map(|p| super::output(p, &inputs)).transpose()?;
     // The picture folder is written as a whole and checked before the search: it must not
     // hold an input or the JSON plan.
@@ -359,7 +359,7 @@ pub(crate) struct ValidateArgs {
 }
 
 pub(crate) fn validate(a: ValidateArgs) -> Result<()> {
-    super::stdout_not_input(&[&a.plan, &a.file])?;
+    super::check_stdout(&[&a.plan, &a.file])?;
     let text = gaitmap::model::textfile::read(&a.plan, MAX_PLAN_BYTES, MAX_PLAN_BYTES as usize)?;
     let plan: Plan = serde_json::from_str(&text).map_err(|e| Error::Parse {
         path: a.plan.clone(),

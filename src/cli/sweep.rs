@@ -56,13 +56,14 @@ const MAX_VALUES: usize = 10_000;
 fn values(name: &str, spec: &str) -> Result<Vec<f64>> {
     let bad = || Error::param(name, format!("'{spec}' (give V, A,B,C or A:B:COUNT)"));
     let num = |s: &str| match s.trim().parse::<f64>() {
-        Ok(v) if v.is_finite() => Ok(v),
+        // −0 is 0 (and prints so).
+        Ok(v) if v.is_finite() => Ok(v + 0.0),
         Ok(_) => Err(Error::param(name, format!("'{}' in '{spec}' is not finite", s.trim()))),
         Err(_) => Err(bad()),
     };
     if let Some((a, rest)) = spec.split_once(':') {
         let (b, n) = rest.split_once(':').ok_or_else(bad)?;
-        let (a, b, n) = (num(a)? + 0.0, num(b)? + 0.0, n.trim().parse::<usize>().map_err(|_| bad())?);
+        let (a, b, n) = (num(a)?, num(b)?, n.trim().parse::<usize>().map_err(|_| bad())?);
         if !(2..=MAX_VALUES).contains(&n) {
             return Err(Error::param(name, format!("'{spec}': COUNT must be 2..={MAX_VALUES}")));
         }
@@ -82,12 +83,12 @@ fn values(name: &str, spec: &str) -> Result<Vec<f64>> {
             .map(|i| match i {
                 0 => a,
                 _ if i + 1 == n => b,
+                // + 0.0: a value rounded to zero from below is 0, not −0.
                 _ => on_grid(a + (b - a) * (i as f64 / (n - 1) as f64)) + 0.0,
             })
             .collect());
     }
-    // −0 is 0 (and prints so).
-    spec.split(',').map(|v| num(v).map(|v| v + 0.0)).collect()
+    spec.split(',').map(num).collect()
 }
 
 pub(crate) fn run(a: Args) -> Result<()> {

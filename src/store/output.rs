@@ -57,11 +57,7 @@ impl Output {
             // redirected file (`-o /dev/stdout >> log`) instead of writing to it.
             let whose = if d.own { String::new() } else { format!(" of process {}", d.pid) };
             match (d.fd, std::fs::metadata(given)) {
-                (Some(1), _) if d.own => {
-                    let out = Output { given: given.to_path_buf(), target: Target::Stdout };
-                    out.check_not_input(inputs)?;
-                    return Ok(out);
-                }
+                (Some(1), _) if d.own => return Self::stdout_named(given, inputs),
                 (Some(fd), Ok(m)) if m.is_file() => {
                     return Err(bad(format!(
                         "is descriptor {fd}{whose}, open on a regular file, which gaitmap would replace \
@@ -124,7 +120,12 @@ impl Output {
     /// written through its descriptor, so `>> log` appends; never the same file as an input
     /// (`-o - >> input` is refused); refused by map files.
     pub fn stdout(inputs: &[&Path]) -> Result<Output> {
-        let out = Output { given: PathBuf::from("-"), target: Target::Stdout };
+        Self::stdout_named(Path::new("-"), inputs)
+    }
+
+    /// [`Output::stdout`] as the user named it (`-`, or a spelling of /dev/stdout).
+    fn stdout_named(given: &Path, inputs: &[&Path]) -> Result<Output> {
+        let out = Output { given: given.to_path_buf(), target: Target::Stdout };
         out.check_not_input(inputs)?;
         Ok(out)
     }
@@ -186,27 +187,30 @@ impl Output {
         matches!(self.target, Target::Stream { .. } | Target::Stdout)
     }
 
+    /// The file written: standard output by what it is open on (Linux names it /dev/stdout).
     fn target_path(&self) -> &Path {
         match &self.target {
             Target::Replace { path, .. } | Target::Stream { path, .. } => path,
-            Target::Stdout => Path::new(STDOUT),
+            Target::Stdout => Path::new("/dev/stdout"),
         }
     }
 
+    /// Refuse an output that would lose what is written to it or through it: standard output
+    /// that cannot be written, a file that standard output is open on too (`-o plan.json >>
+    /// plan.json` would take the printed lines into the file it replaces), or an input.
     fn check_not_input(&self, inputs: &[&Path]) -> Result<()> {
-        if self.is_stdout() {
-            self.check_stdout_writable()?;
-        }
-        // Standard output is compared by what it is open on (Linux names it /dev/stdout).
-        let path = if self.is_stdout() { Path::new("/dev/stdout") } else { self.target_path() };
-        // A file replaced while standard output is open on it (`-o plan.json >> plan.json`)
-        // would take the printed lines into the file it replaces, where they are lost.
-        if matches!(self.target, Target::Replace { .. }) && same_file(path, Path::new("/dev/stdout")) {
-            return Err(Error::Input {
-                path: self.given.clone(),
-                msg: "is also where standard output goes; redirect standard output elsewhere or choose another output"
-                    .into(),
-            });
+        let path = self.target_path();
+        match self.target {
+            Target::Stdout => self.check_stdout_writable()?,
+            Target::Replace { .. } if same_file(path, Path::new("/dev/stdout")) => {
+                return Err(Error::Input {
+                    path: self.given.clone(),
+                    msg: "is also where standard output goes; redirect standard output elsewhere or choose another \
+                          output"
+                        .into(),
+                });
+            }
+            _ => {}
         }
         for input in inputs {
             if same_file(path, input) {

@@ -47,7 +47,7 @@ pub(crate) struct SolidDecider<'a> {
     pairs: std::sync::OnceLock<PairTable>,
 }
 
-/// Most pairs [`PairTable`] keeps (24 bytes each: 101 MB, N ≈ 2900); beyond, M₂ is decided
+/// Most pairs [`PairTable`] keeps (24 bytes each, 25 while it is built: 101 MB, N ≈ 2900); beyond, M₂ is decided
 /// pair by pair as before and hull tests go without the pairs' directions.
 const PAIR_DIRECTIONS: usize = 1 << 22;
 
