@@ -35,8 +35,9 @@ pub struct Request<'a> {
 /// The revision of the solid decision's definition, recorded in a solid file's version so
 /// that `merge` and `--resume` never join parts decided under different definitions. Raised
 /// whenever a change can move a bit: 2 since 2026-12-22, when the small fit's solves and the
-/// simplex check that the reference's fallback asks were rounded anew (docs/BACKENDS.md).
-const SOLID_REVISION: u32 = 2;
+/// simplex check that the reference's fallback asks were rounded anew (docs/BACKENDS.md); 3
+/// since that fallback also asks three balanced forces (`SolidProblem::balanced`).
+const SOLID_REVISION: u32 = 3;
 
 impl Request<'_> {
     /// Check the request as a whole and build its wrench records.

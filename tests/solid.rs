@@ -484,3 +484,114 @@ fn a_grasp_holds_when_two_of_its_fingers_do() {
     }
     assert!(checked > 5, "{checked} checked");
 }
+
+/// Three balanced forces strictly inside their pyramids certify "yes" without a fit
+/// (`SolidProblem::balanced`): only where the LP finds the origin in the hull, the fit agrees,
+/// and no direction has support below the interior margin (sampled, with the LP asked for the
+/// points −10⁻⁶·y in the hull of the thinnest-looking directions); on spheres, ellipsoids, a
+/// box-like superquadric and the peanut mesh, point and soft fingers, m = 4 to 12. It finds every
+/// member of point contacts that no pair holds on these sets, and never one whose hull is too
+/// thin to be 10⁻⁶ deep (µ ≈ 0, collinear contacts), nor a tuple of two or four.
+#[test]
+fn balanced_forces_certify_only_deep_members() {
+    use gaitmap::model::convex::INTERIOR_MARGIN;
+    use gaitmap::model::mesh::Mesh;
+    use gaitmap::model::solid_shape::SolidShape;
+    let peanut = Mesh::read(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/data/peanut.obj"))).unwrap();
+    let boxy = SolidShape::parse("superquadric:9,7,5,0.3,0.3").unwrap().sample(40, 1.0).unwrap();
+    let sets = [
+        (sphere(40), 0.5, 8, 0.0),
+        (squashed(40, 0.7), 0.3, 6, 0.0),
+        (squashed(40, 0.6), 1.2, 4, 0.5),
+        (peanut.sample(40, 3.0).unwrap().contacts, 0.5, 12, 0.0),
+        (boxy.contacts, 0.4, 8, 0.0),
+    ];
+    let mut rng = fastrand::Rng::with_seed(91);
+    for (set, (contacts, mu, m, torsion)) in sets.iter().enumerate() {
+        let p = SolidProblem::new(contacts, SolidParams { torsion: *torsion, ..params(*mu, 0.0, *m) }, Vec3::zeros());
+        let n = contacts.len() as u32;
+        let (mut certified, mut unpaired, mut alone) = (0, 0, 0);
+        for a in 0..n {
+            for b in a + 1..n {
+                for c in b + 1..n {
+                    let t = [a, b, c];
+                    if !p.feasible(&t) {
+                        continue;
+                    }
+                    let member = p.equilibrium(&t);
+                    let paired = p.some_pair_held(&t);
+                    if !p.balanced(&t) {
+                        unpaired += (member && !paired) as usize;
+                        continue;
+                    }
+                    assert!(member, "set {set}, {t:?}: balanced, but the reference says no");
+                    certified += 1;
+                    unpaired += !paired as usize;
+                    alone += !paired as usize;
+                    if certified % 7 != 0 {
+                        continue;
+                    }
+                    let lp = if *torsion > 0.0 {
+                        lp_holds_soft(contacts, &t, *mu, *m, *torsion)
+                    } else {
+                        lp_holds(contacts, &t, *mu, *m)
+                    };
+                    assert!(lp, "set {set}, {t:?}: balanced, but the LP finds no balance");
+                    let gens: Vec<_> = t.iter().flat_map(|&i| p.records[i as usize].edges.iter().copied()).collect();
+                    let support =
+                        |y: &gaitmap::model::solid::Wrench6| gens.iter().map(|g| g.dot(y)).fold(f64::MIN, f64::max);
+                    let mut thinnest = (f64::INFINITY, gaitmap::model::solid::Wrench6::zeros());
+                    for _ in 0..400 {
+                        let y = gaitmap::model::solid::Wrench6::from_fn(|_, _| rng.f64() * 2.0 - 1.0).normalize();
+                        let h = support(&y);
+                        assert!(h >= INTERIOR_MARGIN, "set {set}, {t:?}: support {h:e} in some direction");
+                        if h < thinnest.0 {
+                            thinnest = (h, y);
+                        }
+                    }
+                    assert!(in_hull(&gens, &(-thinnest.1 * INTERIOR_MARGIN)), "set {set}, {t:?}: not 10⁻⁶ deep");
+                }
+            }
+        }
+        // Point contacts: every member that no pair holds, on these sets; soft fingers: those
+        // that need no torsion (two thirds here).
+        let least = if *torsion > 0.0 { unpaired / 2 } else { unpaired };
+        assert!(alone >= least && unpaired > 50, "set {set}: {alone} certified of {unpaired} members no pair holds");
+    }
+    // Too thin to be 10⁻⁶ deep: three contacts on a great circle of a sphere with µ ≈ 0 (the
+    // forces balance at its centre, but the hull is within about µ of a three-dimensional
+    // subspace), collinear contacts, and tuples that are not triples.
+    let circle: Vec<SolidContact> = (0..3)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / 3.0;
+            let u = Vec3::new(a.cos(), a.sin(), 0.0);
+            SolidContact { p: u * 10.0, normal: u, reachable: true }
+        })
+        .collect();
+    let wide = SolidProblem::new(&circle, params(0.5, 0.0, 8), Vec3::zeros());
+    assert!(wide.balanced(&[0, 1, 2]), "a great circle with µ = 0.5 is held deep inside");
+    for mu in [0.0, 1e-9, 1e-7] {
+        let thin = SolidProblem::new(&circle, params(mu, 0.0, 8), Vec3::zeros());
+        assert!(!thin.balanced(&[0, 1, 2]), "µ = {mu}");
+    }
+    let line: Vec<SolidContact> = [-1.0, 0.0, 1.0]
+        .iter()
+        .map(|&x| SolidContact { p: Vec3::new(x, 0.0, 0.0), normal: Vec3::new(0.0, 1.0, 0.0), reachable: true })
+        .collect();
+    assert!(!SolidProblem::new(&line, params(2.0, 0.0, 8), Vec3::zeros()).balanced(&[0, 1, 2]));
+    let p = SolidProblem::new(&sphere(12), params(0.8, 0.0, 8), Vec3::zeros());
+    assert!(!p.balanced(&[0, 11]) && !p.balanced(&[0, 3, 6, 11]) && !p.balanced(&[]));
+}
+
+/// Is `q` in the convex hull of `gens`? An LP with no gaitmap code.
+fn in_hull(gens: &[gaitmap::model::solid::Wrench6], q: &gaitmap::model::solid::Wrench6) -> bool {
+    let mut lp = microlp::Problem::new(OptimizationDirection::Minimize);
+    let vars: Vec<_> = gens.iter().map(|_| lp.add_var(0.0, (0.0, f64::INFINITY))).collect();
+    for r in 0..6 {
+        let row: Vec<_> = vars.iter().zip(gens).map(|(v, g)| (*v, g[r])).collect();
+        lp.add_constraint(&row, ComparisonOp::Eq, q[r]);
+    }
+    let row: Vec<_> = vars.iter().map(|v| (*v, 1.0)).collect();
+    lp.add_constraint(&row, ComparisonOp::Eq, 1.0);
+    lp.solve().is_ok()
+}

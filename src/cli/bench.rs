@@ -209,11 +209,12 @@ fn table(runs: &[Run], rows: &[serde_json::Value]) -> String {
         // A solid's tests by what decided them (the CPU's own, or the GPU's unsure bits).
         let solid = |who: &str, c: &serde_json::Value| {
             format!(
-                "  {who}: {} tests held by the adhesion witness, {} separated, {} certified inside, {} held by a pair, {} \
-                 fitted as the reference fits them ({:.1}% without a fit)\n",
+                "  {who}: {} tests held by the adhesion witness, {} separated, {} certified inside by a simplex, {} by balanced \
+                 forces, {} held by a pair, {} fitted as the reference fits them ({:.1}% without a fit)\n",
                 c["witnessed"],
                 c["separated"],
                 c["inside"],
+                c["balanced"],
                 c["paired"],
                 c["fitted"],
                 100.0 * c["without_fit_fraction"].as_f64().unwrap_or(0.0)

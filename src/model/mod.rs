@@ -5,6 +5,7 @@
 //! The model knows nothing of backends or files: it turns a contact set and parameters into
 //! per-contact wrench records ([`Problem`]) and decides single tuples ([`decide`]).
 
+mod balance;
 pub mod contacts_csv;
 pub mod convex;
 pub mod decide;

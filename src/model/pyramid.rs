@@ -10,14 +10,19 @@ use nalgebra::Vector3;
 /// circular cone (at angle atan µ from n), and the edges for 2m contain those for m exactly:
 /// edge j of m is edge 2j of 2m, since 2πj/m and 2π·2j/(2m) round alike.
 pub fn pyramid_edges(outward: &Vector3<f64>, mu: f64, m: usize) -> Vec<Vector3<f64>> {
-    let n = -outward;
-    let a = if outward.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
-    let u = (a - n * a.dot(&n)).normalize();
-    let v = n.cross(&u);
+    let (n, u, v) = tangent_basis(outward);
     (0..m)
         .map(|j| {
             let phi = std::f64::consts::TAU * j as f64 / m as f64;
             n + (u * phi.cos() + v * phi.sin()) * mu
         })
         .collect()
+}
+
+/// The push direction n = −ν and the tangent basis u, v of [`pyramid_edges`].
+pub fn tangent_basis(outward: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
+    let n = -outward;
+    let a = if outward.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
+    let u = (a - n * a.dot(&n)).normalize();
+    (n, u, n.cross(&u))
 }

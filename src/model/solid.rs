@@ -6,6 +6,8 @@
 //! The wrench of force f at contact p is (f, ((p − o) × f) / L), with o the torque reference
 //! point and L = max |p_i − o|, which only scales torque.
 
+pub use super::balance::Forces;
+use super::balance::{balanced, corners, Frame};
 use super::convex::{around_origin_from, cone_fit, hull_fit, simplex_holds_origin, Around, ConeFit, Face, MAX_WEIGHT};
 use super::decide::{feasible_by, fingers_apart, is_zero_norm};
 use super::geometry::MEMBER_TOL;
@@ -257,6 +259,9 @@ pub struct SolidProblem {
     pub torque_scale: f64,
     /// M₂ as a bit matrix (row i, bit j set when {i, j} ∈ M₂), for [`Self::held_by_a_pair`].
     pairs: std::sync::OnceLock<Vec<u64>>,
+    /// Per contact, what [`Self::balanced`] needs, and the corners of the pyramids' sections.
+    frames: Vec<Frame>,
+    corners: Vec<nalgebra::Vector2<f64>>,
 }
 
 impl SolidProblem {
@@ -268,19 +273,22 @@ impl SolidProblem {
             let t = (p - origin).cross(&f) / l;
             Wrench6::from_column_slice(&[f.x, f.y, f.z, t.x, t.y, t.z])
         };
-        let records = contacts
-            .iter()
-            .map(|c| SolidRecord {
+        let (mut records, mut frames) = (Vec::with_capacity(contacts.len()), Vec::with_capacity(contacts.len()));
+        for c in contacts {
+            let (edges, scales): (Vec<_>, Vec<_>) = contact_edges(c, &params, &wrench, l).into_iter().unzip();
+            frames.push(Frame::new(&c.normal, &edges, scales, &pyramid_edges(&c.normal, params.mu, params.edges)));
+            records.push(SolidRecord {
                 position: c.p,
-                edges: contact_edges(c, &params, &wrench, l),
+                edges,
                 push: wrench(c.p, -c.normal),
                 centre: c.p + c.normal * params.radius,
                 reachable: c.reachable,
-            })
-            .collect();
+            });
+        }
         let w = params.wext;
         let wext = Wrench6::from_column_slice(&[w[0], w[1], w[2], w[3] / l, w[4] / l, w[5] / l]);
-        SolidProblem { params, records, wext, origin, torque_scale: l, pairs: Default::default() }
+        let corners = corners(params.edges);
+        SolidProblem { params, records, wext, origin, torque_scale: l, pairs: Default::default(), frames, corners }
     }
 
     /// Edge wrenches per contact: m, or 2m for soft fingers (the same for every contact).
@@ -427,7 +435,8 @@ impl SolidProblem {
 
     /// Decide `test` on the edge wrenches of `tuple` by the reference fit, within the membership
     /// tolerance; a fit that cannot be certified is no member, except that an uncertified hull
-    /// fit defers to the interior certificate ([`Self::hull_certificate`]). With a
+    /// fit defers to the interior certificates ([`Self::hull_certificate`], then
+    /// [`Self::balanced`]). With a
     /// "no", a unit direction that the fit found nearly separating (fast paths reuse it as a
     /// candidate certificate for the next tuple; nothing relies on it).
     pub fn fit(&self, tuple: &[u32], test: Test) -> (bool, Option<Wrench6>) {
@@ -438,13 +447,13 @@ impl SolidProblem {
             // lifted distance (≤ the hull distance, and equal to it to 10⁻¹⁸ relative here).
             Test::Hull => {
                 let fit: ConeFit<7> = hull_fit(&gens);
-                // A fit that could not certify itself (a rounding exit) still holds where the
+                // A fit that could not certify itself (a rounding exit) still holds where an
                 // interior certificate does, which a certified fit always agrees with
-                // ([`Self::hull_certificate`]).
+                // ([`Self::hull_certificate`], [`Self::balanced`]).
                 let held = if fit.certified {
                     fit.distance <= MEMBER_TOL
                 } else {
-                    self.hull_certificate(tuple).0 == Some(true)
+                    self.hull_certificate(tuple).0 == Some(true) || self.balanced(tuple)
                 };
                 (held, (!held).then(|| Wrench6::from_fn(|r, _| fit.residual[r]).normalize()))
             }
@@ -545,6 +554,26 @@ impl SolidProblem {
         }
     }
 
+    /// The hull test's "yes" for three contacts by three balanced forces strictly inside their
+    /// pyramids ([`super::balance`]), with X put either way ([`Forces`]): where it holds, the
+    /// origin lies at least [`super::convex::INTERIOR_MARGIN`] deep inside the hull, so it is
+    /// the reference's "yes" as [`Self::hull_certificate`]'s is, and an uncertified hull fit
+    /// asks it too. No fit: some hundreds of operations where the small fit takes thousands.
+    /// `false` proves nothing.
+    pub fn balanced(&self, tuple: &[u32]) -> bool {
+        self.balanced_by(tuple, Forces::NearAxes) || self.balanced_by(tuple, Forces::InsidePyramids)
+    }
+
+    /// [`Self::balanced`] with X put one way (a caller may ask the cheap way first and other
+    /// certificates between).
+    pub fn balanced_by(&self, tuple: &[u32], how: Forces) -> bool {
+        let &[a, b, c] = tuple else { return false };
+        let at = [a, b, c].map(|i| i as usize);
+        let (records, frames) = (at.map(|i| &self.records[i]), at.map(|i| &self.frames[i]));
+        let edges = records.map(|r| &r.edges[..]);
+        balanced(records.map(|r| r.position), frames, edges, self.params.mu, &self.corners, how)
+    }
+
     /// Where the small fit on the edge wrenches of `contacts` stops short of the origin, as
     /// indices into them (empty where it does not, and for no contacts): the start of
     /// [`Self::hull_certificate`] for the tuples that add one contact in front.
@@ -586,16 +615,18 @@ impl SolidProblem {
 /// for a soft finger (γ > 0) instead each edge twice, with the moment ±γ·n about the normal
 /// added. Their cone is exactly the pyramid model of a soft finger: a combination puts the force
 /// Σ α_j e_j, whose normal part is f_n = Σ α_j (every edge has n-component 1), with a torsion
-/// anywhere in [−γ·f_n, γ·f_n].
+/// anywhere in [−γ·f_n, γ·f_n]. Each comes with its weight in one unit of its edge
+/// ([`Frame`]'s scales): its length before normalising, halved for a soft finger's two, whose
+/// mean is the edge's own wrench.
 fn contact_edges(
     c: &SolidContact,
     params: &SolidParams,
     wrench: &dyn Fn(Vec3, Vec3) -> Wrench6,
     l: f64,
-) -> Vec<Wrench6> {
+) -> Vec<(Wrench6, f64)> {
     let edges = pyramid_edges(&c.normal, params.mu, params.edges);
     if params.torsion == 0.0 {
-        return edges.into_iter().map(|e| wrench(c.p, e).normalize()).collect();
+        return edges.into_iter().map(|e| unit(wrench(c.p, e), 1.0)).collect();
     }
     let twist = -c.normal * (params.torsion / l);
     edges
@@ -604,10 +635,15 @@ fn contact_edges(
             let w = wrench(c.p, e);
             [1.0, -1.0].map(|sign| {
                 let t = twist * sign;
-                Wrench6::from_column_slice(&[w[0], w[1], w[2], w[3] + t.x, w[4] + t.y, w[5] + t.z]).normalize()
+                unit(Wrench6::from_column_slice(&[w[0], w[1], w[2], w[3] + t.x, w[4] + t.y, w[5] + t.z]), 0.5)
             })
         })
         .collect()
+}
+
+/// `w` normalised, with `share` of its length.
+fn unit(w: Wrench6, share: f64) -> (Wrench6, f64) {
+    (w.normalize(), w.norm() * share)
 }
 
 /// The margin of a separating direction ([`SolidProblem::separates`]).

@@ -9,8 +9,10 @@
 //!   the adhesion witness) are whole words of the compatibility matrix.
 //! - D_k bits come ρ-fastest, so R's own equilibrium is decided once per R (N bits).
 //! - Hull tests (b = 0): the directions the row keeps ([`Row`]), checked on the first contact
-//!   alone; then the small fit of [`SolidProblem::hull_certificate`], whose simplex around the
-//!   origin is a certificate of "yes" and whose stopping point proposes a direction of "no".
+//!   alone; for three contacts, three balanced forces ([`SolidProblem::balanced`]), the cheap
+//!   way and, after the pairs' directions, the thorough one; then the small fit of
+//!   [`SolidProblem::hull_certificate`], whose simplex around the origin is a certificate of
+//!   "yes" and whose stopping point proposes a direction of "no".
 //! - Cone tests (a load), before a fit, certificates of "no" ([`SolidProblem::separates`], whose
 //!   margins make them imply the reference's "no"), cheapest first: the direction that
 //!   separated the chunk's previous tuple; for two contacts, the moment about their line
@@ -24,7 +26,7 @@ use super::super::{walk_regrasp, walk_rows, Filler};
 use crate::index::{Binomials, MapId, MapKind, MAX_K};
 use crate::model::convex::Face;
 use crate::model::decide::feasible_by;
-use crate::model::solid::{Load, SolidProblem, Test, Wrench6};
+use crate::model::solid::{Forces, Load, SolidProblem, Test, Wrench6};
 use crate::Result;
 use rayon::prelude::*;
 use std::ops::Range;
@@ -279,6 +281,8 @@ pub(crate) struct Counts {
     pub(crate) separated: u64,
     /// The interior certificate of a hull test's "yes".
     pub(crate) inside: u64,
+    /// Three balanced forces ([`SolidProblem::balanced`]), a hull test's "yes" without a fit.
+    pub(crate) balanced: u64,
     /// Held because two of the fingers hold ([`SolidProblem::held_by_a_pair`]).
     pub(crate) paired: u64,
     /// The reference's fit.
@@ -290,6 +294,7 @@ impl Counts {
         self.witnessed += other.witnessed;
         self.separated += other.separated;
         self.inside += other.inside;
+        self.balanced += other.balanced;
         self.paired += other.paired;
         self.fitted += other.fitted;
     }
@@ -321,9 +326,11 @@ impl Chunk {
         held
     }
 
-    /// The hull test by certificate where one settles it: a direction the row keeps, or one
-    /// that separates a pair of the first contact with another ([`PairTable`]), else the
-    /// small fit's simplex or direction ([`SolidProblem::hull_certificate`]). The f32 search is
+    /// The hull test by certificate where one settles it: a direction the row keeps, three
+    /// balanced forces near the normals' meeting point, a direction that separates a pair of
+    /// the first contact with another ([`PairTable`]), balanced forces found by clipping
+    /// ([`SolidProblem::balanced_by`]: the two ways are one certificate, asked in two parts),
+    /// else the small fit's simplex or direction ([`SolidProblem::hull_certificate`]). The f32 search is
     /// not asked: with the row's directions it separates few of the tuples that get this far
     /// (one in ten on a sphere), and the small fit decides nearly all of them both ways.
     fn certify_hull(&mut self, d: &SolidDecider, tuple: &[u32]) -> Option<bool> {
@@ -334,6 +341,10 @@ impl Chunk {
             self.counts.separated += 1;
             return Some(false);
         }
+        if problem.balanced_by(tuple, Forces::NearAxes) {
+            self.counts.balanced += 1;
+            return Some(true);
+        }
         if let Some(table) = d.pairs.get().filter(|_| rest.len() >= 2) {
             let mut pairs = rest.iter().filter_map(|&r| table.direction(first[0], r));
             if let Some(y) = pairs.find(|y| problem.separates_hull(tuple, y)) {
@@ -341,6 +352,10 @@ impl Chunk {
                 self.counts.separated += 1;
                 return Some(false);
             }
+        }
+        if problem.balanced_by(tuple, Forces::InsidePyramids) {
+            self.counts.balanced += 1;
+            return Some(true);
         }
         let face = self.row.face.get_or_insert_with(|| problem.rest_face(rest));
         match problem.hull_certificate_from(tuple, face) {
@@ -504,13 +519,14 @@ impl Filler for SolidFiller<'_> {
 
 /// `bench`'s view of the counts.
 pub(crate) fn report(c: &Counts) -> serde_json::Value {
-    let all = (c.witnessed + c.separated + c.inside + c.paired + c.fitted).max(1) as f64;
+    let all = (c.witnessed + c.separated + c.inside + c.balanced + c.paired + c.fitted).max(1) as f64;
     serde_json::json!({
         "witnessed": c.witnessed,
         "separated": c.separated,
         "inside": c.inside,
+        "balanced": c.balanced,
         "paired": c.paired,
         "fitted": c.fitted,
-        "without_fit_fraction": (c.witnessed + c.separated + c.inside + c.paired) as f64 / all,
+        "without_fit_fraction": (c.witnessed + c.separated + c.inside + c.balanced + c.paired) as f64 / all,
     })
 }
