@@ -486,15 +486,17 @@ fn a_grasp_holds_when_two_of_its_fingers_do() {
 }
 
 /// Three balanced forces strictly inside their pyramids certify "yes" without a fit
-/// (`SolidProblem::balanced`): only where the LP finds the origin in the hull, the fit agrees,
-/// and no direction has support below the interior margin (sampled, with the LP asked for the
-/// points −10⁻⁶·y in the hull of the thinnest-looking directions); on spheres, ellipsoids, a
-/// box-like superquadric and the peanut mesh, point and soft fingers, m = 4 to 12. It finds every
-/// member of point contacts that no pair holds on these sets, and never one whose hull is too
-/// thin to be 10⁻⁶ deep (µ ≈ 0, collinear contacts), nor a tuple of two or four.
+/// (`SolidProblem::balanced`): only where the reference's fit, certified, finds the origin in
+/// the hull, and where the origin is 10⁻⁶ deep by an LP (no gaitmap code) in the directions
+/// that matter: ± each eigenvector of Σ g gᵀ (the hull's thin directions) and the thinnest of
+/// 400 random ones, every one of which has support ≥ 10⁻⁶. On spheres, ellipsoids, a box-like
+/// superquadric and the peanut mesh, point and soft fingers, m = 4 to 12, it finds every member
+/// of point contacts that no pair holds on these sets (at least half for soft fingers, where
+/// some need torsion). On a great circle of a sphere the hull lies within about µ of a
+/// two-dimensional subspace: it must say no for µ below 10⁻⁶, and says yes for large µ; and
+/// it says no for collinear contacts and for tuples of two or four.
 #[test]
 fn balanced_forces_certify_only_deep_members() {
-    use gaitmap::model::convex::INTERIOR_MARGIN;
     use gaitmap::model::mesh::Mesh;
     use gaitmap::model::solid_shape::SolidShape;
     let peanut = Mesh::read(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/data/peanut.obj"))).unwrap();
@@ -518,49 +520,31 @@ fn balanced_forces_certify_only_deep_members() {
                     if !p.feasible(&t) {
                         continue;
                     }
-                    let member = p.equilibrium(&t);
                     let paired = p.some_pair_held(&t);
                     if !p.balanced(&t) {
-                        unpaired += (member && !paired) as usize;
+                        unpaired += (!paired && p.equilibrium(&t)) as usize;
                         continue;
                     }
-                    assert!(member, "set {set}, {t:?}: balanced, but the reference says no");
                     certified += 1;
                     unpaired += !paired as usize;
                     alone += !paired as usize;
-                    if certified % 7 != 0 {
-                        continue;
+                    let case = format!("set {set}, {t:?}");
+                    if certified % 5 == 0 {
+                        let lp = if *torsion > 0.0 {
+                            lp_holds_soft(contacts, &t, *mu, *m, *torsion)
+                        } else {
+                            lp_holds(contacts, &t, *mu, *m)
+                        };
+                        assert!(lp, "{case}: balanced, but the LP finds no balance");
+                        assert_deep(&p, &t, &mut rng, &case);
                     }
-                    let lp = if *torsion > 0.0 {
-                        lp_holds_soft(contacts, &t, *mu, *m, *torsion)
-                    } else {
-                        lp_holds(contacts, &t, *mu, *m)
-                    };
-                    assert!(lp, "set {set}, {t:?}: balanced, but the LP finds no balance");
-                    let gens: Vec<_> = t.iter().flat_map(|&i| p.records[i as usize].edges.iter().copied()).collect();
-                    let support =
-                        |y: &gaitmap::model::solid::Wrench6| gens.iter().map(|g| g.dot(y)).fold(f64::MIN, f64::max);
-                    let mut thinnest = (f64::INFINITY, gaitmap::model::solid::Wrench6::zeros());
-                    for _ in 0..400 {
-                        let y = gaitmap::model::solid::Wrench6::from_fn(|_, _| rng.f64() * 2.0 - 1.0).normalize();
-                        let h = support(&y);
-                        assert!(h >= INTERIOR_MARGIN, "set {set}, {t:?}: support {h:e} in some direction");
-                        if h < thinnest.0 {
-                            thinnest = (h, y);
-                        }
-                    }
-                    assert!(in_hull(&gens, &(-thinnest.1 * INTERIOR_MARGIN)), "set {set}, {t:?}: not 10⁻⁶ deep");
                 }
             }
         }
-        // Point contacts: every member that no pair holds, on these sets; soft fingers: those
-        // that need no torsion (two thirds here).
         let least = if *torsion > 0.0 { unpaired / 2 } else { unpaired };
         assert!(alone >= least && unpaired > 50, "set {set}: {alone} certified of {unpaired} members no pair holds");
+        assert!(certified > alone, "set {set}: members held by a pair are certified too");
     }
-    // Too thin to be 10⁻⁶ deep: three contacts on a great circle of a sphere with µ ≈ 0 (the
-    // forces balance at its centre, but the hull is within about µ of a three-dimensional
-    // subspace), collinear contacts, and tuples that are not triples.
     let circle: Vec<SolidContact> = (0..3)
         .map(|k| {
             let a = std::f64::consts::TAU * k as f64 / 3.0;
@@ -568,11 +552,14 @@ fn balanced_forces_certify_only_deep_members() {
             SolidContact { p: u * 10.0, normal: u, reachable: true }
         })
         .collect();
-    let wide = SolidProblem::new(&circle, params(0.5, 0.0, 8), Vec3::zeros());
-    assert!(wide.balanced(&[0, 1, 2]), "a great circle with µ = 0.5 is held deep inside");
-    for mu in [0.0, 1e-9, 1e-7] {
-        let thin = SolidProblem::new(&circle, params(mu, 0.0, 8), Vec3::zeros());
-        assert!(!thin.balanced(&[0, 1, 2]), "µ = {mu}");
+    for mu in [0.0, 1e-9, 1e-7, 3e-7, 1e-6, 3e-6, 1e-5, 3e-5, 1e-4, 1e-3, 1e-2, 0.1, 0.5] {
+        let p = SolidProblem::new(&circle, params(mu, 0.0, 8), Vec3::zeros());
+        let held = p.balanced(&[0, 1, 2]);
+        assert!(!held || mu >= 1e-6, "µ = {mu}: the hull is thinner than 10⁻⁶, but certified");
+        assert!(held || mu < 0.1, "µ = {mu}: a great circle is held deep inside");
+        if held {
+            assert_deep(&p, &[0, 1, 2], &mut fastrand::Rng::with_seed(5), &format!("great circle, µ = {mu}"));
+        }
     }
     let line: Vec<SolidContact> = [-1.0, 0.0, 1.0]
         .iter()
@@ -581,6 +568,31 @@ fn balanced_forces_certify_only_deep_members() {
     assert!(!SolidProblem::new(&line, params(2.0, 0.0, 8), Vec3::zeros()).balanced(&[0, 1, 2]));
     let p = SolidProblem::new(&sphere(12), params(0.8, 0.0, 8), Vec3::zeros());
     assert!(!p.balanced(&[0, 11]) && !p.balanced(&[0, 3, 6, 11]) && !p.balanced(&[]));
+}
+
+/// The origin lies 10⁻⁶ deep in the hull of `tuple`'s edge wrenches, as far as these can tell:
+/// the reference's hull fit is certified at distance ≤ 10⁻⁹; the points ±10⁻⁶·e for each
+/// eigenvector e of Σ g gᵀ, and 10⁻⁶·y for the thinnest of 400 random directions y, are in the
+/// hull by an LP; and every one of those directions has support ≥ 10⁻⁶.
+fn assert_deep(p: &SolidProblem, tuple: &[u32], rng: &mut fastrand::Rng, case: &str) {
+    use gaitmap::model::convex::{hull_fit, ConeFit, INTERIOR_MARGIN};
+    use gaitmap::model::solid::Wrench6;
+    let gens: Vec<Wrench6> = tuple.iter().flat_map(|&i| p.records[i as usize].edges.iter().copied()).collect();
+    let fit: ConeFit<7> = hull_fit(&gens);
+    assert!(fit.certified && fit.distance <= 1e-9, "{case}: the fit says {fit:?}");
+    let gram = gens.iter().fold(nalgebra::Matrix6::zeros(), |a, g| a + g * g.transpose());
+    let eigen = gram.symmetric_eigen();
+    let mut directions: Vec<Wrench6> = eigen.eigenvectors.column_iter().flat_map(|e| [e.into_owned(), -e]).collect();
+    let support = |y: &Wrench6| gens.iter().map(|g| g.dot(y)).fold(f64::MIN, f64::max);
+    let thinnest = (0..400)
+        .map(|_| Wrench6::from_fn(|_, _| rng.f64() * 2.0 - 1.0).normalize())
+        .inspect(|y| assert!(support(y) >= INTERIOR_MARGIN, "{case}: support {:e}", support(y)))
+        .min_by(|a, b| support(a).total_cmp(&support(b)))
+        .unwrap();
+    directions.push(thinnest);
+    for y in &directions {
+        assert!(in_hull(&gens, &(y * INTERIOR_MARGIN)), "{case}: not 10⁻⁶ deep along {y:?}");
+    }
 }
 
 /// Is `q` in the convex hull of `gens`? An LP with no gaitmap code.

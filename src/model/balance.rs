@@ -3,18 +3,18 @@
 //!
 //! Three forces balance only in one plane, along lines through one point. So with X a point of
 //! the contacts' plane and λ its barycentric coordinates in their triangle, the forces
-//! f_i = σ·λ_i (X − p_i) balance whatever X and the sign σ are: Σ f_i = σ(X − Σ λ_i p_i) = 0,
-//! and Σ (p_i − o) × f_i = σ(X − o) × (X − o) = 0. X is put where the contacts' inward normals,
+//! f_i = ±λ_i (X − p_i) balance whatever X and the sign are: Σ f_i = ±(X − Σ λ_i p_i) = 0,
+//! and Σ (p_i − o) × f_i = ±(X − o) × (X − o) = 0. X is put where the contacts' inward normals,
 //! projected into the plane, come nearest to meeting (least squares: on a sphere, the projection
 //! of its centre), or found by clipping ([`Forces`]).
 //!
 //! A force strictly inside its pyramid is a combination of all the pyramid's edges with
 //! positive weights, so 0 = Σ α_j g_j with every α_j > 0 on the tuple's n unit edge wrenches g_j.
-//! Let σ² be at most the least eigenvalue of Σ g_j g_jᵀ, and r = Σ α_j g_j as rounded. Every v
-//! with |v| ≤ ρ = σ·α_min − |r| is Σ γ_j g_j with γ = α + β ≥ 0, β the least-norm solution of
-//! Gβ = v − r (|β| ≤ (ρ + |r|)/σ = α_min), and Σ γ ≤ C = Σ α + √n·α_min. So v/C lies in the hull
-//! of the g_j and the origin (the hull itself, which holds the origin), and the ball of radius
-//! ρ/C about the origin lies in the hull. Where that is at least [`INTERIOR_MARGIN`], the
+//! Let σ_G² be at most the least eigenvalue of Σ g_j g_jᵀ, and r = Σ α_j g_j as rounded. Every
+//! v with |v| ≤ ρ = σ_G·α_min − |r| is Σ γ_j g_j with γ = α + β ≥ 0, β the least-norm solution
+//! of Gβ = v − r (|β| ≤ (ρ + |r|)/σ_G = α_min), and Σ γ ≤ C = Σ α + √n·α_min. So v/C lies in
+//! the hull of the g_j and the origin (the hull itself, which holds the origin), and the ball
+//! of radius ρ/C about the origin lies in the hull. Where that is at least [`INTERIOR_MARGIN`], the
 //! reference's certified fit can end only at "yes", as for the simplex certificate; the
 //! reference asks this same function where its fit is not certified.
 
@@ -23,11 +23,13 @@ use super::pyramid::tangent_basis;
 use super::solid::{Vec3, Wrench6};
 use nalgebra::{Matrix2, Vector2};
 
-/// What the certificate needs of one contact, computed once.
-#[derive(Clone, Debug, PartialEq)]
+/// What the certificate needs of one contact, computed once from its edge wrenches (so they
+/// must not change after: `SolidProblem::new` builds both).
+#[derive(Clone, Debug)]
 pub(crate) struct Frame {
-    /// The inward normal n and the pyramid's tangent basis u, v.
+    /// The inward normal n.
     n: Vec3,
+    /// The pyramid's tangent basis ([`tangent_basis`]).
     u: Vec3,
     v: Vec3,
     /// For each edge wrench, its weight in one unit of the pyramid edge it comes from: |G e_j|
@@ -71,11 +73,14 @@ pub(crate) fn balanced(
     how: Forces,
 ) -> bool {
     let Some(plane) = Plane::new(positions) else { return false };
-    let forces = match how {
-        Forces::NearAxes => plane.nearest_axes(frames).map(|x| plane.forces(x)),
-        Forces::InsidePyramids => plane.inside_pyramids(frames).map(|(x, sigma)| plane.forces(x).map(|f| f * sigma)),
-    };
-    forces.is_some_and(|f| certifies(&f, frames, edges, mu, corners))
+    if corners.len() < 3 {
+        return false;
+    }
+    let holds = |forces: [Vec3; 3]| certifies(&forces, frames, edges, mu, corners);
+    match how {
+        Forces::NearAxes => plane.nearest_axes(frames).is_some_and(|x| holds(plane.forces(x))),
+        Forces::InsidePyramids => plane.inside_pyramids(frames, |x, sign| holds(plane.forces(x).map(|f| f * sign))),
+    }
 }
 
 /// Where [`balanced`] puts X.
@@ -111,6 +116,9 @@ fn certifies(
         }
         let t = f / normal - frame.n;
         let x = Vector2::new(t.dot(&frame.u), t.dot(&frame.v)) / mu;
+        if !x.iter().all(|v| v.is_finite()) {
+            return false;
+        }
         // The sector: beside the nearest corner, on the side x lies.
         let near = (0..m).fold(0, |best, k| if corners[k].dot(&x) > corners[best].dot(&x) { k } else { best });
         let cross = |a: &Vector2<f64>, b: &Vector2<f64>| a.x * b.y - a.y * b.x;
@@ -137,16 +145,37 @@ fn certifies(
         }
         count += contact.len();
     }
-    if !(least > 0.0 && total.is_finite() && residual.iter().all(|v| v.is_finite())) {
+    let gram = std::array::from_fn(|r| std::array::from_fn(|c| frames.iter().map(|f| f.gram[r][c]).sum()));
+    deep_inside(&Weights { least, total, count, residual }, gram)
+}
+
+/// Positive weights α_j on n edge wrenches g_j (|g_j| ≤ 1), by their sums.
+struct Weights {
+    /// α_min.
+    least: f64,
+    /// Σ α_j as summed.
+    total: f64,
+    /// n.
+    count: usize,
+    /// r = Σ α_j g_j as summed.
+    residual: Wrench6,
+}
+
+/// Whether weights `w` on wrenches whose Σ g gᵀ is `gram` (as summed) put the ball of radius
+/// INTERIOR_MARGIN about the origin in their hull: ρ/C ≥ INTERIOR_MARGIN (module docs), with
+/// rounding.
+fn deep_inside(w: &Weights, gram: Square6) -> bool {
+    if !(w.least > 0.0 && w.total.is_finite() && w.residual.iter().all(|v| v.is_finite())) {
         return false;
     }
     // Rounding: each residual component sums n products with |g| ≤ 1, so |r| is off by at most
-    // √6·n·u·Σα (u = ε/2); Σα by a relative n·u.
-    let n = count as f64;
-    let r = residual.norm() * (1.0 + 1e-12) + 3.0 * n * f64::EPSILON * total;
-    let c = total * (1.0 + 1e-12) + n.sqrt() * least;
-    let sigma = (INTERIOR_MARGIN * c + r) / least * (1.0 + 1e-9);
-    least_eigenvalue_at_least(frames, sigma * sigma * (1.0 + 1e-9))
+    // about n·u·Σα in all (u = ε/2; 3·n·ε is six times that); Σα by a relative n·u.
+    let n = w.count as f64;
+    let r = w.residual.norm() * (1.0 + 1e-12) + 3.0 * n * f64::EPSILON * w.total;
+    let c = w.total * (1.0 + 1e-12) + n.sqrt() * w.least;
+    // The least σ_G with ρ/C ≥ INTERIOR_MARGIN.
+    let floor = (INTERIOR_MARGIN * c + r) / w.least * (1.0 + 1e-9);
+    least_eigenvalue_at_least(gram, floor * floor * (1.0 + 1e-9))
 }
 
 /// The corners ω_j = (cos 2πj/m, sin 2πj/m) of a pyramid's section in its tangent basis, as
@@ -160,8 +189,8 @@ pub(crate) fn corners(m: usize) -> Vec<Vector2<f64>> {
         .collect()
 }
 
-/// The contacts' plane: p₀ and an orthonormal basis, coordinates of points in it relative to
-/// p₀, and the triangle's corners in them.
+/// The contacts' plane: an orthonormal basis, in which points are given relative to p₀, and
+/// the triangle's corners so.
 struct Plane {
     axes: [Vec3; 2],
     corners: [Vector2<f64>; 3],
@@ -184,12 +213,11 @@ impl Plane {
         }
         let x = e1.normalize();
         let axes = [x, normal.normalize().cross(&x)];
-        let flat = |q: Vec3| Vector2::new(q.dot(&axes[0]), q.dot(&axes[1]));
-        Some(Plane { axes, corners: [Vector2::zeros(), flat(e1), flat(e2)] })
+        Some(Plane { axes, corners: [Vector2::zeros(), flat(&axes, &e1), flat(&axes, &e2)] })
     }
 
     fn flat(&self, d: &Vec3) -> Vector2<f64> {
-        Vector2::new(d.dot(&self.axes[0]), d.dot(&self.axes[1]))
+        flat(&self.axes, d)
     }
 
     /// The forces λ_i (X − p_i) for X at plane coordinates `x` (module docs): they balance, and
@@ -218,13 +246,14 @@ impl Plane {
         Some(m.try_inverse()? * rhs)
     }
 
-    /// A point X and a sign σ where every force σ·λ_i (X − p_i) lies in pyramid i (these
-    /// balance too), tried in the triangle (every λ_i > 0), beyond each side (one λ_i < 0) and
-    /// beyond each corner (two), out to [`REACH`]: the mean of the vertices of the region
-    /// clipped by the pyramids' facets, which lies inside wherever the clipped region has an
-    /// inside.
-    fn inside_pyramids(&self, frames: [&Frame; 3]) -> Option<(Vector2<f64>, f64)> {
-        let wedges = [self.wedge(frames[0])?, self.wedge(frames[1])?, self.wedge(frames[2])?];
+    /// Whether `holds` accepts the forces ±λ_i (X − p_i) (these balance too: `sign`) at a point
+    /// X where every one lies in its pyramid, tried in the triangle (every λ_i > 0), beyond each
+    /// side (one λ_i < 0) and beyond each corner (two), out to [`REACH`], with both signs: X is
+    /// the mean of the vertices of the region clipped by the pyramids' wedges, which lies
+    /// inside wherever the clipped region has an inside.
+    fn inside_pyramids(&self, frames: [&Frame; 3], holds: impl Fn(Vector2<f64>, f64) -> bool) -> bool {
+        let [Some(a), Some(b), Some(c)] = frames.map(|f| self.wedge(f)) else { return false };
+        let wedges = [a, b, c];
         let c = &self.corners;
         let region = |r: usize| -> ([Vector2<f64>; 4], usize, [f64; 3]) {
             if r == 0 {
@@ -240,10 +269,10 @@ impl Plane {
                 ([c[i], c[i] + (c[i] - c[k]) * REACH, c[i] + (c[i] - c[j]) * REACH, c[i]], 3, signs.map(|s| -s))
             }
         };
-        (0..7).find_map(|r| {
+        (0..7).any(|r| {
             let (corners, count, signs) = region(r);
-            [1.0, -1.0].into_iter().find_map(|sigma| {
-                self.clipped(&corners[..count], signs.map(|s| s * sigma), &wedges).map(|x| (x, sigma))
+            [1.0, -1.0].into_iter().any(|sign| {
+                self.clipped(&corners[..count], signs.map(|s| s * sign), &wedges).is_some_and(|x| holds(x, sign))
             })
         })
     }
@@ -319,12 +348,11 @@ impl Plane {
     }
 }
 
-/// Whether the least eigenvalue of Σ g gᵀ over the three contacts' edge wrenches is at least
-/// `t`: a Cholesky factorisation of the sum less (t + slack)·I completes with positive pivots.
-/// The slack covers the rounding of the sums (|ΔA| ≤ 6·(n + 3)·u·n, n ≤ 384 wrenches of unit
+/// Whether the least eigenvalue of `a` = Σ g gᵀ (as summed) is at least `t`: a Cholesky
+/// factorisation of `a` less (t + slack)·I completes with positive pivots.
+/// The slack covers the rounding of the sums (‖ΔA‖₂ ≤ 6·(n + 3)·u·n, n ≤ 384 wrenches of unit
 /// length, trace n) and the factorisation's backward error (γ₇·trace, Higham Thm 10.3).
-fn least_eigenvalue_at_least(frames: [&Frame; 3], t: f64) -> bool {
-    let mut a: Square6 = std::array::from_fn(|r| std::array::from_fn(|c| frames.iter().map(|f| f.gram[r][c]).sum()));
+fn least_eigenvalue_at_least(mut a: Square6, t: f64) -> bool {
     let trace: f64 = (0..6).map(|i| a[i][i]).sum();
     let shift = t + 1e-12 * (1.0 + trace);
     if !shift.is_finite() {
@@ -350,4 +378,78 @@ fn least_eigenvalue_at_least(frames: [&Frame; 3], t: f64) -> bool {
 /// x > 0, false for NaN.
 fn positive(x: f64) -> bool {
     x > 0.0
+}
+
+/// `d`'s coordinates in the plane of `axes`.
+fn flat(axes: &[Vec3; 2], d: &Vec3) -> Vector2<f64> {
+    Vector2::new(d.dot(&axes[0]), d.dot(&axes[1]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The seven vertices of a regular simplex around the origin in R⁶, scaled by `s`: its
+    /// inradius, the origin's depth, is s/6.
+    fn simplex(s: f64) -> Vec<Wrench6> {
+        // The unit vectors e_i − c (c the centroid of e_1..e_7 in R⁷), written in an orthonormal
+        // basis of the hyperplane x·1 = 0.
+        let basis: Vec<nalgebra::SVector<f64, 7>> = (0..6)
+            .map(|k| {
+                let mut b = nalgebra::SVector::<f64, 7>::zeros();
+                for i in 0..=k {
+                    b[i] = 1.0;
+                }
+                b[k + 1] = -((k + 1) as f64);
+                b.normalize()
+            })
+            .collect();
+        (0..7)
+            .map(|i| {
+                let mut e = nalgebra::SVector::<f64, 7>::repeat(-1.0 / 7.0);
+                e[i] += 1.0;
+                let e = e.normalize() * s;
+                Wrench6::from_fn(|k, _| basis[k].dot(&e))
+            })
+            .collect()
+    }
+
+    fn weights(points: &[Wrench6], alpha: &[f64]) -> (Weights, Square6) {
+        let residual = points.iter().zip(alpha).fold(Wrench6::zeros(), |r, (g, a)| r + g * *a);
+        let gram = std::array::from_fn(|r| std::array::from_fn(|c| points.iter().map(|g| g[r] * g[c]).sum()));
+        let least = alpha.iter().copied().fold(f64::INFINITY, f64::min);
+        (Weights { least, total: alpha.iter().sum(), count: points.len(), residual }, gram)
+    }
+
+    /// On a regular simplex with equal weights the bound is σ_G·α_min/C = 0.672 times the true
+    /// depth (σ_G = √(7/6)·s, α = 1/7, C = 1 + √7/7): a simplex 1.45·10⁻⁶ deep fails and one
+    /// 1.55·10⁻⁶ deep passes, so a bound a few per cent too bold, or too timid, fails this.
+    /// Weights that do not balance, a flat simplex and weights that are not positive fail.
+    #[test]
+    fn the_depth_bound_is_sound_and_tight_on_a_regular_simplex() {
+        let check = |depth: f64| {
+            let points = simplex(6.0 * depth);
+            let (w, gram) = weights(&points, &[1.0 / 7.0; 7]);
+            deep_inside(&w, gram)
+        };
+        assert!(!check(1.45e-6) && !check(0.5e-6));
+        assert!(check(1.55e-6) && check(0.1));
+        // Weights that leave a residual beyond what the ball allows.
+        let points = simplex(1.0);
+        let mut alpha = [1.0 / 7.0; 7];
+        assert!(deep_inside(&weights(&points, &alpha).0, weights(&points, &alpha).1));
+        alpha[0] *= 3.0;
+        assert!(!deep_inside(&weights(&points, &alpha).0, weights(&points, &alpha).1));
+        // A flat simplex (the last coordinate zero): no ball around the origin in R⁶.
+        let flat: Vec<Wrench6> =
+            points.iter().map(|g| Wrench6::from_fn(|k, _| if k < 5 { g[k] } else { 0.0 })).collect();
+        let (w, gram) = weights(&flat, &[1.0 / 7.0; 7]);
+        assert!(!deep_inside(&w, gram));
+        // Non-finite or non-positive weights.
+        let (mut w, gram) = weights(&points, &[1.0 / 7.0; 7]);
+        w.least = 0.0;
+        assert!(!deep_inside(&w, gram));
+        w.least = f64::NAN;
+        assert!(!deep_inside(&w, gram));
+    }
 }

@@ -259,7 +259,8 @@ pub struct SolidProblem {
     pub torque_scale: f64,
     /// M₂ as a bit matrix (row i, bit j set when {i, j} ∈ M₂), for [`Self::held_by_a_pair`].
     pairs: std::sync::OnceLock<Vec<u64>>,
-    /// Per contact, what [`Self::balanced`] needs, and the corners of the pyramids' sections.
+    /// Per contact, what [`Self::balanced`] needs, and the corners of the pyramids' sections:
+    /// derived from `records` and `params` here, which must not change after.
     frames: Vec<Frame>,
     corners: Vec<nalgebra::Vector2<f64>>,
 }
@@ -275,8 +276,9 @@ impl SolidProblem {
         };
         let (mut records, mut frames) = (Vec::with_capacity(contacts.len()), Vec::with_capacity(contacts.len()));
         for c in contacts {
-            let (edges, scales): (Vec<_>, Vec<_>) = contact_edges(c, &params, &wrench, l).into_iter().unzip();
-            frames.push(Frame::new(&c.normal, &edges, scales, &pyramid_edges(&c.normal, params.mu, params.edges)));
+            let pyramid = pyramid_edges(&c.normal, params.mu, params.edges);
+            let (edges, scales): (Vec<_>, Vec<_>) = contact_edges(c, &pyramid, &params, &wrench, l).into_iter().unzip();
+            frames.push(Frame::new(&c.normal, &edges, scales, &pyramid));
             records.push(SolidRecord {
                 position: c.p,
                 edges,
@@ -620,18 +622,18 @@ impl SolidProblem {
 /// mean is the edge's own wrench.
 fn contact_edges(
     c: &SolidContact,
+    pyramid: &[Vec3],
     params: &SolidParams,
     wrench: &dyn Fn(Vec3, Vec3) -> Wrench6,
     l: f64,
 ) -> Vec<(Wrench6, f64)> {
-    let edges = pyramid_edges(&c.normal, params.mu, params.edges);
     if params.torsion == 0.0 {
-        return edges.into_iter().map(|e| unit(wrench(c.p, e), 1.0)).collect();
+        return pyramid.iter().map(|&e| unit(wrench(c.p, e), 1.0)).collect();
     }
     let twist = -c.normal * (params.torsion / l);
-    edges
-        .into_iter()
-        .flat_map(|e| {
+    pyramid
+        .iter()
+        .flat_map(|&e| {
             let w = wrench(c.p, e);
             [1.0, -1.0].map(|sign| {
                 let t = twist * sign;

@@ -330,9 +330,10 @@ impl Chunk {
     /// balanced forces near the normals' meeting point, a direction that separates a pair of
     /// the first contact with another ([`PairTable`]), balanced forces found by clipping
     /// ([`SolidProblem::balanced_by`]: the two ways are one certificate, asked in two parts),
-    /// else the small fit's simplex or direction ([`SolidProblem::hull_certificate`]). The f32 search is
-    /// not asked: with the row's directions it separates few of the tuples that get this far
-    /// (one in ten on a sphere), and the small fit decides nearly all of them both ways.
+    /// else the small fit's simplex or direction ([`SolidProblem::hull_certificate`]). The f32
+    /// search is not asked: with the row's directions it separates few of the tuples that get
+    /// this far (one in ten on a sphere), and the small fit decides nearly all of them both
+    /// ways.
     fn certify_hull(&mut self, d: &SolidDecider, tuple: &[u32]) -> Option<bool> {
         let problem = d.problem;
         let (first, rest) = tuple.split_at(1);
