@@ -493,8 +493,9 @@ fn a_grasp_holds_when_two_of_its_fingers_do() {
 /// superquadric and the peanut mesh, point and soft fingers, m = 4 to 12, it finds every member
 /// of point contacts that no pair holds on these sets (at least half for soft fingers, where
 /// some need torsion). On a great circle of a sphere the hull lies within about µ of a
-/// two-dimensional subspace: it must say no for µ below 10⁻⁶, and says yes for large µ; and
-/// it says no for collinear contacts and for tuples of two or four.
+/// two-dimensional subspace: it must say no for µ below 10⁻⁶, and says yes for large µ; it
+/// says no for collinear contacts; four contacts hold where three of them do, and tuples of
+/// other sizes never.
 #[test]
 fn balanced_forces_certify_only_deep_members() {
     use gaitmap::model::mesh::Mesh;
@@ -566,8 +567,25 @@ fn balanced_forces_certify_only_deep_members() {
         .map(|&x| SolidContact { p: Vec3::new(x, 0.0, 0.0), normal: Vec3::new(0.0, 1.0, 0.0), reachable: true })
         .collect();
     assert!(!SolidProblem::new(&line, params(2.0, 0.0, 8), Vec3::zeros()).balanced(&[0, 1, 2]));
-    let p = SolidProblem::new(&sphere(12), params(0.8, 0.0, 8), Vec3::zeros());
-    assert!(!p.balanced(&[0, 11]) && !p.balanced(&[0, 3, 6, 11]) && !p.balanced(&[]));
+    // Four contacts hold where three of them do (their hull holds the three's); two never.
+    let p = SolidProblem::new(&sphere(24), params(0.5, 0.0, 8), Vec3::zeros());
+    let mut rng = fastrand::Rng::with_seed(17);
+    let mut held = 0;
+    for _ in 0..300 {
+        let mut t: Vec<u32> = rng.choose_multiple(0..24u32, 4);
+        t.sort_unstable();
+        let triples = (0..4).any(|skip| {
+            let three: Vec<u32> = t.iter().enumerate().filter(|&(k, _)| k != skip).map(|(_, &i)| i).collect();
+            p.balanced(&three)
+        });
+        assert_eq!(p.balanced(&t), triples, "{t:?}");
+        if triples && held % 10 == 0 {
+            assert_deep(&p, &t, &mut rng, &format!("{t:?}"));
+        }
+        held += triples as usize;
+    }
+    assert!(held > 30, "{held} of 300 four-finger tuples held by three balanced forces");
+    assert!(!p.balanced(&[0, 11]) && !p.balanced(&[0]) && !p.balanced(&[0, 3, 6, 11, 17]) && !p.balanced(&[]));
 }
 
 /// The origin lies 10⁻⁶ deep in the hull of `tuple`'s edge wrenches, as far as these can tell:

@@ -557,11 +557,11 @@ impl SolidProblem {
     }
 
     /// The hull test's "yes" for three contacts by three balanced forces strictly inside their
-    /// pyramids ([`super::balance`]), with X put either way ([`Forces`]): where it holds, the
-    /// origin lies at least [`super::convex::INTERIOR_MARGIN`] deep inside the hull, so it is
-    /// the reference's "yes" as [`Self::hull_certificate`]'s is, and an uncertified hull fit
-    /// asks it too. No fit: some hundreds of operations where the small fit takes thousands.
-    /// `false` proves nothing.
+    /// pyramids ([`super::balance`]), and for four by any three of them, with X put either way
+    /// ([`Forces`]): where it holds, the origin lies at least
+    /// [`super::convex::INTERIOR_MARGIN`] deep inside the hull, so it is the reference's "yes"
+    /// as [`Self::hull_certificate`]'s is, and an uncertified hull fit asks it too. No fit:
+    /// some hundreds of operations where the small fit takes thousands. `false` proves nothing.
     pub fn balanced(&self, tuple: &[u32]) -> bool {
         self.balanced_by(tuple, Forces::NearAxes) || self.balanced_by(tuple, Forces::InsidePyramids)
     }
@@ -569,8 +569,18 @@ impl SolidProblem {
     /// [`Self::balanced`] with X put one way (a caller may ask the cheap way first and other
     /// certificates between).
     pub fn balanced_by(&self, tuple: &[u32], how: Forces) -> bool {
-        let &[a, b, c] = tuple else { return false };
-        let at = [a, b, c].map(|i| i as usize);
+        match *tuple {
+            [a, b, c] => self.triple_balanced([a, b, c], how),
+            // The hull of four contacts holds the hull of any three.
+            [a, b, c, d] => {
+                [[b, c, d], [a, c, d], [a, b, d], [a, b, c]].into_iter().any(|t| self.triple_balanced(t, how))
+            }
+            _ => false,
+        }
+    }
+
+    fn triple_balanced(&self, tuple: [u32; 3], how: Forces) -> bool {
+        let at = tuple.map(|i| i as usize);
         let (records, frames) = (at.map(|i| &self.records[i]), at.map(|i| &self.frames[i]));
         let edges = records.map(|r| &r.edges[..]);
         balanced(records.map(|r| r.position), frames, edges, self.params.mu, &self.corners, how)
