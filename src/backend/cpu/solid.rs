@@ -329,7 +329,8 @@ impl Chunk {
     /// The hull test by certificate where one settles it: a direction the row keeps, three
     /// balanced forces near the normals' meeting point, a direction that separates a pair of
     /// the first contact with another ([`PairTable`]), balanced forces found by clipping
-    /// ([`SolidProblem::balanced_by`]: the two ways are one certificate, asked in two parts),
+    /// for three contacts ([`SolidProblem::balanced_by`]: the two ways are one certificate,
+    /// asked in two parts; for four, clipping on each of their triples cost more than it saved),
     /// else the small fit's simplex or direction ([`SolidProblem::hull_certificate`]). The f32
     /// search is not asked: with the row's directions it separates few of the tuples that get
     /// this far (one in ten on a sphere), and the small fit decides nearly all of them both
@@ -354,7 +355,7 @@ impl Chunk {
                 return Some(false);
             }
         }
-        if problem.balanced_by(tuple, Forces::InsidePyramids) {
+        if tuple.len() == 3 && problem.balanced_by(tuple, Forces::InsidePyramids) {
             self.counts.balanced += 1;
             return Some(true);
         }
