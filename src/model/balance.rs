@@ -62,8 +62,8 @@ impl Frame {
 
 /// Whether three balanced forces strictly inside their pyramids put the origin at least
 /// [`INTERIOR_MARGIN`] deep inside the hull of the edge wrenches (module docs). `positions`,
-/// `frames` and `edges` are the three contacts'; `mu` and `corners` ([`corners`]) their
-/// pyramids'. A pure function: "no" proves nothing.
+/// `frames` and `edges` are the three contacts'; `mu` and `corners`
+/// ([`super::pyramid::section_corners`]) their pyramids'. A pure function: "no" proves nothing.
 pub(crate) fn balanced(
     positions: [Vec3; 3],
     frames: [&Frame; 3],
@@ -121,11 +121,10 @@ fn certifies(
         }
         // The sector: beside the nearest corner, on the side x lies.
         let near = (0..m).fold(0, |best, k| if corners[k].dot(&x) > corners[best].dot(&x) { k } else { best });
-        let cross = |a: &Vector2<f64>, b: &Vector2<f64>| a.x * b.y - a.y * b.x;
-        let j = if cross(&corners[near], &x) >= 0.0 { near } else { (near + m - 1) % m };
+        let j = if corners[near].perp(&x) >= 0.0 { near } else { (near + m - 1) % m };
         let (w0, w1) = (&corners[j], &corners[(j + 1) % m]);
-        let det = cross(w0, w1);
-        let (b0, b1) = ((cross(&x, w1) / det).max(0.0), (cross(w0, &x) / det).max(0.0));
+        let det = w0.perp(w1);
+        let (b0, b1) = ((x.perp(w1) / det).max(0.0), (w0.perp(&x) / det).max(0.0));
         let s = 1.0 - b0 - b1;
         if !positive(s) {
             return false;
@@ -176,17 +175,6 @@ fn deep_inside(w: &Weights, gram: Square6) -> bool {
     // The least σ_G with ρ/C ≥ INTERIOR_MARGIN.
     let floor = (INTERIOR_MARGIN * c + r) / w.least * (1.0 + 1e-9);
     least_eigenvalue_at_least(gram, floor * floor * (1.0 + 1e-9))
-}
-
-/// The corners ω_j = (cos 2πj/m, sin 2πj/m) of a pyramid's section in its tangent basis, as
-/// [`super::pyramid::pyramid_edges`] places them.
-pub(crate) fn corners(m: usize) -> Vec<Vector2<f64>> {
-    (0..m)
-        .map(|j| {
-            let phi = std::f64::consts::TAU * j as f64 / m as f64;
-            Vector2::new(phi.cos(), phi.sin())
-        })
-        .collect()
 }
 
 /// The contacts' plane: an orthonormal basis, in which points are given relative to p₀, and
@@ -295,7 +283,7 @@ impl Plane {
             }
         }
         let (b1, b2) = (enter?, leave?);
-        let turn = b1.x * b2.y - b1.y * b2.x;
+        let turn = b1.perp(&b2);
         if !(turn != 0.0) {
             return None;
         }

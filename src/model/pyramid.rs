@@ -2,7 +2,7 @@
 //! by the inscribed pyramid of m edges, with a tangent basis fixed by the normal alone so that
 //! maps are reproducible bit for bit.
 
-use nalgebra::Vector3;
+use nalgebra::{Vector2, Vector3};
 
 /// The m edges of the friction pyramid at a contact with outward unit normal ν, friction µ:
 /// with n = −ν (the push direction), a = e_x if |ν_x| < 0.9 else e_y, u = normalise(a − (a·n)n),
@@ -11,10 +11,15 @@ use nalgebra::Vector3;
 /// edge j of m is edge 2j of 2m, since 2πj/m and 2π·2j/(2m) round alike.
 pub fn pyramid_edges(outward: &Vector3<f64>, mu: f64, m: usize) -> Vec<Vector3<f64>> {
     let (n, u, v) = tangent_basis(outward);
+    section_corners(m).iter().map(|w| n + (u * w.x + v * w.y) * mu).collect()
+}
+
+/// The corners ω_j = (cos 2πj/m, sin 2πj/m) of the pyramid's section in its tangent basis.
+pub fn section_corners(m: usize) -> Vec<Vector2<f64>> {
     (0..m)
         .map(|j| {
             let phi = std::f64::consts::TAU * j as f64 / m as f64;
-            n + (u * phi.cos() + v * phi.sin()) * mu
+            Vector2::new(phi.cos(), phi.sin())
         })
         .collect()
 }

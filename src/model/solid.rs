@@ -7,11 +7,11 @@
 //! point and L = max |p_i − o|, which only scales torque.
 
 pub use super::balance::Forces;
-use super::balance::{balanced, corners, Frame};
+use super::balance::{balanced, Frame};
 use super::convex::{around_origin_from, cone_fit, hull_fit, simplex_holds_origin, Around, ConeFit, Face, MAX_WEIGHT};
 use super::decide::{feasible_by, fingers_apart, is_zero_norm};
 use super::geometry::MEMBER_TOL;
-use super::pyramid::pyramid_edges;
+use super::pyramid::{pyramid_edges, section_corners};
 use super::{domain, AdhesionModel};
 use crate::{Error, Result};
 use nalgebra::{SVector, Vector3};
@@ -289,7 +289,7 @@ impl SolidProblem {
         }
         let w = params.wext;
         let wext = Wrench6::from_column_slice(&[w[0], w[1], w[2], w[3] / l, w[4] / l, w[5] / l]);
-        let corners = corners(params.edges);
+        let corners = section_corners(params.edges);
         SolidProblem { params, records, wext, origin, torque_scale: l, pairs: Default::default(), frames, corners }
     }
 
