@@ -498,61 +498,35 @@ fn a_grasp_holds_when_two_of_its_fingers_do() {
 /// other sizes never.
 #[test]
 fn balanced_forces_certify_only_deep_members() {
-    use gaitmap::model::mesh::Mesh;
-    use gaitmap::model::solid_shape::SolidShape;
-    let peanut = Mesh::read(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/data/peanut.obj"))).unwrap();
-    let boxy = SolidShape::parse("superquadric:9,7,5,0.3,0.3").unwrap().sample(40, 1.0).unwrap();
-    let sets = [
-        (sphere(40), 0.5, 8, 0.0),
-        (squashed(40, 0.7), 0.3, 6, 0.0),
-        (squashed(40, 0.6), 1.2, 4, 0.5),
-        (peanut.sample(40, 3.0).unwrap().contacts, 0.5, 12, 0.0),
-        (boxy.contacts, 0.4, 8, 0.0),
-    ];
     let mut rng = fastrand::Rng::with_seed(91);
-    for (set, (contacts, mu, m, torsion)) in sets.iter().enumerate() {
+    for (set, (contacts, mu, m, torsion)) in five_sets().iter().enumerate() {
         let p = SolidProblem::new(contacts, SolidParams { torsion: *torsion, ..params(*mu, 0.0, *m) }, Vec3::zeros());
-        let n = contacts.len() as u32;
         let (mut certified, mut unpaired, mut alone) = (0, 0, 0);
-        for a in 0..n {
-            for b in a + 1..n {
-                for c in b + 1..n {
-                    let t = [a, b, c];
-                    if !p.feasible(&t) {
-                        continue;
-                    }
-                    let paired = p.some_pair_held(&t);
-                    if !p.balanced(&t) {
-                        unpaired += (!paired && p.equilibrium(&t)) as usize;
-                        continue;
-                    }
-                    certified += 1;
-                    unpaired += !paired as usize;
-                    alone += !paired as usize;
-                    let case = format!("set {set}, {t:?}");
-                    if certified % 5 == 0 {
-                        let lp = if *torsion > 0.0 {
-                            lp_holds_soft(contacts, &t, *mu, *m, *torsion)
-                        } else {
-                            lp_holds(contacts, &t, *mu, *m)
-                        };
-                        assert!(lp, "{case}: balanced, but the LP finds no balance");
-                        assert_deep(&p, &t, &mut rng, &case);
-                    }
-                }
+        for t in feasible_triples(&p) {
+            let paired = p.some_pair_held(&t);
+            if !p.balanced(&t) {
+                unpaired += (!paired && p.equilibrium(&t)) as usize;
+                continue;
+            }
+            certified += 1;
+            unpaired += !paired as usize;
+            alone += !paired as usize;
+            let case = format!("set {set}, {t:?}");
+            if certified % 5 == 0 {
+                let lp = if *torsion > 0.0 {
+                    lp_holds_soft(contacts, &t, *mu, *m, *torsion)
+                } else {
+                    lp_holds(contacts, &t, *mu, *m)
+                };
+                assert!(lp, "{case}: balanced, but the LP finds no balance");
+                assert_deep(&p, &t, &mut rng, &case);
             }
         }
         let least = if *torsion > 0.0 { unpaired / 2 } else { unpaired };
         assert!(alone >= least && unpaired > 50, "set {set}: {alone} certified of {unpaired} members no pair holds");
         assert!(certified > alone, "set {set}: members held by a pair are certified too");
     }
-    let circle: Vec<SolidContact> = (0..3)
-        .map(|k| {
-            let a = std::f64::consts::TAU * k as f64 / 3.0;
-            let u = Vec3::new(a.cos(), a.sin(), 0.0);
-            SolidContact { p: u * 10.0, normal: u, reachable: true }
-        })
-        .collect();
+    let circle = great_circle();
     for mu in [0.0, 1e-9, 1e-7, 3e-7, 1e-6, 3e-6, 1e-5, 3e-5, 1e-4, 1e-3, 1e-2, 0.1, 0.5] {
         let p = SolidProblem::new(&circle, params(mu, 0.0, 8), Vec3::zeros());
         let held = p.balanced(&[0, 1, 2]);
@@ -562,10 +536,7 @@ fn balanced_forces_certify_only_deep_members() {
             assert_deep(&p, &[0, 1, 2], &mut fastrand::Rng::with_seed(5), &format!("great circle, µ = {mu}"));
         }
     }
-    let line: Vec<SolidContact> = [-1.0, 0.0, 1.0]
-        .iter()
-        .map(|&x| SolidContact { p: Vec3::new(x, 0.0, 0.0), normal: Vec3::new(0.0, 1.0, 0.0), reachable: true })
-        .collect();
+    let line = collinear();
     assert!(!SolidProblem::new(&line, params(2.0, 0.0, 8), Vec3::zeros()).balanced(&[0, 1, 2]));
     // Four contacts hold where three of them do (their hull holds the three's); two never.
     let p = SolidProblem::new(&sphere(24), params(0.5, 0.0, 8), Vec3::zeros());
@@ -586,6 +557,49 @@ fn balanced_forces_certify_only_deep_members() {
     }
     assert!(held > 30, "{held} of 300 four-finger tuples held by three balanced forces");
     assert!(!p.balanced(&[0, 11]) && !p.balanced(&[0]) && !p.balanced(&[0, 3, 6, 11, 17]) && !p.balanced(&[]));
+}
+
+/// Five sets of 40 contacts with µ, m and a torsion: a sphere, two ellipsoid-like spreads (one
+/// of soft fingers), the bundled peanut mesh (unreachable contacts at r = 3) and a box-like
+/// superquadric.
+fn five_sets() -> Vec<(Vec<SolidContact>, f64, usize, f64)> {
+    use gaitmap::model::mesh::Mesh;
+    use gaitmap::model::solid_shape::SolidShape;
+    let peanut = Mesh::read(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/data/peanut.obj"))).unwrap();
+    let boxy = SolidShape::parse("superquadric:9,7,5,0.3,0.3").unwrap().sample(40, 1.0).unwrap();
+    vec![
+        (sphere(40), 0.5, 8, 0.0),
+        (squashed(40, 0.7), 0.3, 6, 0.0),
+        (squashed(40, 0.6), 1.2, 4, 0.5),
+        (peanut.sample(40, 3.0).unwrap().contacts, 0.5, 12, 0.0),
+        (boxy.contacts, 0.4, 8, 0.0),
+    ]
+}
+
+/// Every triple of `p`'s contacts that fingers can hold at once.
+fn feasible_triples(p: &SolidProblem) -> impl Iterator<Item = [u32; 3]> + '_ {
+    let n = p.records.len() as u32;
+    (0..n).flat_map(move |a| (a + 1..n).flat_map(move |b| (b + 1..n).map(move |c| [a, b, c]))).filter(|t| p.feasible(t))
+}
+
+/// Three contacts 120° apart on a great circle of a sphere of radius 10, normals outward:
+/// held for every µ, by forces towards the centre.
+fn great_circle() -> Vec<SolidContact> {
+    (0..3)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / 3.0;
+            let u = Vec3::new(a.cos(), a.sin(), 0.0);
+            SolidContact { p: u * 10.0, normal: u, reachable: true }
+        })
+        .collect()
+}
+
+/// Three contacts on a line with one normal.
+fn collinear() -> Vec<SolidContact> {
+    [-1.0, 0.0, 1.0]
+        .iter()
+        .map(|&x| SolidContact { p: Vec3::new(x, 0.0, 0.0), normal: Vec3::new(0.0, 1.0, 0.0), reachable: true })
+        .collect()
 }
 
 /// The origin lies 10⁻⁶ deep in the hull of `tuple`'s edge wrenches, as far as these can tell:
@@ -624,4 +638,57 @@ fn in_hull(gens: &[gaitmap::model::solid::Wrench6], q: &gaitmap::model::solid::W
     let row: Vec<_> = vars.iter().map(|v| (*v, 1.0)).collect();
     lp.add_constraint(&row, ComparisonOp::Eq, 1.0);
     lp.solve().is_ok()
+}
+
+/// Directions lifted from the contacts' plane are certificates of "no": wherever one is found
+/// it separates every edge wrench by the margin (checked here on wrenches rebuilt from the raw
+/// contacts), the reference says "no" and an LP finds no balance. It finds one for nearly every
+/// feasible point-contact non-member, so a construction that lifts badly fails this; never for
+/// soft fingers (whose torsion the plane does not see), other tuple sizes, collinear contacts
+/// or a great circle, whose contacts are held for every µ.
+#[test]
+fn lifted_directions_separate_only_non_members() {
+    for (set, (contacts, mu, m, _)) in five_sets().iter().enumerate() {
+        let p = SolidProblem::new(contacts, params(*mu, 0.0, *m), Vec3::zeros());
+        let (mut lifted, mut outside) = (0, 0);
+        for t in feasible_triples(&p) {
+            let found = p.lifted_separation(&t);
+            if !p.equilibrium(&t) {
+                outside += 1;
+                lifted += found.is_some() as usize;
+            }
+            let Some(y) = found else { continue };
+            let case = format!("set {set}, {t:?}");
+            assert!(!p.equilibrium(&t), "{case}: lifted, but the reference holds it");
+            for &i in &t {
+                let q = &contacts[i as usize];
+                let (nrm, u, v) = basis(&q.normal);
+                for j in 0..*m {
+                    let phi = std::f64::consts::TAU * j as f64 / *m as f64;
+                    let e = nrm + (u * phi.cos() + v * phi.sin()) * *mu;
+                    let torque = q.p.cross(&e) / p.torque_scale;
+                    let g = gaitmap::model::solid::Wrench6::from_column_slice(&[
+                        e.x, e.y, e.z, torque.x, torque.y, torque.z,
+                    ]);
+                    assert!(g.normalize().dot(&y) <= -0.99e-6, "{case}: edge {j} of {i} is not separated");
+                }
+            }
+            if lifted % 7 == 0 {
+                assert!(!lp_holds(contacts, &t, *mu, *m), "{case}: lifted, but the LP finds a balance");
+            }
+        }
+        assert!(lifted * 100 >= outside * 99 && outside > 500, "set {set}: lifted {lifted} of {outside} non-members");
+        let soft = SolidProblem::new(contacts, SolidParams { torsion: 0.5, ..params(*mu, 0.0, *m) }, Vec3::zeros());
+        let n = contacts.len() as u32;
+        assert!((0..n - 2).all(|a| soft.lifted_separation(&[a, a + 1, a + 2]).is_none()), "set {set}: soft fingers");
+    }
+    let circle = great_circle();
+    for mu in [0.0, 1e-9, 1e-6, 1e-3, 0.5] {
+        let p = SolidProblem::new(&circle, params(mu, 0.0, 8), Vec3::zeros());
+        assert!(p.lifted_separation(&[0, 1, 2]).is_none(), "µ = {mu}: a great circle is held");
+    }
+    let line = collinear();
+    assert!(SolidProblem::new(&line, params(0.5, 0.0, 8), Vec3::zeros()).lifted_separation(&[0, 1, 2]).is_none());
+    let p = SolidProblem::new(&sphere(24), params(0.5, 0.0, 8), Vec3::zeros());
+    assert!(p.lifted_separation(&[0, 1]).is_none() && p.lifted_separation(&[0, 1, 2, 3]).is_none());
 }

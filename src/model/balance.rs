@@ -38,7 +38,7 @@ pub(crate) struct Frame {
     /// Σ g gᵀ over the contact's unit edge wrenches.
     gram: Square6,
     /// The pyramid's edges e_k, in order around its axis.
-    pyramid: Vec<Vec3>,
+    pub(super) pyramid: Vec<Vec3>,
 }
 
 type Square6 = [[f64; 6]; 6];
@@ -179,9 +179,9 @@ fn deep_inside(w: &Weights, gram: Square6) -> bool {
 
 /// The contacts' plane: an orthonormal basis, in which points are given relative to p₀, and
 /// the triangle's corners so.
-struct Plane {
-    axes: [Vec3; 2],
-    corners: [Vector2<f64>; 3],
+pub(super) struct Plane {
+    pub(super) axes: [Vec3; 2],
+    pub(super) corners: [Vector2<f64>; 3],
 }
 
 /// Most vertices of a region clipped by six half-planes ([`Plane::clipped`]).
@@ -193,7 +193,7 @@ const REACH: f64 = 64.0;
 
 impl Plane {
     /// `None` for (nearly) collinear contacts.
-    fn new(p: [Vec3; 3]) -> Option<Plane> {
+    pub(super) fn new(p: [Vec3; 3]) -> Option<Plane> {
         let (e1, e2) = (p[1] - p[0], p[2] - p[0]);
         let normal = e1.cross(&e2);
         if !positive(normal.norm() - 1e-9 * e1.norm() * e2.norm()) {
@@ -269,8 +269,25 @@ impl Plane {
     /// half-planes d·a ≥ 0, d·a′ ≥ 0 that bound it; `None` where the plane misses the pyramid's
     /// inside (no edge strictly on one side of it, or none strictly on the other).
     fn wedge(&self, frame: &Frame) -> Option<[Vector2<f64>; 2]> {
-        let z = self.axes[0].cross(&self.axes[1]);
-        let e = &frame.pyramid;
+        let [b1, b2] = self.section(&frame.pyramid)?;
+        let turn = b1.perp(&b2);
+        if !(turn != 0.0) {
+            return None;
+        }
+        let o = turn.signum();
+        Some([Vector2::new(-b1.y, b1.x) * o, Vector2::new(b2.y, -b2.x) * o])
+    }
+
+    /// The unit normal of the plane, axes[0] × axes[1].
+    pub(super) fn normal(&self) -> Vec3 {
+        self.axes[0].cross(&self.axes[1])
+    }
+
+    /// The rays that bound the pyramid of edges `e` within the plane, where its edges cross it
+    /// going up and coming down; `None` where no edge lies strictly on one side, or none
+    /// strictly on the other.
+    pub(super) fn section(&self, e: &[Vec3]) -> Option<[Vector2<f64>; 2]> {
+        let z = self.normal();
         let m = e.len();
         let (mut enter, mut leave) = (None, None);
         for k in 0..m {
@@ -282,13 +299,7 @@ impl Plane {
                 enter = Some(crossing());
             }
         }
-        let (b1, b2) = (enter?, leave?);
-        let turn = b1.perp(&b2);
-        if !(turn != 0.0) {
-            return None;
-        }
-        let o = turn.signum();
-        Some([Vector2::new(-b1.y, b1.x) * o, Vector2::new(b2.y, -b2.x) * o])
+        Some([enter?, leave?])
     }
 
     /// The mean of the vertices of `region` (convex) clipped to the X with

@@ -11,6 +11,7 @@ pub mod convex;
 pub mod decide;
 pub mod domain;
 pub mod geometry;
+mod lifted;
 pub mod mesh;
 mod object;
 mod params;

@@ -11,6 +11,7 @@ use super::balance::{balanced, Frame};
 use super::convex::{around_origin_from, cone_fit, hull_fit, simplex_holds_origin, Around, ConeFit, Face, MAX_WEIGHT};
 use super::decide::{feasible_by, fingers_apart, is_zero_norm};
 use super::geometry::MEMBER_TOL;
+use super::lifted::lifted_direction;
 use super::pyramid::{pyramid_edges, section_corners};
 use super::{domain, AdhesionModel};
 use crate::{Error, Result};
@@ -554,6 +555,20 @@ impl SolidProblem {
             }
             Around::Unknown => (None, None),
         }
+    }
+
+    /// A direction that separates the hull of three point contacts' edge wrenches from the
+    /// origin ([`Self::separates_hull`]), built in their plane ([`super::lifted`]); `None` where
+    /// that construction finds none, for other sizes and for soft fingers. No fit.
+    pub fn lifted_separation(&self, tuple: &[u32]) -> Option<Wrench6> {
+        let &[a, b, c] = tuple else { return None };
+        if self.params.torsion > 0.0 {
+            return None;
+        }
+        let at = [a, b, c].map(|i| i as usize);
+        let positions = at.map(|i| self.records[i].position);
+        let pyramids = at.map(|i| &self.frames[i].pyramid[..]);
+        lifted_direction(positions, pyramids, &self.origin, self.torque_scale).filter(|y| self.separates_hull(tuple, y))
     }
 
     /// The hull test's "yes" for three contacts by three balanced forces strictly inside their

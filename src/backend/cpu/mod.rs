@@ -13,6 +13,7 @@
 #![allow(clippy::needless_range_loop)]
 
 mod lanes;
+mod pool;
 pub(crate) mod solid;
 
 use super::{Backend, Filler};

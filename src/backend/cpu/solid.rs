@@ -8,11 +8,13 @@
 //!   tuple of the row), is asked once per row; rows where every feasible tuple holds (that, or
 //!   the adhesion witness) are whole words of the compatibility matrix.
 //! - D_k bits come ρ-fastest, so R's own equilibrium is decided once per R (N bits).
-//! - Hull tests (b = 0): the directions the row keeps ([`Row`]), checked on the first contact
-//!   alone; for three contacts, three balanced forces ([`SolidProblem::balanced`]), the cheap
-//!   way and, after the pairs' directions, the thorough one; then the small fit of
-//!   [`SolidProblem::hull_certificate`], whose simplex around the origin is a certificate of
-//!   "yes" and whose stopping point proposes a direction of "no".
+//! - Hull tests (b = 0): the directions the thread's [`Pool`] and the row ([`Row`]) keep,
+//!   checked on the first contact alone (the pool's by bits); three balanced forces
+//!   ([`SolidProblem::balanced`]) the cheap way; for three point contacts a direction lifted
+//!   from their plane ([`SolidProblem::lifted_separation`]); the pairs' directions; balanced
+//!   forces the thorough way; then the small fit of [`SolidProblem::hull_certificate`], whose
+//!   simplex around the origin is a certificate of "yes" and whose stopping point proposes a
+//!   direction of "no".
 //! - Cone tests (a load), before a fit, certificates of "no" ([`SolidProblem::separates`], whose
 //!   margins make them imply the reference's "no"), cheapest first: the direction that
 //!   separated the chunk's previous tuple; for two contacts, the moment about their line
@@ -23,6 +25,7 @@
 use super::super::separate::{separate, P6};
 use super::super::shared::SEARCH_MARGIN;
 use super::super::{walk_regrasp, walk_rows, Filler};
+use super::pool::{Mask, Pool};
 use crate::index::{Binomials, MapId, MapKind, MAX_K};
 use crate::model::convex::Face;
 use crate::model::decide::feasible_by;
@@ -31,7 +34,7 @@ use crate::Result;
 use rayon::prelude::*;
 use std::ops::Range;
 
-/// Output words per parallel chunk (each chunk keeps its own candidate direction).
+/// Output words per parallel chunk (a thread's [`Chunk`] carries its directions from one to the next).
 const CHUNK_WORDS: usize = 64;
 
 /// Everything a solid's bits are decided from: the problem, its compatibility matrix, and the
@@ -238,8 +241,9 @@ impl<'a> SolidDecider<'a> {
             let mut chunk = Chunk::default();
             for i in 0..j {
                 held[i as usize] = self.equilibrium(&[i, j], &mut chunk);
-                let y = chunk.row.directions.first();
-                if let Some(y) = y.filter(|y| !held[i as usize] && self.problem.separates_hull(&[i, j], y)) {
+                if let Some(y) =
+                    chunk.separated_by.take().filter(|y| !held[i as usize] && self.problem.separates_hull(&[i, j], y))
+                {
                     directions[i as usize] = std::array::from_fn(|c| y[c] as f32);
                 }
             }
@@ -269,6 +273,9 @@ pub(crate) struct Chunk {
     row: Row,
     held: Option<(Vec<u32>, bool)>,
     points: Vec<P6>,
+    pool: Pool,
+    /// The direction that separated the last hull test certified "no".
+    separated_by: Option<Wrench6>,
     pub(crate) counts: Counts,
 }
 
@@ -318,7 +325,10 @@ impl Chunk {
         let (held, direction) = d.problem.fit(tuple, test);
         if let Some(y) = direction.filter(|y| y.iter().all(|v| v.is_finite())) {
             match test {
-                Test::Hull if d.problem.separates_hull(tuple, &y) => self.row.keep(y),
+                Test::Hull if d.problem.separates_hull(tuple, &y) => {
+                    self.row.keep(y);
+                    self.separated_by = Some(y);
+                }
                 Test::Cone(_) => self.direction = Some(y),
                 _ => {}
             }
@@ -326,33 +336,34 @@ impl Chunk {
         held
     }
 
-    /// The hull test by certificate where one settles it: a direction the row keeps, three
-    /// balanced forces near the normals' meeting point, a direction that separates a pair of
-    /// the first contact with another ([`PairTable`]), balanced forces found by clipping
-    /// for three contacts ([`SolidProblem::balanced_by`]: the two ways are one certificate,
-    /// asked in two parts; for four, clipping on each of their triples cost more than it saved),
-    /// else the small fit's simplex or direction ([`SolidProblem::hull_certificate`]). The f32
-    /// search is not asked: with the row's directions it separates few of the tuples that get
-    /// this far (one in ten on a sphere), and the small fit decides nearly all of them both
-    /// ways.
+    /// The hull test by certificate where one settles it, cheapest first (docs/BACKENDS.md,
+    /// "Solids"): a direction of the thread's pool or of the row; three balanced forces near
+    /// the normals' meeting point; for three point contacts, a direction lifted from their
+    /// plane ([`SolidProblem::lifted_separation`]); a direction that separates a pair of the
+    /// first contact with another ([`PairTable`]); balanced forces found by clipping for three
+    /// contacts ([`SolidProblem::balanced_by`]: the two ways are one certificate, asked in two
+    /// parts; for four, clipping on each of their triples cost more than it saved); else the
+    /// small fit's simplex or direction ([`SolidProblem::hull_certificate`]). The f32 search is
+    /// not asked: it separates few of the tuples that get this far.
     fn certify_hull(&mut self, d: &SolidDecider, tuple: &[u32]) -> Option<bool> {
         let problem = d.problem;
         let (first, rest) = tuple.split_at(1);
-        self.row.enter(problem, rest);
-        if self.row.separates(problem, first) {
-            self.counts.separated += 1;
-            return Some(false);
+        self.row.enter(problem, rest, &mut self.pool);
+        let kept = self.pool.separates(problem, first[0], &self.row.mask);
+        if let Some(y) = kept.or_else(|| self.row.separates(problem, first, &mut self.pool)) {
+            return self.separated(y, false);
         }
         if problem.balanced_by(tuple, Forces::NearAxes) {
             self.counts.balanced += 1;
             return Some(true);
         }
+        if let Some(y) = problem.lifted_separation(tuple) {
+            return self.separated(y, true);
+        }
         if let Some(table) = d.pairs.get().filter(|_| rest.len() >= 2) {
             let mut pairs = rest.iter().filter_map(|&r| table.direction(first[0], r));
             if let Some(y) = pairs.find(|y| problem.separates_hull(tuple, y)) {
-                self.row.keep(y);
-                self.counts.separated += 1;
-                return Some(false);
+                return self.separated(y, true);
             }
         }
         if tuple.len() == 3 && problem.balanced_by(tuple, Forces::InsidePyramids) {
@@ -365,13 +376,19 @@ impl Chunk {
                 self.counts.inside += 1;
                 Some(true)
             }
-            (Some(false), Some(y)) => {
-                self.row.keep(y);
-                self.counts.separated += 1;
-                Some(false)
-            }
+            (Some(false), Some(y)) => self.separated(y, true),
             _ => None,
         }
+    }
+
+    /// A hull test's "no" by direction `y`, which the row keeps if it is `new` to it.
+    fn separated(&mut self, y: Wrench6, new: bool) -> Option<bool> {
+        if new {
+            self.row.keep(y);
+        }
+        self.separated_by = Some(y);
+        self.counts.separated += 1;
+        Some(false)
     }
 
     /// Whether a certificate separates b̂ from the cone of `tuple`: the chunk's last direction,
@@ -406,47 +423,61 @@ impl Chunk {
 
 /// Most directions a row keeps ([`Row`]).
 const ROW_DIRECTIONS: usize = 8;
+/// Tuples a row's direction separates before it moves to the pool (1 to 16 measured alike
+/// within the noise of a shared machine).
+const PROMOTE: u32 = 8;
 
 /// Directions that separate the hull test's fixed contacts of the current row (all of a
 /// tuple's contacts but the first, which varies fastest in colex order), most recently useful
 /// first. A tuple of the row is then separated by one of them exactly when that one separates
 /// the first contact's edge wrenches too ([`SolidProblem::separates_hull`]): a check of m
-/// dot products instead of a search, and one direction often serves many contacts.
+/// dot products instead of a search, and one direction often serves many contacts. One that
+/// has served [`PROMOTE`] tuples moves to the pool, where checking it costs a bit, not m dot
+/// products: promoting every new direction cost more in bits computed than it saved.
 #[derive(Default)]
 struct Row {
     rest: Vec<u32>,
-    directions: Vec<Wrench6>,
+    /// Directions found in this row, with how many tuples of it each has separated.
+    directions: Vec<(Wrench6, u32)>,
+    /// The pool's directions that separate `rest`.
+    mask: Mask,
     /// [`SolidProblem::rest_face`] of `rest`, once asked.
     face: Option<Face>,
 }
 
 impl Row {
     /// Move to the row of `rest`, keeping the directions that separate it too.
-    fn enter(&mut self, problem: &SolidProblem, rest: &[u32]) {
+    fn enter(&mut self, problem: &SolidProblem, rest: &[u32], pool: &mut Pool) {
         if self.rest != rest {
             self.rest.clear();
             self.rest.extend_from_slice(rest);
-            self.directions.retain(|y| problem.separates_hull(rest, y));
+            self.directions.retain(|(y, _)| problem.separates_hull(rest, y));
+            self.mask = pool.mask(problem, rest);
             self.face = None;
         }
     }
 
     /// Whether a kept direction separates `first`'s edge wrenches (and so the whole tuple);
-    /// the one that does moves to the front.
-    fn separates(&mut self, problem: &SolidProblem, first: &[u32]) -> bool {
-        match self.directions.iter().position(|y| problem.separates_hull(first, y)) {
-            Some(at) => {
-                self.directions[..=at].rotate_right(1);
-                true
-            }
-            None => false,
+    /// the one that does moves to the front, and to the pool once it has served [`PROMOTE`] tuples.
+    fn separates(&mut self, problem: &SolidProblem, first: &[u32], pool: &mut Pool) -> Option<Wrench6> {
+        let at = self.directions.iter().position(|(y, _)| problem.separates_hull(first, y))?;
+        let (y, served) = &mut self.directions[at];
+        *served += 1;
+        let y = *y;
+        if *served >= PROMOTE {
+            self.directions.remove(at);
+            pool.keep(problem, y);
+            self.mask = pool.mask(problem, &self.rest);
+        } else {
+            self.directions[..=at].rotate_right(1);
         }
+        Some(y)
     }
 
     /// Keep `y`, which separates a whole tuple of this row.
     fn keep(&mut self, y: Wrench6) {
         self.directions.truncate(ROW_DIRECTIONS - 1);
-        self.directions.insert(0, y);
+        self.directions.insert(0, (y, 1));
     }
 }
 
@@ -490,22 +521,21 @@ impl Filler for SolidFiller<'_> {
         let d = &self.decider;
         let bit_count = id.bit_count(d.binomials.n()).expect("map size checked before generation");
         d.prepare(id);
-        out.par_chunks_mut(CHUNK_WORDS).enumerate().for_each(|(c, words)| {
+        out.par_chunks_mut(CHUNK_WORDS).enumerate().for_each_init(Chunk::default, |chunk, (c, words)| {
             let start = (first_word + (c * CHUNK_WORDS) as u64) * 32;
             let end = (start + words.len() as u64 * 32).min(bit_count);
-            let mut chunk = Chunk::default();
             match id.kind {
                 MapKind::Equilibrium => walk_rows(&d.binomials, id.k, start..end, |bit, rest, firsts| {
                     let mut out = RowBits { words, offset: bit - start, first: firsts.start };
-                    d.equilibrium_row(rest, firsts, &mut chunk, &mut out)
+                    d.equilibrium_row(rest, firsts, chunk, &mut out)
                 }),
                 MapKind::Regrasp => walk_regrasp(&d.binomials, id.k, start..end, |bit, rest, rho| {
-                    if d.regrasp(rest, rho, &mut chunk) {
+                    if d.regrasp(rest, rho, chunk) {
                         words[((bit - start) / 32) as usize] |= 1 << (bit % 32)
                     }
                 }),
             }
-            self.counts.lock().expect("counts").add(&chunk.counts);
+            self.counts.lock().expect("counts").add(&std::mem::take(&mut chunk.counts));
         });
         Ok(())
     }
