@@ -24,8 +24,10 @@ use multiversion::multiversion;
 macro_rules! pack {
     ($v:expr, $hi:expr, $lo:expr) => {
         multiversion::target::match_target! {
-            "x86_64+avx512f" => x86::pack_avx512($v, $hi, $lo),
-            "x86_64+avx2" => x86::pack_avx2($v, $hi, $lo),
+            // SAFETY: `match_target!` takes this arm only where the code around it is
+            // compiled for the feature (a multiversioned clone, or a build whose target has it).
+            "x86_64+avx512f" => unsafe { x86::pack_avx512($v, $hi, $lo) },
+            "x86_64+avx2" => unsafe { x86::pack_avx2($v, $hi, $lo) },
             _ => pack_lanes($v, $hi, $lo),
         }
     };
@@ -443,6 +445,9 @@ impl Certs {
 /// The lanes of `v` above `hi` and those below `lo` (false for NaN, as the comparisons `>`
 /// and `<` are), portably: the vectoriser turns this into a shift per lane, so the kernels
 /// use [`x86`]'s compare-and-mask-move where the instruction set has it.
+/// Unused in a build whose target has AVX2 (`-C target-cpu=native`), where every kernel takes
+/// an arm above it.
+#[cfg_attr(target_feature = "avx2", allow(dead_code))]
 #[inline(always)]
 fn pack_lanes(v: &Lanes, hi: f32, lo: f32) -> (u32, u32) {
     let (mut above, mut below) = (0u32, 0u32);
@@ -459,9 +464,11 @@ mod x86 {
     use super::{Lanes, L};
     use std::arch::x86_64::*;
 
+    /// # Safety
+    /// The CPU must have AVX-512F.
     #[target_feature(enable = "avx512f")]
     #[inline]
-    pub(super) fn pack_avx512(v: &Lanes, hi: f32, lo: f32) -> (u32, u32) {
+    pub(super) unsafe fn pack_avx512(v: &Lanes, hi: f32, lo: f32) -> (u32, u32) {
         let halves: [__m512; L / 16] = bytemuck::cast(*v);
         let (h, l) = (_mm512_set1_ps(hi), _mm512_set1_ps(lo));
         let (mut above, mut below) = (0u32, 0u32);
@@ -472,9 +479,11 @@ mod x86 {
         (above, below)
     }
 
+    /// # Safety
+    /// The CPU must have AVX2.
     #[target_feature(enable = "avx2")]
     #[inline]
-    pub(super) fn pack_avx2(v: &Lanes, hi: f32, lo: f32) -> (u32, u32) {
+    pub(super) unsafe fn pack_avx2(v: &Lanes, hi: f32, lo: f32) -> (u32, u32) {
         let quarters: [__m256; L / 8] = bytemuck::cast(*v);
         let (h, l) = (_mm256_set1_ps(hi), _mm256_set1_ps(lo));
         let (mut above, mut below) = (0u32, 0u32);
