@@ -19,7 +19,7 @@
 
 use super::balance::Plane;
 use super::solid::{Vec3, Wrench6};
-use nalgebra::{Vector2, Vector3};
+use nalgebra::{Matrix2, Vector2, Vector3};
 
 /// A direction proposed to separate the edge wrenches of three point contacts at `positions`,
 /// with pyramid edges `pyramids`, from the origin (wrench torques taken about `origin` and
@@ -47,15 +47,17 @@ pub(crate) fn lifted_direction(
     let t = planar_motion(&rays[..count])?;
     // The in-plane velocity at each contact, and the out-of-plane speed that clears its pyramid.
     let (v, spin) = (Vector2::new(t.x, t.y), t.z / size);
+    // The motion's own scale (any, where no section constrains it), for the one-sided bounds.
+    let speed = if t.norm() > 0.0 { t.norm() } else { 1.0 };
     let mut h = [0.0; 3];
     let mut u = [Vec3::zeros(); 3];
     for i in 0..3 {
         let flat = v + Vector2::new(-d[i].y, d[i].x) * spin;
         u[i] = plane.axes[0] * flat.x + plane.axes[1] * flat.y;
-        h[i] = clearing(&u[i], &z, pyramids[i])?;
+        h[i] = clearing(&u[i], &z, pyramids[i], u[i].norm().max(speed))?;
     }
     // h(q) = h₀ + α q_y − β q_x in plane coordinates q relative to p₀, from ω_t = α a₀ + β a₁.
-    let m = nalgebra::Matrix2::new(d[1].y, -d[1].x, d[2].y, -d[2].x);
+    let m = Matrix2::new(d[1].y, -d[1].x, d[2].y, -d[2].x);
     let ab = m.try_inverse()? * Vector2::new(h[1] - h[0], h[2] - h[0]);
     let omega = z * spin + plane.axes[0] * ab.x + plane.axes[1] * ab.y;
     let at_p0 = u[0] + z * h[0];
@@ -65,11 +67,13 @@ pub(crate) fn lifted_direction(
 }
 
 /// A planar motion t with t·g < 0 for every unit `rays` wrench g: −Σg where that serves, else
-/// the sum of the extreme rays of {t : t·g ≤ 0}, which lies inside it where it has an inside.
+/// the sum of the extreme rays of {t : t·g ≤ 0} (normalised cross products of two g that every
+/// other g lies on one side of), which lies inside that cone where it is pointed and has an
+/// inside; `None` where neither is strict (the g span no open half-space, or only a plane).
 fn planar_motion(rays: &[Vector3<f64>]) -> Option<Vector3<f64>> {
     let strict = |t: &Vector3<f64>| rays.iter().all(|g| t.dot(g) < 0.0);
     let t = -rays.iter().sum::<Vector3<f64>>();
-    if rays.is_empty() || strict(&t) {
+    if strict(&t) {
         return Some(t);
     }
     let mut sum = Vector3::zeros();
@@ -89,9 +93,9 @@ fn planar_motion(rays: &[Vector3<f64>]) -> Option<Vector3<f64>> {
 }
 
 /// The middle of the speeds s along z for which u + s·z has a negative product with every
-/// edge of the pyramid, or a speed as far beyond the one bound as the velocity is large; `None`
-/// where there is none.
-fn clearing(u: &Vec3, z: &Vec3, pyramid: &[Vec3]) -> Option<f64> {
+/// edge of the pyramid, or the speed `reach` beyond the one bound where the pyramid lies on one
+/// side of the plane; `None` where there is none.
+fn clearing(u: &Vec3, z: &Vec3, pyramid: &[Vec3], reach: f64) -> Option<f64> {
     let (mut low, mut high) = (f64::NEG_INFINITY, f64::INFINITY);
     for e in pyramid {
         let (across, along) = (e.dot(z), e.dot(u));
@@ -103,7 +107,6 @@ fn clearing(u: &Vec3, z: &Vec3, pyramid: &[Vec3]) -> Option<f64> {
             return None;
         }
     }
-    let reach = 1.0 + u.norm();
     let s = match (low.is_finite(), high.is_finite()) {
         (true, true) if low < high => 0.5 * (low + high),
         (true, false) => low + reach,

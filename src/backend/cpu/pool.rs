@@ -1,4 +1,5 @@
-//! Separating directions a thread has found, with each contact's set of them as bits.
+//! Separating directions a worker has found (a [`super::solid::Chunk`], through one rayon job),
+//! with each contact's set of them as bits.
 //!
 //! [`SolidProblem::separates_hull`] is a conjunction over contacts, so "direction y separates
 //! the tuple" is the AND of one bit per contact. A row (all contacts but the first) ANDs its
@@ -83,8 +84,10 @@ impl Pool {
     /// The directions of `among` that separate contact `i`, its unknown bits among them
     /// computed first.
     fn separating(&mut self, problem: &SolidProblem, i: u32, among: Mask) -> Mask {
-        let Some(known) = self.known.get_mut(i as usize) else { return [0; WORDS] };
-        let bits = &mut self.bits[i as usize];
+        if self.known.is_empty() {
+            return [0; WORDS]; // nothing kept yet
+        }
+        let (known, bits) = (&mut self.known[i as usize], &mut self.bits[i as usize]);
         for w in 0..WORDS {
             let mut unknown = among[w] & !known[w];
             while unknown != 0 {

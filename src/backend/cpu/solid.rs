@@ -8,7 +8,7 @@
 //!   tuple of the row), is asked once per row; rows where every feasible tuple holds (that, or
 //!   the adhesion witness) are whole words of the compatibility matrix.
 //! - D_k bits come ρ-fastest, so R's own equilibrium is decided once per R (N bits).
-//! - Hull tests (b = 0): the directions the thread's [`Pool`] and the row ([`Row`]) keep,
+//! - Hull tests (b = 0): the directions the [`Pool`] and the row ([`Row`]) keep,
 //!   checked on the first contact alone (the pool's by bits); three balanced forces
 //!   ([`SolidProblem::balanced`]) the cheap way; for three point contacts a direction lifted
 //!   from their plane ([`SolidProblem::lifted_separation`]); the pairs' directions; balanced
@@ -34,7 +34,8 @@ use crate::Result;
 use rayon::prelude::*;
 use std::ops::Range;
 
-/// Output words per parallel chunk (a thread's [`Chunk`] carries its directions from one to the next).
+/// Output words per parallel chunk (a [`Chunk`] carries its directions from one to the next
+/// within a rayon job).
 const CHUNK_WORDS: usize = 64;
 
 /// Everything a solid's bits are decided from: the problem, its compatibility matrix, and the
@@ -221,9 +222,8 @@ impl<'a> SolidDecider<'a> {
     }
 
     /// Every pair decided (M₂ by colex rank) with the table of directions, the rows j of the
-    /// pairs (i, j), i < j, in parallel, each into its own slice. A row's chunk keeps the
-    /// directions that separate j; the first of them, where it separates the pair too
-    /// (checked), is the pair's.
+    /// pairs (i, j), i < j, in parallel, each into its own slice. The direction that decided a
+    /// pair's "no" ([`Chunk`]'s `separated_by`) is the pair's.
     fn pair_table(&self) -> (Vec<bool>, PairTable) {
         let n = self.binomials.n();
         let count = n * n.saturating_sub(1) / 2;
@@ -241,6 +241,8 @@ impl<'a> SolidDecider<'a> {
             let mut chunk = Chunk::default();
             for i in 0..j {
                 held[i as usize] = self.equilibrium(&[i, j], &mut chunk);
+                // The check repeats the certificate's, so that no other tuple's direction can
+                // enter the table.
                 if let Some(y) =
                     chunk.separated_by.take().filter(|y| !held[i as usize] && self.problem.separates_hull(&[i, j], y))
                 {
@@ -264,9 +266,11 @@ impl<'a> SolidDecider<'a> {
     }
 }
 
-/// A chunk's state: the last direction that separated a cone test or that its fit found, the
-/// current row's kept directions and face (hull tests), the last R of D_k and whether it holds, the search's scratch, and
-/// what decided its tests.
+/// What a worker carries from test to test, through the chunks of one rayon job in a fill: the
+/// last direction that separated a cone test or that its fit found, the current row's kept
+/// directions and face and the pool (hull tests), the last R of D_k and whether it holds, the
+/// search's scratch, and what decided its tests. None of it changes an answer, only which
+/// certificate gives it.
 #[derive(Default)]
 pub(crate) struct Chunk {
     direction: Option<Wrench6>,
@@ -274,7 +278,7 @@ pub(crate) struct Chunk {
     held: Option<(Vec<u32>, bool)>,
     points: Vec<P6>,
     pool: Pool,
-    /// The direction that separated the last hull test certified "no".
+    /// The direction that separated the last hull test certified "no", for the pair table.
     separated_by: Option<Wrench6>,
     pub(crate) counts: Counts,
 }
@@ -337,7 +341,7 @@ impl Chunk {
     }
 
     /// The hull test by certificate where one settles it, cheapest first (docs/BACKENDS.md,
-    /// "Solids"): a direction of the thread's pool or of the row; three balanced forces near
+    /// "Solids"): a direction of the pool or of the row; three balanced forces near
     /// the normals' meeting point; for three point contacts, a direction lifted from their
     /// plane ([`SolidProblem::lifted_separation`]); a direction that separates a pair of the
     /// first contact with another ([`PairTable`]); balanced forces found by clipping for three
@@ -437,7 +441,8 @@ const PROMOTE: u32 = 8;
 #[derive(Default)]
 struct Row {
     rest: Vec<u32>,
-    /// Directions found in this row, with how many tuples of it each has separated.
+    /// Directions found in this row or kept from rows before (those that separate `rest` too),
+    /// with how many tuples each has separated, the one it was found on included.
     directions: Vec<(Wrench6, u32)>,
     /// The pool's directions that separate `rest`.
     mask: Mask,
