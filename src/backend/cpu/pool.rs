@@ -105,3 +105,64 @@ impl Pool {
         std::array::from_fn(|w| among[w] & bits[w])
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::solid::{SolidContact, SolidParams, Vec3};
+    use crate::model::AdhesionModel;
+
+    /// The pool's masks equal `separates_hull` of its directions on every set asked, through
+    /// many more directions than it keeps (so replaced directions' bits must be forgotten), and
+    /// a tuple it says is separated is separated by the direction it gives.
+    #[test]
+    fn masks_are_the_directions_separation_through_replacements() {
+        let mut rng = fastrand::Rng::with_seed(7);
+        let contacts: Vec<SolidContact> = (0..30)
+            .map(|_| {
+                let normal = Vec3::from_fn(|_, _| rng.f64() * 2.0 - 1.0).normalize();
+                SolidContact { p: normal * 10.0, normal, reachable: true }
+            })
+            .collect();
+        let params = SolidParams {
+            mu: 0.3,
+            pull_off: 0.0,
+            adhesion_model: AdhesionModel::Exact,
+            wext: [0.0; 6],
+            radius: 1.0,
+            edges: 8,
+            torsion: 0.0,
+        };
+        let problem = SolidProblem::new(&contacts, params, Vec3::zeros());
+        let mut pool = Pool::default();
+        assert_eq!(pool.mask(&problem, &[0, 1]), [0; WORDS]);
+        let (mut separated, mut asked) = (0, 0);
+        for round in 0..3 * CAPACITY {
+            // A pure force along a contact's outward normal, tilted: it separates the contacts
+            // whose normals lie near it, so masks are neither empty nor full.
+            let axis = contacts[rng.usize(0..contacts.len())].normal;
+            let tilt = Vec3::from_fn(|_, _| rng.f64() - 0.5) * 0.3;
+            let force = axis + tilt;
+            pool.keep(&problem, Wrench6::from_column_slice(&[force.x, force.y, force.z, 0.0, 0.0, 0.0]).normalize());
+            for _ in 0..4 {
+                let mut set: Vec<u32> = rng.choose_multiple(0..30u32, 2);
+                set.sort_unstable();
+                let mask = pool.mask(&problem, &set);
+                for (d, y) in pool.directions.iter().enumerate() {
+                    let bit = mask[d / 64] >> (d % 64) & 1 == 1;
+                    assert_eq!(bit, problem.separates_hull(&set, y), "round {round}, {set:?}, direction {d}");
+                }
+                let first = rng.u32(0..30);
+                asked += 1;
+                if let Some(y) = pool.separates(&problem, first, &mask) {
+                    separated += 1;
+                    assert!(problem.separates_hull(&[first], &y) && problem.separates_hull(&set, &y));
+                } else {
+                    assert!(pool.directions.iter().all(|y| !problem.separates_hull(&[&set[..], &[first]].concat(), y)));
+                }
+            }
+        }
+        assert_eq!(pool.directions.len(), CAPACITY);
+        assert!(separated > asked / 20 && separated < asked, "{separated} of {asked} separated");
+    }
+}
