@@ -48,7 +48,7 @@ pub(crate) fn lifted_direction(
     // The in-plane velocity at each contact, and the out-of-plane speed that clears its pyramid.
     let (v, spin) = (Vector2::new(t.x, t.y), t.z / size);
     // The motion's own scale (any, where no section constrains it), for the one-sided bounds.
-    let speed = if t.norm() > 0.0 { t.norm() } else { 1.0 };
+    let speed = Some(t.norm()).filter(|&s| s > 0.0).unwrap_or(1.0);
     let mut h = [0.0; 3];
     let mut u = [Vec3::zeros(); 3];
     for i in 0..3 {

@@ -17,7 +17,7 @@
 //!   direction of "no".
 //! - Cone tests (a load), before a fit, certificates of "no" ([`SolidProblem::separates`], whose
 //!   margins make them imply the reference's "no"), cheapest first: the direction that
-//!   separated the chunk's previous tuple; for two contacts, the moment about their line
+//!   separated the worker's previous tuple; for two contacts, the moment about their line
 //!   ([`SolidProblem::line_direction`]); the f32 search of [`crate::backend::separate`], started
 //!   from the previous direction. Cone members are still decided by the fit
 //!   (docs/BACKENDS.md, "Solids").
@@ -241,11 +241,9 @@ impl<'a> SolidDecider<'a> {
             let mut chunk = Chunk::default();
             for i in 0..j {
                 held[i as usize] = self.equilibrium(&[i, j], &mut chunk);
-                // The check repeats the certificate's, so that no other tuple's direction can
-                // enter the table.
-                if let Some(y) =
-                    chunk.separated_by.take().filter(|y| !held[i as usize] && self.problem.separates_hull(&[i, j], y))
-                {
+                // Set only by this pair's own certificate of "no" (taken, so never a stale one).
+                if let Some(y) = chunk.separated_by.take() {
+                    debug_assert!(!held[i as usize] && self.problem.separates_hull(&[i, j], &y));
                     directions[i as usize] = std::array::from_fn(|c| y[c] as f32);
                 }
             }
